@@ -1,0 +1,175 @@
+"""The riskopt exception hierarchy.
+
+Every error riskopt raises for bad input derives from :class:`RiskoptError`, and also from the
+built-in exception a Python user would expect (``ValueError``, ``TypeError``, ``ImportError``,
+``KeyError``), so ``except ValueError`` keeps working.  Messages name the field, the value
+received and what was expected, with a hint where one helps.
+
+Solver failures are *not* exceptions: solvers return a result whose ``status`` says what
+happened, together with the best answer they have.
+
+Examples
+--------
+>>> from riskopt.errors import ValidationError
+>>> err = ValidationError("radius", "must be > 0", -2.0)
+>>> print(err)
+radius must be > 0, got -2.0
+>>> print(err.prefixed("zones[3]"))
+zones[3].radius must be > 0, got -2.0
+>>> isinstance(err, ValueError)
+True
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from typing import Any
+
+__all__ = [
+    "RiskoptError",
+    "ValidationError",
+    "RiskoptTypeError",
+    "UnknownNameError",
+    "GeometryError",
+    "MetricError",
+    "ProblemFileError",
+    "InfeasibleProblemError",
+    "MissingDependencyError",
+    "ExportError",
+    "suggest",
+]
+
+_MISSING = object()
+
+
+def suggest(name: str, valid: Iterable[str]) -> str:
+    """Return ``' (did you mean 'x'?)'`` for the closest valid name, or ``''``.
+
+    Examples
+    --------
+    >>> suggest("radus", ["radius", "weight"])
+    " (did you mean 'radius'?)"
+    >>> suggest("zzz", ["radius"])
+    ''
+    """
+    close = difflib.get_close_matches(str(name), list(valid), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, str):
+        return repr(value)
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+class RiskoptError(Exception):
+    """Base class of every error riskopt raises on purpose."""
+
+
+class ValidationError(RiskoptError, ValueError):
+    """A value is out of its allowed range or has the wrong shape.
+
+    Parameters
+    ----------
+    field : str
+        Dotted path of the offending field, e.g. ``"zones[3].radius"`` (may be empty).
+    expected : str
+        What was expected, phrased to follow the field name (``"must be > 0"``).
+    value : object, optional
+        The value received; shown as ``", got <value>"``.
+    hint : str, optional
+        Appended verbatim (e.g. ``" (did you mean 'radius'?)"``).
+    """
+
+    def __init__(self, field: str, expected: str, value: Any = _MISSING, hint: str = ""):
+        self.field = field
+        self.expected = expected
+        self.value = value
+        self.hint = hint
+        super().__init__(self._message())
+
+    def _message(self) -> str:
+        got = "" if self.value is _MISSING else f", got {_fmt(self.value)}"
+        head = f"{self.field} " if self.field else ""
+        return f"{head}{self.expected}{got}{self.hint}"
+
+    def prefixed(self, prefix: str) -> ValidationError:
+        """Return a copy whose field is ``prefix.field`` (or ``prefix[...]`` for indices)."""
+        if not prefix:
+            return self
+        if not self.field:
+            field = prefix
+        elif self.field.startswith("["):
+            field = prefix + self.field
+        else:
+            field = f"{prefix}.{self.field}"
+        new = type(self).__new__(type(self))
+        ValidationError.__init__(new, field, self.expected, self.value, self.hint)
+        for key, val in self.__dict__.items():
+            if key not in ("field", "expected", "value", "hint", "args"):
+                setattr(new, key, val)
+        return new
+
+
+class RiskoptTypeError(RiskoptError, TypeError):
+    """An argument has the wrong type (e.g. a string where a point was expected)."""
+
+
+class UnknownNameError(ValidationError, KeyError):
+    """A name (profile, metric, preset, strategy, key) is not one riskopt knows.
+
+    The message lists the valid names and suggests the closest one.
+    """
+
+    def __init__(self, field: str, value: str, valid: Iterable[str]):
+        valid = list(valid)
+        self.valid = valid
+        super().__init__(
+            field,
+            "must be one of " + ", ".join(repr(v) for v in valid),
+            value,
+            suggest(str(value), valid),
+        )
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return self._message()
+
+
+class GeometryError(ValidationError):
+    """Geometry that cannot be used: a discontinuous path, an invalid polygon, ..."""
+
+
+class MetricError(ValidationError):
+    """A metric asked of a piece or zone it is not defined for (e.g. ``segment`` on an arc)."""
+
+
+class ProblemFileError(ValidationError):
+    """A problem file is unreadable or invalid; the message starts with the file's path."""
+
+    def __init__(self, path: Any, error: ValidationError | str):
+        self.path = str(path)
+        if isinstance(error, ValidationError):
+            super().__init__(error.field, error.expected, error.value, error.hint)
+        else:
+            super().__init__("", str(error))
+
+    def _message(self) -> str:
+        return f"{getattr(self, 'path', '?')}: {super()._message()}"
+
+
+class InfeasibleProblemError(ValidationError):
+    """A problem that no solver can solve (goal outside the terrain, a vehicle that cannot hover)."""
+
+
+class MissingDependencyError(RiskoptError, ImportError):
+    """An optional dependency is needed for this feature and is not installed."""
+
+    def __init__(self, package: str, feature: str, extra: str | None = None):
+        how = f"pip install 'riskopt[{extra}]'" if extra else f"pip install {package}"
+        super().__init__(f"{feature} needs the package '{package}', which is not installed ({how})")
+
+
+class ExportError(RiskoptError, ValueError):
+    """A trajectory or path cannot be written in the requested format."""

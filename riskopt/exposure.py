@@ -1,0 +1,748 @@
+r"""Exact exposure metrics: closed forms for straight crossings, exact arcs, paths and polylines.
+
+Three metrics of a straight crossing of a circular zone (centre ``p``, radius ``r``) at distance
+``h`` from ``p`` (``0 <= h < r``), with half-chord ``a = sqrt(r² - h²)``:
+
+==============  ===========================================  ==================================
+metric          full crossing                                what it is
+==============  ===========================================  ==================================
+``segment``     ``arccos(h/r) r² - h a``                     Lemma 1, eq. (1): the AREA of the
+                                                             circular segment cut off by the line
+``linear``      ``a r - h² ln((r + a)/h)``                   line integral of the linear density
+                                                             ``r - d`` along the chord
+``chord``       ``2 a``                                      line integral of the uniform density
+``quadratic``   ``4 a³ / (3 r)``                             line integral of ``(r² - d²)/r``
+==============  ===========================================  ==================================
+
+**Lemma 1's area is not the line integral of its own density.**  Through the centre (``h = 0``)
+the segment's area is ``pi r² / 2`` while the line integral of ``r - d`` is ``r²``:
+
+>>> import math
+>>> float(segment_area(1.0, 0.0)) == math.pi / 2, float(linear_integral(1.0, 0.0))
+(True, 1.0)
+
+riskopt uses ``segment`` where the paper does (rectilinear crossings: Algorithm 1, Corollary 3,
+Theorem 4, eq. 5).  It is defined for straight pieces only.  Curved paths and trajectories use a
+line integral of a density (``linear`` by default); ``path_exposure(..., metric="segment")`` of
+an arc raises :class:`~riskopt.errors.MetricError`.
+
+**Partial crossings.**  With ``s`` measured along the line from the foot of the perpendicular
+from ``p``, the optional ``s0, s1`` restrict the integral to ``[s0, s1] ∩ [-a, a]`` (zero when
+empty).  For ``segment`` this is the part of the segment's area over the traversed piece,
+``∫ (sqrt(r² - s²) - h) ds``; it equals eq. (1) for a full crossing.
+
+**Accuracy.**  Each closed form is evaluated as a difference of antiderivatives.  Where that
+difference would lose more than three digits to cancellation (near-tangent lines, very short
+pieces, pieces ending near the chord's end), the same integral is evaluated by composite
+Gauss-Legendre quadrature of an algebraically stable integrand (``(a² - s²)/(r + sqrt(h² + s²))``
+for ``linear``; ``r² cos φ (cos φ - cos θ)`` after ``s = r sin φ`` for ``segment``), which is
+analytic on the interval, so the result is accurate to about 1e-13 relative everywhere.
+``quadratic`` uses two-point Gauss-Legendre, exact for its quadratic integrand.
+
+**Scaling.**  Scaling all lengths by ``λ`` scales ``segment``, ``linear`` and ``quadratic`` by
+``λ²`` and ``chord`` by ``λ``; weights multiply.  With ``per="time"`` the distance integral of
+each piece is divided by its (constant) speed, giving ``∫ ρ dt``.
+
+**Arcs.**  The parts of an arc inside a circle are found exactly (circle-circle intersection
+angles).  ``chord`` and ``quadratic`` have closed forms on arcs; ``linear`` on an arc is an
+elliptic integral, evaluated by adaptive Gauss-Legendre quadrature (15- against 30-point rules,
+split at the point nearest the zone's centre) to a relative error below 1e-12.  Polygon zones
+(uniform density) use the exact length of the piece inside the open polygon.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validation import Choice, as_points
+from .errors import MetricError, RiskoptTypeError, ValidationError
+from .geometry import Arc, Path, Straight
+from .zones import ZoneSet, as_zoneset
+
+__all__ = [
+    "Metric",
+    "Per",
+    "segment_area",
+    "linear_integral",
+    "chord_length",
+    "quadratic_integral",
+    "crossing",
+    "ExposureReport",
+    "path_exposure",
+]
+
+
+class Metric(Choice):
+    """Exposure metric (accepts the string names).
+
+    ``linear``, ``chord`` and ``quadratic`` apply that density to every circle zone; ``profile``
+    uses each zone's own profile; ``segment`` is Lemma 1's area (straight pieces only).  Polygon
+    zones always contribute their uniform density (``segment`` rejects them).
+    """
+
+    LINEAR = "linear"
+    CHORD = "chord"
+    QUADRATIC = "quadratic"
+    SEGMENT = "segment"
+    PROFILE = "profile"
+
+
+class Per(Choice):
+    """Integrate risk per distance (``∫ ρ ds``, the paper's) or per time (``∫ ρ dt``, a dose)."""
+
+    DISTANCE = "distance"
+    TIME = "time"
+
+
+# ----------------------------------------------------------------------------- closed forms
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+_N_SUB = 8
+_COND = 1e3  # fall back to quadrature when the closed form loses more than ~3 digits
+
+
+def _prepare(r: Any, h: Any, s0: Any, s1: Any):
+    r = np.asarray(r, dtype=float)
+    h = np.abs(np.asarray(h, dtype=float))
+    if np.any(r <= 0):
+        bad = r[r <= 0].reshape(-1)[0]
+        raise ValidationError("r", "must be > 0", float(bad))
+    lo = np.asarray(-np.inf if s0 is None else s0, dtype=float)
+    hi = np.asarray(np.inf if s1 is None else s1, dtype=float)
+    r, h, lo, hi = np.broadcast_arrays(r, h, lo, hi)
+    a = np.sqrt(np.clip((r - h) * (r + h), 0.0, None))
+    inside = h < r
+    lo_c = np.clip(lo, -a, a)
+    hi_c = np.clip(hi, -a, a)
+    active = inside & (hi_c > lo_c)
+    full = active & (lo <= -a) & (hi >= a)
+    return r, h, a, lo_c, hi_c, active, full
+
+
+def _composite_gl(f, lo: np.ndarray, hi: np.ndarray, *params: np.ndarray) -> np.ndarray:
+    """∫_lo^hi f(x, *params) dx by 8 x 16-point Gauss-Legendre, vectorized over elements."""
+    edges = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, _N_SUB + 1)[None, :]
+    left, right = edges[:, :-1], edges[:, 1:]
+    mid = 0.5 * (left + right)
+    half = 0.5 * (right - left)
+    x = mid[:, :, None] + half[:, :, None] * _GL_X[None, None, :]
+    expanded = [p[:, None, None] for p in params]
+    vals = f(x, *expanded)
+    return np.einsum("ijk,k,ij->i", vals, _GL_W, half)
+
+
+def _two_prod(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x*y = p + e exactly (Dekker/Veltkamp splitting)."""
+    p = x * y
+    c = 134217729.0 * x
+    xh = c - (c - x)
+    xl = x - xh
+    c = 134217729.0 * y
+    yh = c - (c - y)
+    yl = y - yh
+    e = ((xh * yh - p) + xh * yl + xl * yh) + xl * yl
+    return p, e
+
+
+def _half_chord_sq_minus(r: np.ndarray, h: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """r² - h² - s² (= a² - s²) with error-free products and compensated summation, so that
+    it stays accurate near the chord's ends where the three squares nearly cancel."""
+    terms = [*_two_prod(r, r)]
+    for p, e in (_two_prod(h, h), _two_prod(s, s)):
+        terms += [-p, -e]
+    total = np.zeros(np.broadcast(*terms).shape)
+    comp = np.zeros_like(total)
+    for t in terms:
+        big = np.abs(total) >= np.abs(t)
+        new = total + t
+        comp += np.where(big, (total - new) + t, (t - new) + total)
+        total = new
+    return total + comp
+
+
+def _finish(out: np.ndarray) -> Any:
+    return out[()] if out.ndim == 0 else out
+
+
+def _x_minus_sin(x: np.ndarray) -> np.ndarray:
+    """x - sin(x), accurate for small x."""
+    out = x - np.sin(x)
+    small = x < 0.5
+    if np.any(small):
+        xs = x[small]
+        x2 = xs * xs
+        term = xs * x2 / 6.0
+        acc = term.copy()
+        for k in range(2, 8):
+            term = -term * x2 / ((2 * k) * (2 * k + 1))
+            acc += term
+        out[small] = acc
+    return out
+
+
+def segment_area(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
+    r"""Lemma 1's exposure: the area of the circular segment (or of its part over ``[s0, s1]``).
+
+    Parameters
+    ----------
+    r : array_like, metres, > 0
+        Sensitivity distance (zone radius).
+    h : array_like, metres
+        Distance from the zone's centre to the line (its sign is ignored).
+    s0, s1 : array_like, metres, optional
+        Restrict to the piece ``s0 <= s <= s1`` of the line, ``s`` measured from the foot of the
+        perpendicular.  ``None`` means unbounded on that side (a full crossing by default).
+
+    Returns
+    -------
+    ndarray or float, m²
+        Broadcast shape of the inputs; scalars give a float.  Zero where ``h >= r`` (a tangent
+        line does not cross) or the piece misses the chord.
+
+    Examples
+    --------
+    >>> import math
+    >>> float(segment_area(1.0, 0.0)) == math.pi / 2      # half the disk
+    True
+    >>> float(segment_area(1.0, 1.0))                       # tangent line
+    0.0
+    >>> round(float(segment_area(1.0, 0.0, 0.0, None)), 12) == round(math.pi / 4, 12)
+    True
+    >>> segment_area([1.0, 2.0], 0.5).round(6).tolist()
+    [0.614185, 4.304218]
+    """
+    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
+    out = np.zeros(r.shape)
+    if not np.any(active):
+        return _finish(out)
+    # full crossings: r² (2θ - sin 2θ) / 2 with θ = atan2(a, h), stable for thin segments
+    if np.any(full):
+        theta = np.arctan2(a[full], h[full])
+        out[full] = 0.5 * r[full] ** 2 * _x_minus_sin(2 * theta)
+    part = active & ~full
+    if np.any(part):
+        rr, hh, aa, l, u = r[part], h[part], a[part], lo[part], hi[part]
+
+        def height(s: np.ndarray) -> np.ndarray:
+            # sqrt(r² - s²) without cancellation; exactly h at the chord's ends
+            return np.where(np.abs(s) >= aa, hh, np.sqrt(np.clip((rr - s) * (rr + s), 0, None)))
+
+        hu, hl = height(u), height(l)
+        asu, asl = np.arctan2(u, hu), np.arctan2(l, hl)  # asin(s/r), well conditioned
+        val = 0.5 * (u * hu - l * hl + rr * rr * (asu - asl)) - hh * (u - l)
+        mag = (0.5 * (np.abs(u) * hu + np.abs(l) * hl + rr * rr * (np.abs(asu) + np.abs(asl)))
+               + hh * (np.abs(u) + np.abs(l)))
+        bad = ~(mag <= _COND * np.abs(val))
+        if np.any(bad):
+            # short pieces well away from s = ±r: stable integrand in s;
+            # otherwise s = r sin(phi), whose integrand is entire in phi
+            bl, bu, br, bh, ba = l[bad], u[bad], rr[bad], hh[bad], aa[bad]
+            in_s = (br - np.maximum(np.abs(bl), np.abs(bu))) >= (bu - bl)
+            res = np.empty(bl.shape)
+            if np.any(in_s):
+
+                def g(s, rad, hd, half):
+                    return (_half_chord_sq_minus(rad, hd, s)
+                            / (np.sqrt((rad - s) * (rad + s)) + hd))
+
+                res[in_s] = _composite_gl(g, bl[in_s], bu[in_s], br[in_s], bh[in_s], ba[in_s])
+            ph = ~in_s
+            if np.any(ph):
+                theta = np.arctan2(ba[ph], bh[ph])
+                phi0 = np.where(bl[ph] <= -ba[ph], -theta, asl[bad][ph])
+                phi1 = np.where(bu[ph] >= ba[ph], theta, asu[bad][ph])
+
+                def f(phi, rad, th):
+                    return (rad * rad * np.cos(phi) * 2.0 * np.sin(0.5 * (th + phi))
+                            * np.sin(0.5 * (th - phi)))
+
+                res[ph] = _composite_gl(f, phi0, phi1, br[ph], theta)
+            val[bad] = res
+        out[part] = np.maximum(val, 0.0)
+    return _finish(out)
+
+
+def linear_integral(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
+    r"""Line integral of the linear density ``r - d`` along the chord (or its part ``[s0, s1]``).
+
+    Full crossing: ``a r - h² ln((r + a)/h)``, ``a = sqrt(r² - h²)`` (``r²`` at ``h = 0``).
+
+    Parameters
+    ----------
+    r, h, s0, s1 : array_like
+        As in :func:`segment_area`.
+
+    Returns
+    -------
+    ndarray or float, m²
+
+    Examples
+    --------
+    >>> float(linear_integral(2.0, 0.0))
+    4.0
+    >>> float(linear_integral(2.0, 2.0)), float(linear_integral(2.0, 0.0, 1.0, 1.0))
+    (0.0, 0.0)
+    >>> round(float(linear_integral(1.0, 0.0, 0.0, 0.5)), 12)   # ∫_0^0.5 (1 - s) ds
+    0.375
+    """
+    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
+    out = np.zeros(r.shape)
+    if not np.any(active):
+        return _finish(out)
+    rr, hh, aa, l, u = r[active], h[active], a[active], lo[active], hi[active]
+    pos = hh > 0
+    safe_h = np.where(pos, hh, 1.0)
+
+    def anti(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        root = np.sqrt(hh * hh + s * s)
+        with np.errstate(over="ignore", invalid="ignore"):
+            ash = hh * hh * np.arcsinh(s / safe_h)
+        ash = np.where(pos & np.isfinite(ash), ash, 0.0)
+        return rr * s - 0.5 * (s * root + ash), rr * np.abs(s) + 0.5 * (np.abs(s) * root
+                                                                         + np.abs(ash))
+
+    vu, mu = anti(u)
+    vl, ml = anti(l)
+    val = vu - vl
+    bad = ~(mu + ml <= _COND * np.abs(val))
+    if np.any(bad):
+
+        def f(s, rad, hd, half):
+            return _half_chord_sq_minus(rad, hd, s) / (rad + np.sqrt(hd * hd + s * s))
+
+        val[bad] = _composite_gl(f, l[bad], u[bad], rr[bad], hh[bad], aa[bad])
+    out[active] = np.maximum(val, 0.0)
+    return _finish(out)
+
+
+def chord_length(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
+    """Length of the line inside the open disk (the line integral of the uniform density).
+
+    Parameters
+    ----------
+    r, h, s0, s1 : array_like
+        As in :func:`segment_area`.
+
+    Returns
+    -------
+    ndarray or float, metres: ``2 sqrt(r² - h²)`` for a full crossing.
+
+    Examples
+    --------
+    >>> float(chord_length(5.0, 3.0)), float(chord_length(5.0, 3.0, 0.0, 10.0))
+    (8.0, 4.0)
+    >>> float(chord_length(5.0, 5.0))
+    0.0
+    """
+    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
+    return _finish(np.where(active, hi - lo, 0.0))
+
+
+def quadratic_integral(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
+    """Line integral of the quadratic density ``(r² - d²)/r`` (full crossing ``4 a³ / (3 r)``).
+
+    Parameters
+    ----------
+    r, h, s0, s1 : array_like
+        As in :func:`segment_area`.
+
+    Returns
+    -------
+    ndarray or float, m²
+
+    Examples
+    --------
+    >>> round(float(quadratic_integral(3.0, 0.0)), 12)
+    12.0
+    >>> float(quadratic_integral(3.0, 4.0))
+    0.0
+    """
+    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
+    mid = 0.5 * (lo + hi)
+    half = 0.5 * (hi - lo)
+    off = half / math.sqrt(3.0)
+    x1, x2 = mid - off, mid + off
+    val = half * ((a - x1) * (a + x1) + (a - x2) * (a + x2)) / r
+    return _finish(np.where(active, np.maximum(val, 0.0), 0.0))
+
+
+_CLOSED = {0: linear_integral, 1: chord_length, 2: quadratic_integral}
+_METRIC_CODE = {Metric.LINEAR: 0, Metric.CHORD: 1, Metric.QUADRATIC: 2}
+
+
+def crossing(metric: Metric | str, r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
+    """Dispatch to the closed form of ``metric`` (``segment``, ``linear``, ``chord``, ``quadratic``).
+
+    Examples
+    --------
+    >>> float(crossing("chord", 1.0, 0.0))
+    2.0
+    """
+    m = Metric.coerce(metric, "metric")
+    if m is Metric.SEGMENT:
+        return segment_area(r, h, s0, s1)
+    if m is Metric.PROFILE:
+        raise MetricError("metric", "must name one closed form here (segment, linear, chord, "
+                          "quadratic); 'profile' depends on each zone", "profile")
+    return _CLOSED[_METRIC_CODE[m]](r, h, s0, s1)
+
+
+# ----------------------------------------------------------------------------- reports
+
+
+@dataclass(frozen=True)
+class ExposureReport:
+    """Exposure of a path to a zone set.
+
+    Attributes
+    ----------
+    total : float
+        Sum over zones (m² for ``linear``/``segment``/``quadratic`` per distance; m for
+        ``chord``; divide by speed for ``per="time"``, giving m·s or s).
+    per_zone : ndarray, shape (k,)
+        Contribution of each zone, in the zone set's order.
+    per_piece : ndarray, shape (n_pieces,)
+        Contribution of each piece (straight, arc, or polyline segment).
+    metric : Metric
+    per : Per
+    """
+
+    total: float
+    per_zone: np.ndarray
+    per_piece: np.ndarray
+    metric: Metric
+    per: Per
+
+    def __float__(self) -> float:
+        return self.total
+
+
+def _code_for(metric: Metric, zones: ZoneSet) -> np.ndarray:
+    if metric is Metric.PROFILE:
+        return zones.profile_codes
+    if metric is Metric.SEGMENT:
+        return np.full(len(zones.radii), -1)
+    return np.full(len(zones.radii), _METRIC_CODE[metric])
+
+
+def _straight_batch(a: np.ndarray, b: np.ndarray, zones: ZoneSet, metric: Metric):
+    """Per-(segment, zone) exposure of straight segments a[i] -> b[i]: (seg_idx, zone_idx, val)."""
+    lo = np.minimum(a, b)
+    hi = np.maximum(a, b)
+    seg_idx, tree_idx = zones.query_boxes(np.column_stack([lo, hi]))
+    kc = len(zones.circle_ids)
+    out_s, out_z, out_v = [], [], []
+    circ = tree_idx < kc
+    si, ci = seg_idx[circ], tree_idx[circ]
+    if si.size:
+        d = b[si] - a[si]
+        length = np.hypot(d[:, 0], d[:, 1])
+        nz = length > 0
+        si, ci, d, length = si[nz], ci[nz], d[nz], length[nz]
+        u = d / length[:, None]
+        rel = zones.centers[ci] - a[si]
+        foot = rel[:, 0] * u[:, 0] + rel[:, 1] * u[:, 1]
+        h = np.abs(rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0])
+        r = zones.radii[ci]
+        s0, s1 = -foot, length - foot
+        codes = _code_for(metric, zones)[ci]
+        val = np.zeros(len(si))
+        for code in np.unique(codes):
+            m = codes == code
+            fn = segment_area if code == -1 else _CLOSED[int(code)]
+            val[m] = fn(r[m], h[m], s0[m], s1[m])
+        val *= zones.weights[ci]
+        keep = val > 0
+        out_s.append(si[keep])
+        out_z.append(zones.circle_ids[ci[keep]])
+        out_v.append(val[keep])
+    poly = ~circ
+    if np.any(poly):
+        if metric is Metric.SEGMENT:
+            raise MetricError("metric", "'segment' (Lemma 1's area) is defined for circle zones "
+                              "only; use 'chord' or 'profile' with polygon zones", "segment")
+        import shapely
+
+        si, pi_ = seg_idx[poly], tree_idx[poly] - kc
+        lines = shapely.linestrings(np.stack([a[si], b[si]], axis=1))
+        polys = np.array([zones.polygons[j].polygon for j in pi_], dtype=object)
+        rings = np.array([p.exterior for p in polys], dtype=object)
+        inside = (shapely.length(shapely.intersection(lines, polys))
+                  - shapely.length(shapely.intersection(lines, rings)))
+        pid = zones.polygon_ids[pi_]
+        val = np.maximum(inside, 0.0) * np.array([zones.zones[j].weight for j in pid])
+        out_s.append(si)
+        out_z.append(pid)
+        out_v.append(val)
+    if not out_s:
+        z = np.zeros(0, dtype=int)
+        return z, z, np.zeros(0)
+    return np.concatenate(out_s), np.concatenate(out_z), np.concatenate(out_v)
+
+
+def _adaptive_gl(f, lo: float, hi: float, rtol: float = 1e-13) -> float:
+    """Adaptive Gauss-Legendre (15 vs 30 points) of a scalar function on [lo, hi]."""
+    x15, w15 = np.polynomial.legendre.leggauss(15)
+    x30, w30 = np.polynomial.legendre.leggauss(30)
+
+    def rule(a: float, b: float, x: np.ndarray, w: np.ndarray) -> float:
+        m, hw = 0.5 * (a + b), 0.5 * (b - a)
+        return float(hw * np.dot(w, f(m + hw * x)))
+
+    coarse = rule(lo, hi, x30, w30)
+    stack = [(lo, hi, coarse)]
+    total = 0.0
+    scale = abs(coarse)
+    depth = 0
+    while stack:
+        a, b, est = stack.pop()
+        fine = rule(a, b, x30, w30)
+        low = rule(a, b, x15, w15)
+        depth += 1
+        if abs(fine - low) <= max(rtol * scale, 1e-300) or depth > 4000 or b - a < 1e-15 * (
+                abs(lo) + abs(hi) + 1):
+            total += fine
+            continue
+        m = 0.5 * (a + b)
+        stack.append((a, m, 0.0))
+        stack.append((m, b, 0.0))
+    return total
+
+
+def _arc_inside_intervals(arc: Arc, center: np.ndarray, r: float) -> list[tuple[float, float]]:
+    """Relative-angle intervals in [0, |sweep|] where the arc is inside the open disk."""
+    dv = center - arc.center
+    big_d = math.hypot(*dv)
+    rad = arc.radius
+    span = abs(arc.sweep)
+    if big_d == 0:
+        return [(0.0, span)] if rad < r else []
+    kappa = (big_d * big_d + rad * rad - r * r) / (2 * big_d * rad)
+    if kappa >= 1:
+        return []
+    if kappa < -1:
+        return [(0.0, span)]
+    half = math.acos(kappa)
+    beta_rel = float(arc.relative_angle(math.atan2(dv[1], dv[0])))
+    out = []
+    for shift in (-2 * math.pi, 0.0, 2 * math.pi):
+        c = beta_rel + shift
+        lo, hi = max(0.0, c - half), min(span, c + half)
+        if hi > lo:
+            out.append((lo, hi))
+    return out
+
+
+def _arc_zone_value(arc: Arc, center: np.ndarray, r: float, w: float, code: int) -> float:
+    intervals = _arc_inside_intervals(arc, center, r)
+    if not intervals:
+        return 0.0
+    rad = arc.radius
+    sgn = 1.0 if arc.sweep >= 0 else -1.0
+    dv = center - arc.center
+    big_d = math.hypot(*dv)
+    beta = math.atan2(dv[1], dv[0])
+    total = 0.0
+    for lo, hi in intervals:
+        if code == 1:
+            total += rad * (hi - lo)
+            continue
+        # absolute angles phi = start + sgn * t; psi = phi - beta
+        p0 = arc.start_angle + sgn * lo - beta
+        p1 = arc.start_angle + sgn * hi - beta
+        if code == 2:
+            # ∫ (r² - D² - R² + 2 D R cos psi)/r * R dt,  dpsi = sgn dt
+            integral_cos = sgn * (math.sin(p1) - math.sin(p0))
+            total += rad / r * ((r * r - big_d * big_d - rad * rad) * (hi - lo)
+                                + 2 * big_d * rad * integral_cos)
+            continue
+
+        def f(t, p0=p0, lo=lo):
+            psi = p0 + sgn * (t - lo)
+            d2 = (big_d - rad) ** 2 + 4 * big_d * rad * np.sin(0.5 * psi) ** 2
+            return (r * r - d2) / (r + np.sqrt(d2)) * rad
+
+        # split where the arc passes nearest the zone centre (psi = 0 mod 2 pi)
+        cuts = [lo, hi]
+        k0 = math.ceil(min(p0, p1) / (2 * math.pi))
+        k1 = math.floor(max(p0, p1) / (2 * math.pi))
+        for kk in range(k0, k1 + 1):
+            t = lo + (2 * math.pi * kk - p0) * sgn
+            if lo < t < hi:
+                cuts.append(t)
+        cuts.sort()
+        for a_, b_ in zip(cuts[:-1], cuts[1:]):
+            total += _adaptive_gl(f, a_, b_)
+    return w * total
+
+
+def _arc_polygon_length(arc: Arc, poly) -> float:
+    """Length of the arc inside an open polygon (exact: circle-edge intersection angles)."""
+    verts = np.asarray(poly.exterior.coords)
+    c, rad = arc.center, arc.radius
+    angs = [0.0, abs(arc.sweep)]
+    p, q = verts[:-1], verts[1:]
+    d = q - p
+    f = p - c
+    aa = np.einsum("ij,ij->i", d, d)
+    bb = 2 * np.einsum("ij,ij->i", f, d)
+    cc = np.einsum("ij,ij->i", f, f) - rad * rad
+    disc = bb * bb - 4 * aa * cc
+    for i in np.flatnonzero(disc >= 0):
+        sq = math.sqrt(disc[i])
+        for t in ((-bb[i] - sq) / (2 * aa[i]), (-bb[i] + sq) / (2 * aa[i])):
+            if 0 <= t <= 1:
+                pt = p[i] + t * d[i]
+                rel = float(arc.relative_angle(math.atan2(pt[1] - c[1], pt[0] - c[0])))
+                if rel <= abs(arc.sweep):
+                    angs.append(rel)
+    angs = np.unique(np.array(angs))
+    mids = 0.5 * (angs[:-1] + angs[1:])
+    if mids.size == 0:
+        return 0.0
+    pts = arc.point_at(mids * rad)
+    from shapely import contains_xy
+
+    inside = contains_xy(poly, pts[:, 0], pts[:, 1])
+    return float(rad * np.sum((angs[1:] - angs[:-1])[inside]))
+
+
+def _arc_contributions(arc: Arc, zones: ZoneSet, metric: Metric) -> np.ndarray:
+    per_zone = np.zeros(len(zones))
+    if len(zones) == 0:
+        return per_zone
+    _, tree_idx = zones.query_boxes(np.array([arc.bounds()]))
+    kc = len(zones.circle_ids)
+    codes = _code_for(metric, zones)
+    for j in tree_idx:
+        if j < kc:
+            if metric is Metric.SEGMENT:
+                raise MetricError("metric", "'segment' (Lemma 1's area) is defined for straight "
+                                  "pieces only; use 'linear' (the default), 'chord' or "
+                                  "'quadratic' for arcs", "segment")
+            per_zone[zones.circle_ids[j]] += _arc_zone_value(
+                arc, zones.centers[j], float(zones.radii[j]), float(zones.weights[j]),
+                int(codes[j]))
+        else:
+            if metric is Metric.SEGMENT:
+                raise MetricError("metric", "'segment' is defined for circle zones only",
+                                  "segment")
+            pz = zones.polygons[j - kc]
+            per_zone[zones.polygon_ids[j - kc]] += pz.weight * _arc_polygon_length(
+                arc, pz.polygon)
+    return per_zone
+
+
+def _speeds(speed: Any, n: int, per: Per) -> np.ndarray | None:
+    if per is Per.DISTANCE:
+        return None
+    if speed is None:
+        raise ValidationError("speed", "is required with per='time' (m/s, a scalar or one "
+                              "value per piece)", None)
+    v = np.asarray(speed, dtype=float)
+    if v.ndim == 0:
+        v = np.full(n, float(v))
+    if v.shape != (n,):
+        raise ValidationError("speed", f"must be a scalar or have shape ({n},)",
+                              f"shape {v.shape}")
+    if not np.all(np.isfinite(v) & (v > 0)):
+        raise ValidationError("speed", "must be finite and > 0", v.tolist()[:5])
+    return v
+
+
+def path_exposure(path: Any, zones: Any, *, metric: Metric | str = "linear",
+                  per: Per | str = "distance", speed: Any = None) -> ExposureReport:
+    """Exact exposure of a path to a set of zones.
+
+    Parameters
+    ----------
+    path : Path, Straight, Arc, or array_like of shape (n, 2)
+        A polyline array is a sequence of straight segments (n >= 2).
+    zones : ZoneSet or sequence of zones
+    metric : Metric or str, keyword-only, default ``"linear"``
+        ``linear``, ``chord``, ``quadratic``, ``profile`` (each zone's own), or ``segment``
+        (straight pieces and circle zones only).
+    per : {"distance", "time"}, keyword-only
+        ``"time"`` divides each piece's distance integral by its speed.
+    speed : float or array_like of shape (n_pieces,), m/s, keyword-only
+        Required with ``per="time"``.
+
+    Returns
+    -------
+    ExposureReport
+        ``total``, ``per_zone`` (k,), ``per_piece`` (n_pieces,).
+
+    Notes
+    -----
+    Straights use the closed forms (vectorized over all candidate (piece, zone) pairs found with
+    the zone set's STRtree); arcs use exact in/out angles with closed forms or adaptive
+    Gauss-Legendre quadrature (see the module docstring).  Cost: O((n + k) log k + p) for ``p``
+    candidate pairs.
+
+    Examples
+    --------
+    >>> from riskopt.zones import ZoneSet
+    >>> zs = ZoneSet.from_circles([[5, 0]], [1.0])
+    >>> path_exposure([[0, 0], [10, 0]], zs).total       # through the centre: r²
+    1.0
+    >>> round(path_exposure([[0, 0], [10, 0]], zs, metric="segment").total, 12)
+    1.570796326795
+    >>> path_exposure([[0, 1], [10, 1]], zs).total       # tangent: no crossing
+    0.0
+    >>> path_exposure([[0, 0], [10, 0]], ZoneSet([])).total
+    0.0
+    """
+    zs = as_zoneset(zones)
+    m = Metric.coerce(metric, "metric")
+    pr = Per.coerce(per, "per")
+    k = len(zs)
+    if isinstance(path, (Straight, Arc)):
+        pieces: tuple = (path,)
+    elif isinstance(path, Path):
+        pieces = path.pieces
+    elif isinstance(path, (list, tuple, np.ndarray)):
+        pts = as_points(path, "path", min_count=2)
+        a, b = pts[:-1], pts[1:]
+        per_piece = np.zeros(len(a))
+        per_zone = np.zeros(k)
+        if k:
+            si, zi, val = _straight_batch(a, b, zs, m)
+            v = _speeds(speed, len(a), pr)
+            if v is not None:
+                val = val / v[si]
+            per_piece = np.bincount(si, weights=val, minlength=len(a)).astype(float)
+            per_zone = np.bincount(zi, weights=val, minlength=k).astype(float)
+        else:
+            _speeds(speed, len(a), pr)
+        return ExposureReport(float(math.fsum(per_zone)), per_zone, per_piece, m, pr)
+    else:
+        raise RiskoptTypeError(f"path must be a Path, Straight, Arc or an (n, 2) array, "
+                               f"got {type(path).__name__}")
+    n = len(pieces)
+    v = _speeds(speed, n, pr)
+    per_piece = np.zeros(n)
+    per_zone = np.zeros(k)
+    if k == 0:
+        return ExposureReport(0.0, per_zone, per_piece, m, pr)
+    straight_ids = [i for i, p in enumerate(pieces) if isinstance(p, Straight)]
+    if straight_ids:
+        a = np.array([pieces[i].a for i in straight_ids])
+        b = np.array([pieces[i].b for i in straight_ids])
+        si, zi, val = _straight_batch(a, b, zs, m)
+        ids = np.asarray(straight_ids)[si]
+        if v is not None:
+            val = val / v[ids]
+        np.add.at(per_piece, ids, val)
+        np.add.at(per_zone, zi, val)
+    for i, piece in enumerate(pieces):
+        if isinstance(piece, Arc):
+            contrib = _arc_contributions(piece, zs, m)
+            if v is not None:
+                contrib = contrib / v[i]
+            per_piece[i] += contrib.sum()
+            per_zone += contrib
+    return ExposureReport(float(math.fsum(per_zone)), per_zone, per_piece, m, pr)
