@@ -1,2 +1,57 @@
-"""riskopt: risk-aware drone trajectory planning through risky zones."""
+"""riskopt: risk-aware drone trajectory planning through risky zones.
+
+Implements "Risky Zone Avoidance Strategies for Drones" (Barbeau, Garcia-Alfaro, Kranakis,
+IEEE CCECE 2021) exactly, and the risk / time / energy trade-off the paper leaves open.
+
+``import riskopt`` is light: CasADi, cvxpy, OSQP and matplotlib load only when a feature that
+needs them is used.
+"""
+
+from __future__ import annotations
+
+import logging as _logging
+
 __version__ = "0.1.0"
+
+from .errors import (
+    ExportError,
+    GeometryError,
+    InfeasibleProblemError,
+    MetricError,
+    MissingDependencyError,
+    ProblemFileError,
+    RiskoptError,
+    RiskoptTypeError,
+    UnknownNameError,
+    ValidationError,
+)
+from .exposure import (
+    ExposureReport,
+    Metric,
+    Per,
+    chord_length,
+    linear_integral,
+    path_exposure,
+    quadratic_integral,
+    segment_area,
+)
+from .geometry import Arc, Path, Rectangle, Straight
+from .problem import FreeSide, Objective, Origin, Problem, load_problem
+from .zones import CircleZone, PolygonZone, Profile, ZoneSet
+
+_logging.getLogger(__name__).addHandler(_logging.NullHandler())
+
+__all__ = [
+    "__version__",
+    # errors
+    "RiskoptError", "ValidationError", "RiskoptTypeError", "UnknownNameError", "GeometryError",
+    "MetricError", "ProblemFileError", "InfeasibleProblemError", "MissingDependencyError",
+    "ExportError",
+    # geometry and zones
+    "Straight", "Arc", "Path", "Rectangle", "CircleZone", "PolygonZone", "Profile", "ZoneSet",
+    # exposure
+    "Metric", "Per", "ExposureReport", "segment_area", "linear_integral", "chord_length",
+    "quadratic_integral", "path_exposure",
+    # problems
+    "Problem", "FreeSide", "Objective", "Origin", "load_problem",
+]

@@ -1,0 +1,585 @@
+"""Planning problems: the declarative :class:`Problem`, and problem files (YAML, JSON, TOML).
+
+A problem file is one mapping (DESIGN §5)::
+
+    name: paper-fig10-overlap        # required, a slug
+    description: ...                 # optional
+    units: m                         # metres (the only unit)
+    terrain: {x: [0, 300], y: [0, 300]}      # optional Rectangle
+    zones:
+      - {center: [75, 112.5], radius: 40, weight: 1.0, profile: linear}
+      - {polygon: [[0, 0], [10, 0], [5, 8]], weight: 0.5, profile: uniform}
+    start: [0, 0]                    # or  start: {x: x_min}  (free entry on that side)
+    goal: [300, 300]                 # or  goal: {x: x_max}   (free exit on that side)
+    altitude: 30                     # flight altitude (m); zones are vertical cylinders
+    vehicle: rpg-quad                # a preset name, or a mapping of parameters
+    objective: {risk: 1.0, time: 1.0, energy: 0.0, per: distance}
+    origin: {lat: 45.42, lon: -75.69, alt: 70}   # optional geo-reference for exports
+
+YAML is read with ``yaml.safe_load`` only.  Unknown keys are errors that suggest the nearest valid
+key, and every error names the file and the field, e.g.
+``problems/x.yaml: zones[3].radius must be > 0, got -2.0``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._io import atomic_write
+from ._validation import Choice, as_float, as_point, nonnegative, positive
+from .errors import (
+    ProblemFileError,
+    RiskoptTypeError,
+    UnknownNameError,
+    ValidationError,
+    suggest,
+)
+from .exposure import Per
+from .geometry import Rectangle
+from .zones import CircleZone, PolygonZone, ZoneSet, as_zoneset
+
+__all__ = ["Side", "FreeSide", "Objective", "Origin", "Problem", "load_problem", "problem_from_dict"]
+
+_SLUG = re.compile(r"^[a-z0-9]+(?:[-_][a-z0-9]+)*$")
+
+
+class Side(Choice):
+    """A side of the terrain for free entry or exit."""
+
+    X_MIN = "x_min"
+    X_MAX = "x_max"
+
+
+@dataclass(frozen=True)
+class FreeSide:
+    """Free entry (start) or exit (goal) anywhere on a side of the terrain (the paper's traversal).
+
+    Examples
+    --------
+    >>> FreeSide("x_max").side
+    <Side.X_MAX: 'x_max'>
+    """
+
+    side: Side
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "side", Side.coerce(self.side, "side"))
+
+    def to_dict(self) -> dict[str, str]:
+        return {"x": self.side.value}
+
+
+@dataclass(frozen=True)
+class Objective:
+    """Weights of ``w_risk R + w_time T + w_energy E`` and whether R is per distance or time.
+
+    Examples
+    --------
+    >>> Objective(risk=2.0).time
+    1.0
+    """
+
+    risk: float = 1.0
+    time: float = 1.0
+    energy: float = 0.0
+    per: Per = Per.DISTANCE
+
+    def __post_init__(self) -> None:
+        for name in ("risk", "time", "energy"):
+            object.__setattr__(self, name, nonnegative(getattr(self, name), name))
+        object.__setattr__(self, "per", Per.coerce(self.per, "per"))
+        if self.risk == self.time == self.energy == 0:
+            raise ValidationError("objective", "must have at least one positive weight",
+                                  self.to_dict())
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"risk": self.risk, "time": self.time, "energy": self.energy,
+                "per": self.per.value}
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Geographic position (WGS84 degrees, metres) of the local frame's origin.
+
+    The local frame is East-North-Up: ``x`` east, ``y`` north, in metres.
+
+    Examples
+    --------
+    >>> Origin(lat=95, lon=0)
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.ValidationError: lat must be in [-90, 90], got 95.0
+    """
+
+    lat: float
+    lon: float
+    alt: float = 0.0
+
+    def __post_init__(self) -> None:
+        lat = as_float(self.lat, "lat")
+        lon = as_float(self.lon, "lon")
+        if not -90 <= lat <= 90:
+            raise ValidationError("lat", "must be in [-90, 90]", lat)
+        if not -180 <= lon <= 180:
+            raise ValidationError("lon", "must be in [-180, 180]", lon)
+        object.__setattr__(self, "lat", lat)
+        object.__setattr__(self, "lon", lon)
+        object.__setattr__(self, "alt", as_float(self.alt, "alt"))
+
+    def to_dict(self) -> dict[str, float]:
+        return {"lat": self.lat, "lon": self.lon, "alt": self.alt}
+
+
+def _endpoint(value: Any, name: str) -> np.ndarray | FreeSide:
+    if isinstance(value, FreeSide):
+        return value
+    if isinstance(value, Mapping):
+        keys = set(value)
+        if keys != {"x"}:
+            bad = sorted(keys - {"x"})
+            raise UnknownNameError(f"{name}.{bad[0]}" if bad else name,
+                                   bad[0] if bad else "", ["x"])
+        return FreeSide(Side.coerce(value["x"], f"{name}.x"))
+    return as_point(value, name)
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """A declarative planning problem: zones, terrain, start, goal, vehicle and objective.
+
+    Methods (planners, transcriptions, smoothers) are passed the problem; the problem itself
+    holds no solver state, so the same problem runs under every method.
+
+    Parameters
+    ----------
+    name : str
+        A slug (lower-case letters, digits, ``-`` or ``_``).
+    zones : ZoneSet or sequence of zones
+    start, goal : array_like shape (2,) (metres), or FreeSide
+        ``FreeSide("x_min")`` / ``FreeSide("x_max")``: free entry / exit on that side of the
+        terrain (needs ``terrain``).
+    terrain : Rectangle, optional
+        Fixed start and goal must lie in it.
+    description : str
+    units : str
+        Only ``"m"``.
+    altitude : float, metres, > 0
+        Flight altitude for 3-D vehicle models; zones are vertical cylinders.
+    vehicle : str or mapping
+        A preset name (``"rpg-quad"``, ``"crazyflie"``, ``"swarmlab-quad"``) or parameters.
+    objective : Objective
+    origin : Origin, optional
+
+    Examples
+    --------
+    >>> p = Problem("demo", [CircleZone([5, 0], 1.0)], start=[0, 0], goal=[10, 0])
+    >>> p.straight_length
+    10.0
+    >>> Problem("Bad Name", [], start=[0, 0], goal=[1, 0])
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.ValidationError: name must be a slug (lower-case letters, ...), got 'Bad Name'
+    """
+
+    name: str
+    zones: ZoneSet
+    start: Any
+    goal: Any
+    terrain: Rectangle | None = None
+    description: str = ""
+    units: str = "m"
+    altitude: float = 30.0
+    vehicle: Any = "rpg-quad"
+    objective: Objective = field(default_factory=Objective)
+    origin: Origin | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not _SLUG.match(self.name):
+            raise ValidationError("name", "must be a slug (lower-case letters, digits, '-' or '_')",
+                                  self.name)
+        object.__setattr__(self, "zones", as_zoneset(self.zones))
+        if self.terrain is not None and not isinstance(self.terrain, Rectangle):
+            raise RiskoptTypeError(f"terrain must be a Rectangle or None, got {self.terrain!r}")
+        for name in ("start", "goal"):
+            val = _endpoint(getattr(self, name), name)
+            object.__setattr__(self, name, val)
+            if isinstance(val, FreeSide):
+                if self.terrain is None:
+                    raise ValidationError(name, "can be a free side only with a terrain",
+                                          val.to_dict())
+            elif self.terrain is not None and not bool(self.terrain.contains(val, tol=1e-9)):
+                raise ValidationError(name, f"must lie in the terrain {self.terrain.as_tuple()}",
+                                      val.tolist())
+        if isinstance(self.start, FreeSide) and isinstance(self.goal, FreeSide) \
+                and self.start.side == self.goal.side:
+            raise ValidationError("goal", "must be on another side than the start",
+                                  self.goal.to_dict())
+        if not isinstance(self.description, str):
+            raise RiskoptTypeError(f"description must be a string, got {self.description!r}")
+        if self.units != "m":
+            raise ValidationError("units", "must be 'm' (metres)", self.units)
+        object.__setattr__(self, "altitude", positive(self.altitude, "altitude"))
+        if not isinstance(self.vehicle, (str, Mapping)):
+            raise RiskoptTypeError(f"vehicle must be a preset name or a mapping, "
+                                   f"got {self.vehicle!r}")
+        if isinstance(self.vehicle, Mapping):
+            object.__setattr__(self, "vehicle", dict(self.vehicle))
+        if isinstance(self.objective, Mapping):
+            object.__setattr__(self, "objective", _build(Objective, self.objective, "objective"))
+        if isinstance(self.origin, Mapping):
+            object.__setattr__(self, "origin", _build(Origin, self.origin, "origin"))
+
+    @property
+    def has_free_start(self) -> bool:
+        """True when the start is a free side."""
+        return isinstance(self.start, FreeSide)
+
+    @property
+    def has_free_goal(self) -> bool:
+        """True when the goal is a free side."""
+        return isinstance(self.goal, FreeSide)
+
+    @property
+    def straight_length(self) -> float:
+        """|ST| for fixed start and goal (m); NaN when either is a free side."""
+        if self.has_free_start or self.has_free_goal:
+            return math.nan
+        return float(np.hypot(*(self.goal - self.start)))
+
+    def endpoints(self) -> tuple[np.ndarray, np.ndarray]:
+        """Concrete start and goal points, shape (2,) each.
+
+        A free side is replaced by the point of that side level with the other endpoint (or at
+        mid-height when both are free): the straight reference line of the problem.
+
+        Examples
+        --------
+        >>> p = Problem("p", [], start=FreeSide("x_min"), goal=[8, 3],
+        ...             terrain=Rectangle(0, 10, 0, 4))
+        >>> [e.tolist() for e in p.endpoints()]
+        [[0.0, 3.0], [8.0, 3.0]]
+        """
+        def side_point(side: FreeSide, other: Any) -> np.ndarray:
+            t = self.terrain
+            assert t is not None  # guaranteed by validation
+            y = float(other[1]) if not isinstance(other, FreeSide) else (t.y_min + t.y_max) / 2
+            return np.array([t.x_min if side.side is Side.X_MIN else t.x_max, y])
+
+        s = side_point(self.start, self.goal) if self.has_free_start else np.array(self.start)
+        g = side_point(self.goal, self.start) if self.has_free_goal else np.array(self.goal)
+        return s, g
+
+    def replace(self, **changes: Any) -> Problem:
+        """A copy with some fields changed (validated again)."""
+        data = {f: getattr(self, f) for f in self.__dataclass_fields__}
+        data.update(changes)
+        return Problem(**data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The problem-file mapping (canonical key order)."""
+        out: dict[str, Any] = {"name": self.name}
+        if self.description:
+            out["description"] = self.description
+        out["units"] = self.units
+        if self.terrain is not None:
+            t = self.terrain
+            out["terrain"] = {"x": [_num(t.x_min), _num(t.x_max)],
+                              "y": [_num(t.y_min), _num(t.y_max)]}
+        out["zones"] = [{k: _clean(v) for k, v in z.to_dict().items()} for z in self.zones]
+        for name in ("start", "goal"):
+            val = getattr(self, name)
+            out[name] = val.to_dict() if isinstance(val, FreeSide) else [_num(v) for v in val]
+        out["altitude"] = _num(self.altitude)
+        out["vehicle"] = _clean(self.vehicle)
+        out["objective"] = _clean(self.objective.to_dict())
+        if self.origin is not None:
+            out["origin"] = _clean(self.origin.to_dict())
+        return out
+
+    def save(self, path: str | Path, *, overwrite: bool = True) -> Path:
+        """Write the problem to ``path`` (format from the suffix: .yaml/.yml, .json, .toml), atomically.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> p = Problem("demo", [CircleZone([5, 0], 1.0)], start=[0, 0], goal=[10, 0])
+        >>> f = pathlib.Path(tempfile.mkdtemp()) / "demo.yaml"
+        >>> load_problem(p.save(f)) == p
+        True
+        """
+        path = Path(path)
+        data = self.to_dict()
+        suffix = path.suffix.lower()
+        if suffix in (".yaml", ".yml"):
+            text = dump_yaml(data)
+        elif suffix == ".json":
+            text = json.dumps(data, indent=2) + "\n"
+        elif suffix == ".toml":
+            import tomli_w
+
+            text = tomli_w.dumps(data)
+        else:
+            raise ValidationError("path", "must end in .yaml, .yml, .json or .toml", str(path))
+        return atomic_write(path, text, overwrite=overwrite)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Problem) and self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(json.dumps(self.to_dict(), sort_keys=True))
+
+    def __repr__(self) -> str:
+        return (f"Problem(name={self.name!r}, zones={len(self.zones)}, "
+                f"start={_endpoint_repr(self.start)}, goal={_endpoint_repr(self.goal)})")
+
+
+def _endpoint_repr(v: Any) -> str:
+    return v.to_dict().__repr__() if isinstance(v, FreeSide) else repr(v.tolist())
+
+
+def _num(v: float) -> float | int:
+    f = float(v)
+    return int(f) if f.is_integer() and abs(f) < 2**53 else f
+
+
+def _clean(v: Any) -> Any:
+    if isinstance(v, Mapping):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_clean(x) for x in v]
+    if isinstance(v, (float, np.floating)):
+        return _num(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
+
+
+def _build(cls: type, data: Mapping[str, Any], where: str) -> Any:
+    valid = list(cls.__dataclass_fields__)
+    for key in data:
+        if key not in valid:
+            raise ValidationError(f"{where}.{key}", "is not a valid key; valid keys: "
+                                  + ", ".join(valid), hint=suggest(key, valid))
+    try:
+        return cls(**data)
+    except ValidationError as err:
+        raise err.prefixed(where) from None
+    except TypeError as err:
+        raise RiskoptTypeError(f"{where}: {err}") from None
+
+
+# ----------------------------------------------------------------------------- files
+
+TOP_KEYS = ("name", "description", "units", "terrain", "zones", "start", "goal", "altitude",
+            "vehicle", "objective", "origin")
+REQUIRED = ("name", "zones", "start", "goal")
+
+
+def _check_keys(data: Mapping[str, Any], valid: tuple[str, ...], where: str) -> None:
+    if not isinstance(data, Mapping):
+        raise ValidationError(where or "problem", "must be a mapping", data)
+    for key in data:
+        if key not in valid:
+            field_name = f"{where}.{key}" if where else str(key)
+            raise ValidationError(field_name, "is not a valid key; valid keys: "
+                                  + ", ".join(valid), hint=suggest(str(key), valid))
+
+
+def _zone(data: Any, where: str) -> CircleZone | PolygonZone:
+    if not isinstance(data, Mapping):
+        raise ValidationError(where, "must be a mapping with 'center' and 'radius', or "
+                              "'polygon'", data)
+    if "polygon" in data:
+        _check_keys(data, ("polygon", "weight", "profile"), where)
+        ctor: Any = PolygonZone
+    else:
+        _check_keys(data, ("center", "radius", "weight", "profile"), where)
+        for req in ("center", "radius"):
+            if req not in data:
+                raise ValidationError(f"{where}.{req}", "is required for a circle zone")
+        ctor = CircleZone
+    try:
+        return ctor(**data)
+    except ValidationError as err:
+        raise err.prefixed(where) from None
+    except RiskoptTypeError as err:
+        raise RiskoptTypeError(f"{where}.{err}") from None
+
+
+def problem_from_dict(data: Mapping[str, Any]) -> Problem:
+    """Build a :class:`Problem` from a problem-file mapping (validated, with field paths).
+
+    Examples
+    --------
+    >>> problem_from_dict({"name": "p", "zones": [{"center": [0, 0], "radius": -2.0}],
+    ...                    "start": [0, 0], "goal": [1, 0]})
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.ValidationError: zones[0].radius must be > 0, got -2.0
+    >>> problem_from_dict({"name": "p", "zone": [], "start": [0, 0], "goal": [1, 0]})
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.ValidationError: zone is not a valid key; valid keys: ... (did you mean 'zones'?)
+    """
+    _check_keys(data, TOP_KEYS, "")
+    for req in REQUIRED:
+        if req not in data:
+            raise ValidationError(req, "is required")
+    zones_raw = data["zones"]
+    if zones_raw is None:
+        zones_raw = []
+    if not isinstance(zones_raw, (list, tuple)):
+        raise ValidationError("zones", "must be a list of zones", zones_raw)
+    zones = [_zone(z, f"zones[{i}]") for i, z in enumerate(zones_raw)]
+    terrain = None
+    if data.get("terrain") is not None:
+        t = data["terrain"]
+        _check_keys(t, ("x", "y"), "terrain")
+        try:
+            xs, ys = t["x"], t["y"]
+        except KeyError as exc:
+            raise ValidationError(f"terrain.{exc.args[0]}", "is required ([min, max])") from None
+        for nm, v in (("x", xs), ("y", ys)):
+            if not isinstance(v, (list, tuple)) or len(v) != 2:
+                raise ValidationError(f"terrain.{nm}", "must be [min, max]", v)
+        try:
+            terrain = Rectangle(xs[0], xs[1], ys[0], ys[1])
+        except ValidationError as err:
+            raise err.prefixed("terrain") from None
+    kwargs: dict[str, Any] = {"name": data["name"], "zones": zones, "start": data["start"],
+                              "goal": data["goal"], "terrain": terrain}
+    for key in ("description", "units", "altitude", "vehicle"):
+        if key in data:
+            kwargs[key] = data[key]
+    if "objective" in data:
+        kwargs["objective"] = _build(Objective, data["objective"] or {}, "objective")
+    if data.get("origin") is not None:
+        kwargs["origin"] = _build(Origin, data["origin"], "origin")
+    if isinstance(kwargs.get("vehicle"), (str, Mapping)):
+        _check_vehicle(kwargs["vehicle"])
+    return Problem(**kwargs)
+
+
+def _check_vehicle(spec: Any) -> None:
+    """Validate a vehicle preset name or mapping when the vehicle module is available."""
+    try:
+        from .trajopt.vehicles import vehicle as make_vehicle
+    except ImportError:  # pragma: no cover - the vehicles module ships with riskopt
+        return
+    try:
+        make_vehicle(spec)
+    except ValidationError as err:
+        raise err.prefixed("vehicle") from None
+
+
+def _read_mapping(path: Path) -> Any:
+    suffix = path.suffix.lower()
+    text = path.read_text(encoding="utf-8")
+    if suffix in (".yaml", ".yml"):
+        import yaml
+
+        try:
+            return yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ProblemFileError(path, f"is not valid YAML: {exc}") from None
+    if suffix == ".json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ProblemFileError(path, f"is not valid JSON: {exc}") from None
+    if suffix == ".toml":
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python 3.10
+            import tomli as tomllib
+        try:
+            return tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ProblemFileError(path, f"is not valid TOML: {exc}") from None
+    raise ProblemFileError(path, "has an unknown suffix: expected .yaml, .yml, .json or .toml")
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Load and validate a problem file (YAML with a safe loader, JSON or TOML).
+
+    Raises
+    ------
+    ProblemFileError
+        With the file's path and the offending field, e.g.
+        ``bad.yaml: zones[3].radius must be > 0, got -2.0``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "bad.yaml"
+    >>> _ = f.write_text("name: bad\\nzones: [{center: [0, 0], radius: -2.0}]\\n"
+    ...                  "start: [0, 0]\\ngoal: [1, 0]\\n")
+    >>> load_problem(f)
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.ProblemFileError: .../bad.yaml: zones[0].radius must be > 0, got -2.0
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ProblemFileError(path, "does not exist or is not a file")
+    data = _read_mapping(path)
+    try:
+        return problem_from_dict(data)
+    except ValidationError as err:
+        raise ProblemFileError(path, err) from None
+    except RiskoptTypeError as err:
+        raise ProblemFileError(path, str(err)) from None
+
+
+def dump_yaml(data: Mapping[str, Any]) -> str:
+    """YAML text for a problem mapping: block style at the top, flow style for zones and points."""
+    import yaml
+
+    class _Dumper(yaml.SafeDumper):
+        pass
+
+    def rep_list(dumper: yaml.SafeDumper, value: list) -> Any:
+        flow = all(not isinstance(v, (dict, list)) for v in value) or all(
+            isinstance(v, list) and all(not isinstance(x, (dict, list)) for x in v)
+            for v in value)
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=flow)
+
+    def rep_dict(dumper: yaml.SafeDumper, value: dict) -> Any:
+        flow = all(not isinstance(v, dict) for v in value.values()) and len(value) <= 4 and \
+            not any(isinstance(v, str) and len(v) > 40 for v in value.values())
+        return dumper.represent_mapping("tag:yaml.org,2002:map", value.items(), flow_style=flow)
+
+    class _Top(dict):
+        pass
+
+    def rep_top(dumper: yaml.SafeDumper, value: dict) -> Any:
+        return dumper.represent_mapping("tag:yaml.org,2002:map", value.items(), flow_style=False)
+
+    _Dumper.add_representer(list, rep_list)
+    _Dumper.add_representer(dict, rep_dict)
+    _Dumper.add_representer(_Top, rep_top)
+
+    def dump(mapping: dict) -> str:
+        return yaml.dump(_Top(mapping), Dumper=_Dumper, sort_keys=False, width=100,
+                         allow_unicode=True) if mapping else ""
+
+    body = dict(data)
+    zones = body.pop("zones", [])
+    head_keys = [k for k in body if k in ("name", "description", "units", "terrain")]
+    text = dump({k: body[k] for k in head_keys})
+    if zones:
+        text += "zones:\n" + "".join(
+            "  - " + yaml.dump(z, Dumper=_Dumper, sort_keys=False, width=1000,
+                               default_flow_style=True).strip() + "\n" for z in zones)
+    else:
+        text += "zones: []\n"
+    text += dump({k: v for k, v in body.items() if k not in head_keys})
+    return text

@@ -1,0 +1,63 @@
+"""Zones: densities, validation, ZoneSet queries."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from riskopt.errors import GeometryError, RiskoptTypeError, UnknownNameError, ValidationError
+from riskopt.zones import CircleZone, PolygonZone, Profile, ZoneSet
+
+
+def test_profiles():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
+    assert CircleZone([0, 0], 2.0, 3.0).density(pts).tolist() == [6.0, 3.0, 0.0, 0.0]
+    assert CircleZone([0, 0], 2.0, 3.0, "uniform").density(pts).tolist() == [3.0, 3.0, 0.0, 0.0]
+    np.testing.assert_allclose(CircleZone([0, 0], 2.0, 1.0, "quadratic").density(pts),
+                               [2.0, 1.5, 0.0, 0.0])
+    assert Profile.coerce("LINEAR") is Profile.LINEAR
+    assert Profile("uniform") == "uniform"
+
+
+def test_validation_messages():
+    with pytest.raises(ValidationError, match="radius must be > 0, got -2.0"):
+        CircleZone([0, 0], -2.0)
+    with pytest.raises(ValidationError, match="weight must be > 0, got -1.0"):
+        CircleZone([0, 0], 1.0, -1.0)
+    with pytest.raises(UnknownNameError, match="profile must be one of 'linear', 'uniform', "
+                       "'quadratic', got 'linar' \\(did you mean 'linear'\\?\\)"):
+        CircleZone([0, 0], 1.0, profile="linar")
+    with pytest.raises(ValidationError, match="finite"):
+        CircleZone([np.nan, 0], 1.0)
+    with pytest.raises(RiskoptTypeError, match="radius must be a number"):
+        CircleZone([0, 0], "big")
+    with pytest.raises(GeometryError, match="Self-intersection"):
+        PolygonZone([[0, 0], [2, 2], [2, 0], [0, 2]])
+    with pytest.raises(ValidationError, match="'uniform' for a polygon"):
+        PolygonZone([[0, 0], [1, 0], [0, 1]], profile="linear")
+    with pytest.raises(ValidationError, match=r"zones\[1\].radius must be > 0"):
+        ZoneSet.from_circles([[0, 0], [1, 1]], [1.0, 0.0])
+
+
+def test_zoneset_density_matches_sum_and_query():
+    rng = np.random.default_rng(0)
+    zs = ZoneSet([CircleZone(rng.uniform(0, 10, 2), rng.uniform(0.5, 2), rng.uniform(0.5, 2), p)
+                  for p in ["linear", "uniform", "quadratic"] * 5]
+                 + [PolygonZone([[2, 2], [6, 2], [4, 7]], 0.7)])
+    pts = rng.uniform(0, 10, (500, 2))
+    direct = sum(z.density(pts) for z in zs)
+    np.testing.assert_allclose(zs.density(pts), direct, rtol=1e-14)
+    contains = zs.contains(pts)
+    assert contains.shape == (500, 16)
+    for j, z in enumerate(zs):
+        assert np.array_equal(contains[:, j], z.contains(pts))
+    assert len(ZoneSet([]).density(pts)) == 500
+    assert np.all(ZoneSet([]).density(pts) == 0)
+    assert zs.inflated(0.5).radii.tolist() == pytest.approx((zs.radii + 0.5).tolist())
+
+
+def test_from_circles_equals_explicit():
+    a = ZoneSet.from_circles([[0, 0], [3, 4]], [1.0, 2.0], [1.0, 0.5], ["linear", "uniform"])
+    b = ZoneSet([CircleZone([0, 0], 1.0), CircleZone([3, 4], 2.0, 0.5, "uniform")])
+    assert a == b
+    assert [z.to_dict() for z in a] == b.to_dicts()
