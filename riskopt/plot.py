@@ -1,0 +1,309 @@
+"""Figures (matplotlib, imported on use).
+
+Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
+state, no display needed); save it with ``fig.savefig("out.png")``.
+
+* :func:`plot_terrain` — terrain with zones shaded by risk density and the paths of strategies.
+* :func:`plot_risk` — risk rate and cumulative risk over time.
+* :func:`plot_controls` — speed and rotor thrusts (or thrust acceleration) over time.
+* :func:`plot_pareto` — a Pareto front: risk against time, coloured by energy, knee marked.
+* :func:`plot_fig11` — the paper's Fig. 11 panels (risk exposure, cumulative risk, battery
+  over time) for two strategies side by side.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["plot_terrain", "plot_risk", "plot_controls", "plot_pareto", "plot_fig11"]
+
+
+def _figure(w: float = 7.0, h: float = 5.0):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(w, h), layout="constrained")
+
+
+def _track(obj: Any) -> tuple[np.ndarray, bool]:
+    """(points (m, 2), is_trajectory) of a Path, Trajectory, polyline or result object."""
+    from .geometry import Arc, Path, Straight
+    from .trajectory import Trajectory
+
+    for attr in ("trajectory", "path"):
+        if not isinstance(obj, (Trajectory, Path)) and getattr(obj, attr, None) is not None:
+            obj = getattr(obj, attr)
+            break
+    if isinstance(obj, Trajectory):
+        tt = np.linspace(obj.t[0], obj.t[-1], max(200, 20 * obj.n))
+        return obj.sample(tt)[:, 0:2], True
+    if isinstance(obj, (Straight, Arc)):
+        obj = Path([obj])
+    if isinstance(obj, Path):
+        return obj.points, False
+    return np.asarray(obj, dtype=float)[:, 0:2], False
+
+
+def _trajectory(obj: Any):
+    from .trajectory import Trajectory
+
+    if isinstance(obj, Trajectory):
+        return obj
+    tr = getattr(obj, "trajectory", None)
+    if isinstance(tr, Trajectory):
+        return tr
+    from .errors import RiskoptTypeError
+
+    raise RiskoptTypeError(f"expected a Trajectory or a result with one, got {type(obj).__name__}")
+
+
+def _items(paths: Any) -> list[tuple[str, Any]]:
+    if paths is None:
+        return []
+    if isinstance(paths, Mapping):
+        return list(paths.items())
+    if isinstance(paths, (list, tuple)):
+        return [(f"path {i}", p) for i, p in enumerate(paths)]
+    return [("path", paths)]
+
+
+def plot_terrain(problem_or_zones: Any, paths: Any = None, *, terrain: Any = None,
+                 resolution: int = 300, ax: Any = None, title: str | None = None):
+    """Terrain with zones shaded by risk density, and paths or trajectories on top.
+
+    Parameters
+    ----------
+    problem_or_zones : Problem or ZoneSet
+    paths : mapping label -> Path | Trajectory | result, or a sequence, optional
+    terrain : Rectangle, optional
+        Default: the problem's, else the bounds of zones and paths.
+    resolution : int
+        Density raster size along the longer side.
+    ax : matplotlib Axes, optional
+        Draw into it instead of a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from riskopt import ZoneSet, Straight
+    >>> fig = plot_terrain(ZoneSet.from_circles([[5, 5]], [2.0]), {"line": Straight([0, 0], [10, 10])})
+    >>> len(fig.axes) >= 1
+    True
+    """
+    from matplotlib.patches import Circle
+    from matplotlib.patches import Polygon as MplPolygon
+
+    from .zones import CircleZone, as_zoneset
+
+    problem = None if hasattr(problem_or_zones, "circle_ids") else problem_or_zones
+    zones = as_zoneset(problem.zones if problem is not None else problem_or_zones)
+    terrain = terrain if terrain is not None else getattr(problem, "terrain", None)
+    items = _items(paths)
+    tracks = [(label, *_track(p)) for label, p in items]
+    boxes = []
+    if terrain is not None:
+        boxes.append((terrain.x_min, terrain.y_min, terrain.x_max, terrain.y_max))
+    if zones.bounds() is not None:
+        boxes.append(zones.bounds())
+    for _, pts, _ in tracks:
+        boxes.append((pts[:, 0].min(), pts[:, 1].min(), pts[:, 0].max(), pts[:, 1].max()))
+    if problem is not None:
+        s, g = problem.endpoints()
+        boxes.append((min(s[0], g[0]), min(s[1], g[1]), max(s[0], g[0]), max(s[1], g[1])))
+    b = np.array(boxes) if boxes else np.array([[0, 0, 1, 1]])
+    x0, y0, x1, y1 = b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()
+    pad = 0.03 * max(x1 - x0, y1 - y0, 1e-9)
+    x0, y0, x1, y1 = x0 - pad, y0 - pad, x1 + pad, y1 + pad
+    fig = None
+    if ax is None:
+        fig = _figure()
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
+    span = max(x1 - x0, y1 - y0)
+    nx = max(10, int(resolution * (x1 - x0) / span))
+    ny = max(10, int(resolution * (y1 - y0) / span))
+    gx, gy = np.meshgrid(np.linspace(x0, x1, nx), np.linspace(y0, y1, ny))
+    dens = zones.density(np.column_stack([gx.ravel(), gy.ravel()])).reshape(gy.shape) \
+        if len(zones) else np.zeros(gx.shape)
+    masked = np.ma.masked_where(dens <= 0, dens)
+    im = ax.imshow(masked, origin="lower", extent=(x0, x1, y0, y1), cmap="Reds", alpha=0.85,
+                   aspect="equal")
+    if len(zones):
+        fig.colorbar(im, ax=ax, label="risk density", shrink=0.8)
+    for z in zones:
+        if isinstance(z, CircleZone):
+            ax.add_patch(Circle(z.center, z.radius, fill=False, lw=0.8, color="darkred"))
+        else:
+            ax.add_patch(MplPolygon(z.vertices, closed=True, fill=False, lw=0.8,
+                                    color="darkred"))
+    if terrain is not None:
+        ax.plot([terrain.x_min, terrain.x_max, terrain.x_max, terrain.x_min, terrain.x_min],
+                [terrain.y_min, terrain.y_min, terrain.y_max, terrain.y_max, terrain.y_min],
+                color="0.3", lw=1, ls="--", label="terrain")
+    for label, pts, is_traj in tracks:
+        ax.plot(pts[:, 0], pts[:, 1], lw=1.8, label=label, ls="-" if is_traj else "-.")
+    if problem is not None:
+        s, g = problem.endpoints()
+        ax.plot(*s, "o", color="k", ms=5)
+        ax.plot(*g, "*", color="k", ms=9)
+        ax.annotate("S", s, textcoords="offset points", xytext=(4, 4))
+        ax.annotate("T", g, textcoords="offset points", xytext=(4, 4))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (east), m")
+    ax.set_ylabel("y (north), m")
+    if tracks:
+        ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or (problem.name if problem is not None else "zones"))
+    return fig
+
+
+def _risk_series(traj: Any, zones: Any, per: str, n: int = 600):
+    from .export import _cumulative_risk
+
+    tt = np.linspace(traj.t[0], traj.t[-1], n)
+    state = traj.sample(tt)
+    rho = np.asarray(zones.density(state[:, 0:2]), dtype=float) if len(zones) else np.zeros(n)
+    rate = rho * np.linalg.norm(state[:, 3:5], axis=1) if per == "distance" else rho
+    cum = _cumulative_risk(traj, tt, zones, per) if len(zones) else np.zeros(n)
+    return tt, rate, cum
+
+
+def plot_risk(trajectories: Any, zones: Any, *, per: str = "distance"):
+    """Risk rate and cumulative risk over time for one or several trajectories.
+
+    Parameters
+    ----------
+    trajectories : mapping label -> Trajectory (or result), or one trajectory
+    zones : ZoneSet
+    per : {"distance", "time"}
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from .zones import as_zoneset
+
+    zs = as_zoneset(zones)
+    fig = _figure(7, 5)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for label, obj in _items(trajectories if isinstance(trajectories, (Mapping, list, tuple))
+                             else {"trajectory": trajectories}):
+        tr = _trajectory(obj)
+        tt, rate, cum = _risk_series(tr, zs, per)
+        ax1.plot(tt, rate, label=label)
+        ax2.plot(tt, cum, label=label)
+    ax1.set_ylabel("risk rate (per s)")
+    ax2.set_ylabel(f"cumulative risk (per {per})")
+    ax2.set_xlabel("time, s")
+    ax1.legend(fontsize="small")
+    return fig
+
+
+def plot_controls(trajectory: Any):
+    """Speed, and rotor thrusts (quadrotor) or thrust acceleration (point mass), over time.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    tr = _trajectory(trajectory)
+    fig = _figure(7, 5)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    tt = np.linspace(tr.t[0], tr.t[-1], max(400, 10 * tr.n))
+    state = tr.sample(tt)
+    ax1.plot(tt, np.linalg.norm(state[:, 3:6], axis=1), color="k")
+    vmax = getattr(tr.model.vehicle, "speed_max", None)
+    if vmax:
+        ax1.axhline(vmax, color="r", ls="--", lw=1, label="limit")
+        ax1.legend(fontsize="small")
+    ax1.set_ylabel("speed, m/s")
+    u = tr.input_at(tt)
+    for i, nm in enumerate(tr.model.input_names):
+        ax2.plot(tt, u[:, i], label=nm, drawstyle="steps-post")
+    lo, hi = tr.model.input_bounds()
+    if tr.model.nu == 4:
+        ax2.axhline(float(hi[0]), color="r", ls="--", lw=1)
+        ax2.axhline(float(lo[0]), color="r", ls="--", lw=1)
+        ax2.set_ylabel("rotor thrust, N")
+    else:
+        ax2.set_ylabel("thrust acceleration, m/s²")
+    ax2.set_xlabel("time, s")
+    ax2.legend(fontsize="small", ncol=4)
+    return fig
+
+
+def plot_pareto(front: Any, *, ax: Any = None):
+    """Risk against flight time, coloured by energy, with the knee marked.
+
+    Parameters
+    ----------
+    front : ParetoFront, or a sequence of results with ``risk``, ``time`` and ``energy``
+        A front's ``knee()`` is marked when it has one.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    pts = list(getattr(front, "points", front))
+    t = np.array([p.time for p in pts], dtype=float)
+    r = np.array([p.risk for p in pts], dtype=float)
+    e = np.array([p.energy for p in pts], dtype=float)
+    if ax is None:
+        fig = _figure(6, 4.5)
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
+    order = np.argsort(t)
+    ax.plot(t[order], r[order], color="0.6", lw=1, zorder=1)
+    sc = ax.scatter(t, r, c=e, cmap="viridis", zorder=2)
+    fig.colorbar(sc, ax=ax, label="energy, J")
+    knee = getattr(front, "knee", None)
+    if callable(knee) and pts:
+        k = knee()
+        if k is not None:
+            ax.scatter([k.time], [k.risk], s=160, facecolors="none", edgecolors="r", lw=2,
+                       zorder=3, label="knee")
+            ax.legend(fontsize="small")
+    ax.set_xlabel("flight time, s")
+    ax.set_ylabel("exact risk")
+    ax.set_title("Pareto front: risk against time")
+    return fig
+
+
+def plot_fig11(first: Any, second: Any, zones: Any, *, labels: tuple[str, str] = (
+        "rectilinear", "curvilinear"), per: str = "distance"):
+    """The paper's Fig. 11 panels for two strategies side by side.
+
+    Rows: risk exposure (rate), cumulative risk, battery (%) over time; one column per strategy.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from .zones import as_zoneset
+
+    zs = as_zoneset(zones)
+    fig = _figure(10, 7)
+    axes = fig.subplots(3, 2, sharex="col")
+    for col, (obj, label) in enumerate(((first, labels[0]), (second, labels[1]))):
+        tr = _trajectory(obj)
+        tt, rate, cum = _risk_series(tr, zs, per)
+        bat = tr.battery()
+        axes[0, col].plot(tt, rate, color="tab:red")
+        axes[1, col].plot(tt, cum, color="tab:purple")
+        axes[2, col].plot(bat.t, bat.percent, color="tab:green")
+        axes[0, col].set_title(f"{label}: {tr.duration:.1f} s, risk {cum[-1]:.4g}, "
+                               f"battery {bat.final_percent:.2f} %", fontsize="small")
+        axes[2, col].set_xlabel("time, s")
+    axes[0, 0].set_ylabel("risk exposure (rate)")
+    axes[1, 0].set_ylabel("cumulative risk")
+    axes[2, 0].set_ylabel("battery, %")
+    return fig

@@ -1,0 +1,204 @@
+"""Exports: layouts of REFERENCE §5, round trips, geodesy against PROJ, atomic writes."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from riskopt import export as ex
+from riskopt.errors import ExportError, ValidationError
+from riskopt.exposure import path_exposure
+from riskopt.geo import enu_to_geodetic, geodetic_to_enu
+from riskopt.geometry import Arc, Path, Straight
+from riskopt.trajectory import Trajectory
+from riskopt.trajopt import PointMass, Quadrotor
+from riskopt.zones import CircleZone, ZoneSet
+
+ORIGIN = (45.4215, -75.6972, 70.0)
+
+
+@pytest.fixture(scope="module")
+def cruise():
+    """A point-mass trajectory at 2 m/s along x, at 30 m, through a zone."""
+    m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
+    t = np.linspace(0.0, 10.0, 51)
+    x = np.zeros((51, 6))
+    x[:, 0] = 2 * t
+    x[:, 2] = 30.0
+    x[:, 3] = 2.0
+    return Trajectory(t, x, np.tile([0.0, 0.0, 9.81], (50, 1)), m)
+
+
+@pytest.fixture(scope="module")
+def detour():
+    """A path round a zone of radius 19 m along a circle of radius 20 m (clearance 1 m)."""
+    zone = ZoneSet([CircleZone([50, 20], 19.0)])
+    path = Path([Straight([0, 0], [50, 0]), Arc([50, 20], 20.0, -math.pi / 2, math.pi),
+                 Straight([50, 40], [0, 40])])
+    return path, zone
+
+
+def test_enu_geodetic_matches_proj_to_a_centimetre_at_10_km():
+    import pyproj
+    lat0, lon0, h0 = ORIGIN
+    pipe = (f"+proj=pipeline +step +proj=cart +ellps=WGS84 +step +proj=topocentric "
+            f"+ellps=WGS84 +lat_0={lat0} +lon_0={lon0} +h_0={h0}")
+    tr = pyproj.Transformer.from_pipeline(pipe)
+    rng = np.random.default_rng(0)
+    enu = rng.uniform(-10_000, 10_000, (200, 3))
+    enu[:, 2] = rng.uniform(-50, 500, 200)
+    lla = enu_to_geodetic(enu, ORIGIN)
+    e, n, u = tr.transform(lla[:, 1], lla[:, 0], lla[:, 2])
+    err = np.linalg.norm(np.column_stack([e, n, u]) - enu, axis=1)
+    assert err.max() < 0.01
+    np.testing.assert_allclose(geodetic_to_enu(lla, ORIGIN), enu, atol=1e-6)
+
+
+def test_plan_layout(cruise, tmp_path):
+    rep = ex.export(cruise, tmp_path / "m.plan", origin=ORIGIN)
+    plan = ex.read_plan(rep.path)
+    assert (plan["fileType"], plan["version"], plan["groundStation"]) == ("Plan", 1,
+                                                                          "QGroundControl")
+    mission = plan["mission"]
+    assert (mission["version"], mission["firmwareType"], mission["vehicleType"],
+            mission["globalPlanAltitudeMode"]) == (2, 12, 2, 1)
+    assert mission["plannedHomePosition"] == list(ORIGIN)
+    assert plan["geoFence"] == {"version": 2, "circles": [], "polygons": []}
+    assert plan["rallyPoints"] == {"version": 2, "points": []}
+    cmds = [it["command"] for it in mission["items"]]
+    assert cmds[0] == 22 and cmds[-1] == 21 and 16 in cmds and 178 in cmds
+    for k, it in enumerate(mission["items"], start=1):
+        assert set(it) == {"type", "autoContinue", "command", "doJumpId", "frame", "params",
+                           "AMSLAltAboveTerrain", "Altitude", "AltitudeMode"}
+        assert it["doJumpId"] == k and len(it["params"]) == 7
+    speed = next(it for it in mission["items"] if it["command"] == 178)
+    assert speed["params"][1] == pytest.approx(2.0, rel=1e-6)
+    wp = [it for it in mission["items"] if it["command"] == 16][-1]
+    back = geodetic_to_enu(np.array([[wp["params"][4], wp["params"][5], ORIGIN[2] + 30.0]]),
+                           ORIGIN)
+    np.testing.assert_allclose(back[0], [20.0, 0.0, 30.0], atol=1e-3)
+
+
+def test_wpl_layout_and_zero_risk_waypoints(detour, tmp_path):
+    path, zone = detour
+    rep = ex.export(path, tmp_path / "m.waypoints", origin=ORIGIN, zones=zone, max_deviation=0.8)
+    lines = rep.path.read_text().splitlines()
+    assert lines[0] == "QGC WPL 110"
+    assert all(len(line.split("\t")) == 12 for line in lines[1:])
+    items = ex.read_wpl(rep.path)
+    assert items[0]["current"] == 1 and items[0]["frame"] == 0
+    nav = [it for it in items[1:] if it["command"] in (16, 22)]
+    enu = geodetic_to_enu(np.array([[it["lat"], it["lon"], ORIGIN[2]] for it in nav]), ORIGIN)
+    assert path_exposure(enu[:, 0:2], zone).total == 0.0
+    # within the stated deviation of the path: every dense point of the path near the polyline
+    dense = path.sample(0.01)
+    seg_a, seg_b = enu[:-1, 0:2], enu[1:, 0:2]
+    d = seg_b - seg_a
+    dist = []
+    for p in dense:
+        t = np.clip(np.einsum("ij,ij->i", p - seg_a, d) / np.einsum("ij,ij->i", d, d), 0, 1)
+        dist.append(np.min(np.linalg.norm(seg_a + t[:, None] * d - p, axis=1)))
+    assert max(dist) <= rep.max_deviation + 0.01
+
+
+def test_geojson(detour, tmp_path):
+    path, zone = detour
+    rep = ex.export(path, tmp_path / "m.geojson", origin=ORIGIN, zones=zone)
+    gj = json.loads(rep.path.read_text())
+    assert gj["type"] == "FeatureCollection"
+    line = gj["features"][0]["geometry"]
+    assert line["type"] == "LineString" and len(line["coordinates"][0]) == 3
+    lon, lat, _alt = line["coordinates"][0]
+    assert lat == pytest.approx(ORIGIN[0], abs=1e-6) and lon == pytest.approx(ORIGIN[1], abs=1e-6)
+    ring = np.array(gj["features"][1]["geometry"]["coordinates"][0])
+    assert np.array_equal(ring[0], ring[-1])
+    x, y = ring[:, 0], ring[:, 1]
+    assert 0.5 * np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]) > 0       # counter-clockwise
+    assert gj["features"][1]["properties"]["radius_m"] == 19.0
+
+
+def test_csv_json_round_trip_and_risk_columns(cruise, tmp_path):
+    zone = ZoneSet([CircleZone([10, 3], 5.0)])
+    rep = ex.export(cruise, tmp_path / "t.csv", zones=zone)
+    cols = ex.read_csv(rep.path)
+    np.testing.assert_array_equal(cols["t"], cruise.t)
+    np.testing.assert_array_equal(cols["x"], cruise.x[:, 0])
+    assert cols["cumulative_risk"][-1] == pytest.approx(cruise.exposure(zone).total, rel=1e-9)
+    assert np.all(np.diff(cols["cumulative_risk"]) >= -1e-12)
+    assert cols["cumulative_energy"][-1] == pytest.approx(cruise.energy(), rel=1e-9)
+    js = ex.read_json(ex.export(cruise, tmp_path / "t.json", zones=zone).path)
+    assert js["riskopt_version"] and js["units"]["power"] == "W"
+    np.testing.assert_array_equal(js["columns"]["power"], cols["power"])
+    assert js["metrics"]["risk"] == pytest.approx(cruise.exposure(zone).total)
+
+
+def test_crazyflie_matches_trajectory(cruise, tmp_path):
+    rep = ex.export(cruise, tmp_path / "t.crazyflie.csv")
+    header = rep.path.read_text().splitlines()[0].split(",")
+    assert len(header) == 33 and header[0] == "Duration" and header[1] == "x^0" and \
+        header[-1] == "yaw^7"
+    dur, coef = ex.read_crazyflie(rep.path)
+    assert len(dur) <= ex.CRAZYFLIE_MAX_PIECES and dur.sum() == pytest.approx(cruise.duration)
+    ts = np.linspace(0, cruise.duration, 301)
+    fit = ex._eval_pieces(dur, coef, ts, 0.0)[:, 0:3]
+    err = np.max(np.linalg.norm(fit - cruise.sample(ts)[:, 0:3], axis=1))
+    assert err <= rep.max_deviation + 1e-9 and err < 1e-6
+    with pytest.raises(ExportError, match="max_pieces"):
+        quad = _hover_then_move()
+        ex.export(quad, tmp_path / "q.crazyflie.csv", max_pieces=1, tolerance=1e-9)
+
+
+def _hover_then_move():
+    m = Quadrotor("crazyflie")
+    x0 = m.hover_state([0, 0, 1])
+    u = np.tile(m.hover_input(), (20, 1))
+    u[5:10, 0] *= 1.02
+    u[5:10, 3] *= 1.02
+    from riskopt.trajectory import simulate
+
+    t = np.linspace(0, 2, 21)
+    return simulate(m, x0, t, u)
+
+
+def test_px4_is_ned_and_consistent(cruise, tmp_path):
+    rep = ex.export(cruise, tmp_path / "t.px4.csv", dt=0.05)
+    cols = ex.read_px4(rep.path)
+    assert cols["timestamp"][1] - cols["timestamp"][0] == 50_000
+    np.testing.assert_allclose(cols["y"], 2 * cols["timestamp"] * 1e-6, atol=1e-9)  # east
+    np.testing.assert_allclose(cols["z"], -30.0)                                   # down
+    vel_fd = np.gradient(cols["y"], cols["timestamp"] * 1e-6)
+    np.testing.assert_allclose(vel_fd, cols["vy"], atol=1e-6)
+    assert np.all(np.isnan(cols["jerk_x"]))
+
+
+def test_time_formats_need_a_trajectory(detour, tmp_path):
+    path, _ = detour
+    with pytest.raises(ExportError, match="smooth it first"):
+        ex.export(path, tmp_path / "p.px4.csv")
+    with pytest.raises(ValidationError, match="origin is required"):
+        ex.export(path, tmp_path / "p.plan")
+    with pytest.raises(ValidationError, match="format must be given"):
+        ex.export(path, tmp_path / "p.xyz")
+
+
+def test_writes_are_atomic(detour, tmp_path, monkeypatch):
+    path, _ = detour
+    target = tmp_path / "keep.csv"
+    target.write_text("precious\n")
+
+    def boom(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", boom)
+    with pytest.raises(OSError, match="disk full"):
+        ex.export(path, target)
+    assert target.read_text() == "precious\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.csv"]
+    monkeypatch.undo()
+    with pytest.raises(ValidationError, match="already exists"):
+        ex.export(path, target, overwrite=False)
+    assert target.read_text() == "precious\n"
