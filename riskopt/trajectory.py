@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import Choice, as_float, positive
+from ._validation import Choice, nonnegative, positive
 from .errors import MetricError, RiskoptTypeError, UnknownNameError, ValidationError
 from .trajopt.models import Model, ModelKind, model_from_dict
 
@@ -317,7 +317,8 @@ class Trajectory:
     @property
     def max_tilt(self) -> float:
         """Largest tilt, rad: of the body z axis (quadrotor, at the nodes) or of the thrust
-        vector (point mass, at the input samples of :meth:`_input_samples`)."""
+        vector (point mass: at the input rows for ``zoh``, else at the nodes and 8 interior
+        points per interval)."""
         if self.model.kind is ModelKind.QUADROTOR:
             return float(np.max(_tilt(self.x[:, 6:10])))
         _, f = self._input_samples()
@@ -334,7 +335,11 @@ class Trajectory:
     @property
     def thrust_range(self) -> tuple[float, float]:
         """``(min, max)`` rotor thrust, N (for the point mass: the per-rotor equivalent
-        ``m |f| / 4``), over the input samples (exact for all three interpolation rules)."""
+        ``m |f| / 4``).
+
+        Exact for the quadrotor under every interpolation rule (input rows, nodes, and the
+        roots of the cubic pieces' derivatives); for the point mass under ``linear``/``cubic``
+        the nodes and 8 interior points per interval are sampled."""
         _, u = self._input_samples()
         if self.model.kind is ModelKind.QUADROTOR:
             return float(u.min()), float(u.max())
@@ -909,8 +914,9 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
     is a ``dynamics.<group>`` violation.
 
     **Limits** (from the vehicle), each reported once at its worst instance when exceeded by
-    more than ``limit_tol * max(1, |bound|)``: rotor thrusts (quadrotor) or thrust magnitude
-    and tilt (point mass) at the input samples (exact extrema for every interpolation rule);
+    more than ``limit_tol * max(1, |bound|)``: rotor thrusts (quadrotor; exact extrema under
+    every interpolation rule) or thrust magnitude and tilt (point mass; the input rows, or the
+    nodes and 8 interior points per interval);
     body rates, tilt and speed at the stored nodes and, when the dynamics agree, also at
     ``substeps`` simulated points inside each interval; the quaternion norm (``||q| - 1| <=
     quaternion_tol``) at the nodes; and, when given, the terrain rectangle (x, y) and the
@@ -957,7 +963,7 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
         raise RiskoptTypeError(f"trajectory must be a Trajectory, got "
                                f"{type(trajectory).__name__}")
     tol = positive(tol, "tol")
-    limit_tol = as_float(limit_tol, "limit_tol")
+    limit_tol = nonnegative(limit_tol, "limit_tol")
     quaternion_tol = positive(quaternion_tol, "quaternion_tol")
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 0:
         raise ValidationError("substeps", "must be an integer >= 0", substeps)

@@ -97,7 +97,7 @@ def test_zoh_round_trip_point_mass_meets_its_stated_bound():
 
 def test_zoh_round_trip_quadrotor_is_second_order():
     """Honest figure for the quadrotor under a hold: O(h²), amplified by the attitude
-    (5e-4 m at h = 0.01 s here), hence the cubic rule for flat trajectories."""
+    (7e-4 m at h = 0.01 s here), hence the cubic rule for flat trajectories."""
     model = Quadrotor("crazyflie")
     errors = []
     for h in (0.02, 0.01):

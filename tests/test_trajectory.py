@@ -153,7 +153,6 @@ def linear_closed_form(r, h):
 
 
 def test_exposure_of_a_straight_crossing_matches_the_closed_forms(pm):
-    pytest.importorskip("riskopt.exposure")
     from riskopt.zones import CircleZone, ZoneSet
 
     tr = straight_line(pm, start=(0.0, 0.0, 30.0), velocity=(2.0, 0.0, 0.5))
@@ -173,7 +172,6 @@ def test_exposure_of_a_straight_crossing_matches_the_closed_forms(pm):
 
 def test_exposure_of_a_curved_flight_within_its_stated_bound(pm):
     """Oracle: adaptive quadrature of the zone density along the Hermite position curve."""
-    pytest.importorskip("riskopt.exposure")
     from riskopt.zones import CircleZone, ZoneSet
 
     radius, w = 20.0, 0.4
@@ -200,7 +198,6 @@ def test_exposure_of_a_curved_flight_within_its_stated_bound(pm):
 
 
 def test_exposure_per_time_counts_hovering(pm):
-    pytest.importorskip("riskopt.exposure")
     from riskopt.zones import CircleZone, ZoneSet
 
     tr = hover(pm, duration=10.0, position=(1.0, 0.0, 20.0))

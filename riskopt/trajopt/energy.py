@@ -2,7 +2,7 @@ r"""Power, energy and battery models.
 
 Two independent pieces:
 
-**Momentum-theory rotor power** (REFERENCE §4).  The ideal (induced) power of a rotor of radius
+**Momentum-theory rotor power** (e.g. Leishman, *Principles of Helicopter Aerodynamics*).  The ideal (induced) power of a rotor of radius
 ``R`` producing thrust ``T`` in hover is ``P_i = T^{3/2} / sqrt(2 rho A)``, ``A = pi R²``.  The
 electrical power drawn is ``P_i / (FM * eta)`` with the rotor's figure of merit ``FM`` and the
 motor/ESC efficiency ``eta``; the vehicle adds a constant ``board_power`` (avionics, computer).
@@ -17,8 +17,8 @@ differs from ``T^{3/2}`` by a relative ``0.75 eps²/T²`` (for the default ``eps
 accepts numpy arrays *and* CasADi ``SX``/``MX`` symbols, without importing CasADi unless it is
 given one.
 
-**The SwarmLab battery** (REFERENCE §2; lis-epfl/swarmlab ``Drone.update_battery`` and
-``param_battery.m``), stepped with a fixed time step ``dt`` (SwarmLab's is 0.01 s):
+**The SwarmLab battery** (Soria, Schiano, Floreano, IROS 2020; lis-epfl/swarmlab
+``Drone.update_battery`` and ``param_battery.m``), stepped with a fixed time step ``dt`` (SwarmLab's is 0.01 s):
 
 1. ``i_k = P_k / V_{k}`` (current from the total electrical power and the last voltage);
 2. ``i_f = mean`` of the last ``current_window`` (5) currents; the window starts filled with

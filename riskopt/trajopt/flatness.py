@@ -31,9 +31,9 @@ inputs reproduce the smooth flat inputs depends on the interpolation rule, with 
 - ``"zoh"``: each interval holds the *mean* of the flat input over it (3-point Gauss-Legendre
   when the position is a callable).  Mean-holding keeps the velocity exact to ``O(h³)`` per
   interval but leaves a position error per interval of ``h³ u'/12``, which accumulates to about
-  ``h² |u(T) - u(0)| / 12`` (point mass), ``O(h²)`` in any case.  For the quadrotor the attitude
-  error is amplified by gravity (``~ g t²``): hold intervals must be much finer (or use
-  ``"cubic"``).
+  ``h² max_t |u(t) - u(0)| / 12`` for the point mass (measured at 0.8-0.9 of it, with drag),
+  ``O(h²)`` in any case.  For the quadrotor the attitude error is amplified by gravity
+  (``~ g t²``): hold intervals must be much finer (or use ``"cubic"``).
 
 Examples
 --------

@@ -17,7 +17,7 @@ Conventions (shared by both models and tested in ``tests/test_vehicles.py``)
   ``(+d, +d)``, 1 front-right ``(+d, -d)``, 2 rear-right ``(-d, -d)``, 3 rear-left ``(-d, +d)``.
   Rotors 0 and 2 spin clockwise seen from above, 1 and 3 counter-clockwise, so their reaction
   torques on the body are ``+c_tau T`` and ``-c_tau T`` about ``z_b``.
-- Torque (REFERENCE §3, with ``l`` the moment arm ``d``):
+- Torque (X frame as in Foehn et al., Science Robotics 2021, with the moment arm ``d``):
   ``tau = [d (T0 - T1 - T2 + T3), d (-T0 - T1 + T2 + T3), c_tau (T0 - T1 + T2 - T3)]``.
   So raising the left rotors (0, 3) rolls the vehicle right-hand about ``x_b`` (it banks and
   accelerates towards ``-y``); raising the front rotors pitches it nose-up (towards ``-x``);
@@ -326,7 +326,7 @@ def _compiled(model: Model):
 class Quadrotor(Model):
     r"""Rigid-body quadrotor: ``x = [p, v, q, omega]`` (13), ``u`` = four rotor thrusts (N).
 
-    Dynamics (REFERENCE §3, conventions in the module docstring)::
+    Dynamics (Foehn et al., Science Robotics 2021; conventions in the module docstring)::
 
         p'     = v
         v'     = R(q) [0, 0, (T0 + T1 + T2 + T3) / m] - [0, 0, g] - c_d v

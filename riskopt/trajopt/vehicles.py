@@ -7,7 +7,7 @@ rotor thrusts) and ``PointMass(vehicle)`` (mass-normalised thrust vector), or eq
 
 Presets
 -------
-Values from REFERENCE §2-§4 with their sources; the rest are riskopt's documented choices.
+Published values with their sources; the rest are riskopt's documented choices.
 
 ================  ============================  ======================  =========================
 field             ``rpg-quad``                  ``crazyflie``           ``swarmlab-quad``
@@ -41,8 +41,8 @@ coefficient Ax = 0.25 kg/s, the yaw coefficient CD = 1.14e-7 N m s² over C_prop
   is a moderate rotor drag.  15 m/s and a 5-inch propeller suit a 0.85 kg, 0.15 m-arm racer; the
   5 W board covers a flight controller and a small companion computer.
 - crazyflie: body-rate limits well inside the gyro range, 40° tilt as SwarmLab's; FM x eta is
-  calibrated so that hover draws about 8.6 W, i.e. 6.5 min on 0.925 Wh (REFERENCE §4: the
-  Crazyflie 2.x flies 6-7 min on 250 mAh, 3.7 V).
+  calibrated so that hover draws about 8.6 W, i.e. 6.5 min on 0.925 Wh (the Crazyflie 2.x
+  flies 6-7 min on its 250 mAh, 3.7 V battery).
 - swarmlab-quad: R = 0.1 m (an 8-inch propeller fits the 0.225 m arm, and matches SwarmLab's
   propeller inertia 3.357e-5 kg m² for a 10 g blade); FM x eta is calibrated so that the
   momentum-theory hover power matches SwarmLab's rpm-power fit at hover (14.0 W) within 0.5 %.
@@ -390,7 +390,7 @@ def vehicle(name_or_mapping: Any = "rpg-quad") -> Vehicle:
 
     Parameters
     ----------
-    name_or_mapping : str, Mapping or Vehicle
+    name_or_mapping : str, Mapping or Vehicle, default ``"rpg-quad"``
         A preset name (case-insensitive, ``_`` or ``-``); a mapping of :class:`Vehicle` field
         names, optionally with ``preset`` (start from that preset and override); or a Vehicle
         (returned as is).
