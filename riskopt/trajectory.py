@@ -378,9 +378,28 @@ class Trajectory:
         return ts, self.input_at(ts)
 
     # -- exposure ---------------------------------------------------------------------------
+    def dense_positions(self, max_deviation: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
+        """Times (m,) and positions (m, 3) whose polyline stays within ``max_deviation`` (m)
+        of the position curve (cubic Hermite through the nodes) in x and y.
+
+        Each interval is cut into ``ceil(h sqrt(M / (8 delta)))`` equal steps, ``M`` bounding
+        ``|p''|`` on it (``p''`` is linear on a cubic piece: its larger end value); the node
+        times are always included.  The bound also counts acceleration along the path (a
+        straight flight that speeds up is refined too), which keeps the per-segment mean
+        speeds of per-time exposure accurate.
+
+        Examples
+        --------
+        >>> from riskopt.trajopt import PointMass
+        >>> m = PointMass()
+        >>> x = [[0, 0, 5, 0, 0, 0], [10, 0, 5, 0, 0, 0]]       # rest to rest: curved in time
+        >>> times, pts = Trajectory([0.0, 4.0], x, [[0, 0, 9.81]], m).dense_positions(0.01)
+        >>> len(times), pts[-1].tolist()
+        (29, [10.0, 0.0, 5.0])
+        """
+        return self._dense_positions(positive(max_deviation, "max_deviation"))
+
     def _dense_positions(self, max_deviation: float) -> tuple[np.ndarray, np.ndarray]:
-        """Times (m,) and positions (m, 3) whose polyline stays within ``max_deviation`` (m) of
-        the Hermite position curve in x, y."""
         a0, a1 = self._hermite_derivs()
         h = np.diff(self.t)
         bound = np.sqrt(np.sum(np.maximum(np.abs(a0[:, :2]), np.abs(a1[:, :2])) ** 2, axis=1))
