@@ -25,6 +25,7 @@ from .errors import (
     UnknownNameError,
     ValidationError,
 )
+from .exports import ExportFormat, ExportReport, export
 from .exposure import (
     ExposureReport,
     Metric,
@@ -37,6 +38,26 @@ from .exposure import (
 )
 from .geometry import Arc, Path, Rectangle, Straight
 from .problem import FreeSide, Objective, Origin, Problem, load_problem
+from .trajectory import (
+    FeasibilityReport,
+    Interpolation,
+    Trajectory,
+    Violation,
+    simulate,
+    verify,
+)
+from .trajopt import (
+    Battery,
+    FlatState,
+    PointMass,
+    Quadrotor,
+    Vehicle,
+    flat_state,
+    flat_trajectory,
+    make_model,
+    preset_names,
+    vehicle,
+)
 from .zones import CircleZone, PolygonZone, Profile, ZoneSet
 
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())
@@ -54,4 +75,10 @@ __all__ = [
     "quadratic_integral", "path_exposure",
     # problems
     "Problem", "FreeSide", "Objective", "Origin", "load_problem",
+    # vehicles, models, trajectories
+    "Vehicle", "vehicle", "preset_names", "Quadrotor", "PointMass", "make_model", "Battery",
+    "FlatState", "flat_state", "flat_trajectory", "Trajectory", "Interpolation", "verify",
+    "simulate", "FeasibilityReport", "Violation",
+    # exports
+    "export", "ExportFormat", "ExportReport",
 ]

@@ -166,7 +166,7 @@ def plot_terrain(problem_or_zones: Any, paths: Any = None, *, terrain: Any = Non
 
 
 def _risk_series(traj: Any, zones: Any, per: str, n: int = 600):
-    from .export import _cumulative_risk
+    from .exports import _cumulative_risk
 
     tt = np.linspace(traj.t[0], traj.t[-1], n)
     state = traj.sample(tt)

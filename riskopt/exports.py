@@ -202,7 +202,7 @@ def _cumulative_risk(traj: Any, times: np.ndarray, zones: Any, per: str) -> np.n
     from .exposure import path_exposure
 
     try:
-        dense_t, dense_p = traj._dense_positions(0.01)
+        dense_t, dense_p = traj.dense_positions(0.01)
     except AttributeError:  # pragma: no cover - older Trajectory
         dense_t = np.linspace(traj.t[0], traj.t[-1], 20 * len(traj.t))
         dense_p = traj.sample(dense_t)[:, 0:3]
@@ -249,7 +249,7 @@ def _path_points(path: Any, altitude: float, max_deviation: float) -> np.ndarray
 
 def _trajectory_points(traj: Any, max_deviation: float) -> tuple[np.ndarray, np.ndarray]:
     try:
-        return traj._dense_positions(max_deviation)
+        return traj.dense_positions(max_deviation)
     except AttributeError:  # pragma: no cover
         tt = np.linspace(traj.t[0], traj.t[-1], 50 * len(traj.t))
         return tt, traj.sample(tt)[:, 0:3]

@@ -9,7 +9,7 @@ import os
 import numpy as np
 import pytest
 
-from riskopt import export as ex
+from riskopt import exports as ex
 from riskopt.errors import ExportError, ValidationError
 from riskopt.exposure import path_exposure
 from riskopt.geo import enu_to_geodetic, geodetic_to_enu

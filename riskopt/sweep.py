@@ -1,0 +1,389 @@
+"""Pareto sweeps of exact risk against flight time, on one machine or a Dask cluster.
+
+:func:`sweep` solves the planning problem for a log-spaced grid of risk weights (time weight 1,
+the weighted-sum form) and then, to find the points a weighted sum cannot reach on a non-convex
+front, for a set of risk budgets (the epsilon-constraint form: minimise time subject to the
+risk <= budget).  Every solution is re-evaluated exactly (its trajectory's exact risk, time and
+energy); a non-dominated filter on (time, risk) gives the front.
+
+Execution: one :class:`~riskopt.plan.Planner` is built and re-solved along the weights with
+warm starts (no rebuilds).  With an ``executor`` (any :class:`concurrent.futures.Executor`,
+``workers=N`` for a process pool, or a ``dask.distributed.Client``) the weights are split into
+contiguous chunks, each solved by its own Planner warm-starting along its chunk; results are
+the same within solver tolerance.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import logging
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+
+from ._io import atomic_write
+from .errors import RiskoptTypeError, ValidationError
+
+__all__ = ["ParetoFront", "sweep", "default_risk_weights", "non_dominated"]
+
+log = logging.getLogger(__name__)
+
+
+def non_dominated(times: Sequence[float], risks: Sequence[float], *, rtol: float = 1e-6
+                  ) -> np.ndarray:
+    """Indices of the points not dominated in (time, risk) (both minimised), sorted by time.
+
+    A point is dominated when another is no worse in both and better in one (beyond ``rtol``
+    relative, so that solver noise does not remove points).
+
+    Examples
+    --------
+    >>> non_dominated([1, 2, 3, 2.5], [5, 3, 1, 4]).tolist()
+    [0, 1, 2]
+    """
+    t = np.asarray(times, dtype=float)
+    r = np.asarray(risks, dtype=float)
+    order = np.lexsort((r, t))
+    keep: list[int] = []
+    best = math.inf
+    for i in order:
+        tol = rtol * max(1.0, abs(best)) if math.isfinite(best) else 0.0
+        if r[i] < best - tol:
+            keep.append(int(i))
+            best = r[i]
+    return np.array(keep, dtype=int)
+
+
+@dataclass(frozen=True)
+class ParetoFront:
+    """A risk/time Pareto front.
+
+    Attributes
+    ----------
+    points : tuple of PlanResult
+        The non-dominated solutions, sorted by time (each with exact ``risk``, ``time``,
+        ``energy``).
+    all : tuple of PlanResult
+        Every solution computed (weighted sums and budgets), in the order solved.
+    weights : tuple of float
+        Risk weight of each entry of ``all`` (NaN for a budget solve).
+    budgets : tuple of float
+        Risk budget of each entry of ``all`` (NaN for a weighted-sum solve).
+    problem : str
+        The problem's name.
+    stats : dict
+        Timing and counts.
+    """
+
+    points: tuple
+    all: tuple
+    weights: tuple
+    budgets: tuple
+    problem: str = ""
+    stats: dict = field(default_factory=dict)
+
+    def knee(self) -> Any:
+        """The point of best trade-off: farthest from the chord joining the front's ends.
+
+        Time and risk are first scaled to [0, 1] over the front; the knee maximises the
+        distance to the straight line between the fastest and the safest point (the
+        "maximum distance to chord" rule).  With fewer than three points, the first.
+        """
+        pts = self.points
+        if not pts:
+            return None
+        if len(pts) < 3:
+            return pts[0]
+        t = np.array([p.time for p in pts], dtype=float)
+        r = np.array([p.risk for p in pts], dtype=float)
+        tn = (t - t.min()) / max(t.max() - t.min(), 1e-300)
+        rn = (r - r.min()) / max(r.max() - r.min(), 1e-300)
+        a = np.array([tn[0], rn[0]])
+        b = np.array([tn[-1], rn[-1]])
+        d = b - a
+        dist = np.abs(d[0] * (rn - a[1]) - d[1] * (tn - a[0])) / max(np.hypot(*d), 1e-300)
+        return pts[int(np.argmax(dist))]
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One mapping per solution (front membership marked)."""
+        front_ids = {id(p) for p in self.points}
+        knee = self.knee()
+        out = []
+        for p, w, b in zip(self.all, self.weights, self.budgets):
+            st = getattr(p, "status", "")
+            out.append({"risk_weight": w, "risk_budget": b, "time": float(p.time),
+                        "risk": float(p.risk), "energy": float(p.energy),
+                        "length": float(getattr(p, "length", math.nan)),
+                        "objective": float(getattr(p, "objective", math.nan)),
+                        "status": getattr(st, "value", str(st)),
+                        "seed": str(getattr(p, "seed", "")),
+                        "on_front": id(p) in front_ids, "knee": p is knee})
+        return out
+
+    def to_csv(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:
+        """Write every solution as CSV (atomically)."""
+        rows = self.rows()
+        buf = io.StringIO()
+        names = list(rows[0]) if rows else ["risk_weight", "risk_budget", "time", "risk"]
+        w = csv.DictWriter(buf, fieldnames=names, lineterminator="\n")
+        w.writeheader()
+        for r in rows:
+            w.writerow(r)
+        return atomic_write(file, buf.getvalue(), overwrite=overwrite)
+
+    def to_json(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:
+        """Write the front, every solution and the knee as JSON (atomically)."""
+        from . import __version__
+
+        rows = self.rows()
+        clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                  for k, v in r.items()} for r in rows]
+        data = {"problem": self.problem, "riskopt_version": __version__,
+                "units": {"time": "s", "risk": "exact exposure (linear density)",
+                          "energy": "J", "length": "m"},
+                "knee_method": "maximum distance to the chord between the front's ends, on "
+                               "time and risk scaled to [0, 1]",
+                "solutions": clean, "stats": self.stats}
+        return atomic_write(file, json.dumps(data, indent=2) + "\n", overwrite=overwrite)
+
+    def plot(self):
+        """:func:`riskopt.plot.plot_pareto` of this front."""
+        from .plot import plot_pareto
+
+        return plot_pareto(self)
+
+
+def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarray:
+    """``n`` risk weights: 0, then log-spaced around the straight line's break-even weight.
+
+    The break-even weight ``w0 = T0 / R0`` makes risk and time terms equal on the straight
+    start-to-goal line flown at the vehicle's cruise speed (``T0`` its time, ``R0`` its exact
+    linear exposure); the grid spans ``w0 / sqrt(span)`` to ``w0 sqrt(span)``.
+
+    Examples
+    --------
+    >>> from riskopt import load_problem
+    >>> w = default_risk_weights(load_problem("problems/paper-fig10-overlap.yaml"), 5)
+    >>> len(w), float(w[0])
+    (5, 0.0)
+    """
+    from .exposure import path_exposure
+    from .geometry import Straight
+
+    if n < 2:
+        raise ValidationError("n", "must be >= 2", n)
+    s, g = problem.endpoints()
+    line = Straight(s, g)
+    r0 = path_exposure(line, problem.zones).total
+    speed = 5.0
+    t0 = max(line.length, 1e-9) / speed
+    w0 = t0 / r0 if r0 > 0 else 1.0
+    return np.concatenate([[0.0], w0 * np.logspace(-0.5 * math.log10(span),
+                                                   0.5 * math.log10(span), n - 1)])
+
+
+def _make_planner(problem_data: dict, model: str, nodes: Any, planner_options: dict):
+    from .plan import Planner
+    from .problem import problem_from_dict
+
+    prob = problem_from_dict(problem_data)
+    return Planner(prob, model=model, nodes=nodes, **planner_options)
+
+
+def _solve_chunk(problem_data: dict, model: str, nodes: Any, weights: list[float],
+                 budgets: list[float], per: Any, warm_start: bool, planner_options: dict,
+                 time_weight: float, energy_weight: float) -> list:
+    """Solve a chunk of weights (then budgets) with one Planner, warm-starting along it."""
+    planner = _make_planner(problem_data, model, nodes, planner_options)
+    out = []
+    prev = None
+    for w in weights:
+        res = planner.solve(weights={"risk": w, "time": time_weight, "energy": energy_weight},
+                            per=per, warm_start=prev if warm_start else None)
+        out.append(res)
+        prev = res
+    for b in budgets:
+        res = planner.solve(weights={"risk": 0.0, "time": time_weight, "energy": energy_weight},
+                            per=per, risk_budget=b, warm_start=prev if warm_start else None)
+        out.append(res)
+        prev = res
+    return out
+
+
+def _chunks(values: Sequence[float], k: int) -> list[list[float]]:
+    k = max(1, min(k, len(values)))
+    bounds = np.linspace(0, len(values), k + 1).round().astype(int)
+    return [list(values[bounds[i]:bounds[i + 1]]) for i in range(k) if bounds[i + 1] > bounds[i]]
+
+
+def _auto_budgets(results: list, n: int) -> list[float]:
+    """Budgets in the largest risk gaps of the weighted-sum front."""
+    if n <= 0 or len(results) < 2:
+        return []
+    t = [r.time for r in results]
+    rk = [r.risk for r in results]
+    idx = non_dominated(t, rk)
+    risks = sorted({float(rk[i]) for i in idx}, reverse=True)
+    if len(risks) < 2:
+        return []
+    gaps = sorted(((risks[i] - risks[i + 1], i) for i in range(len(risks) - 1)), reverse=True)
+    out = []
+    for _, i in gaps[:n]:
+        out.append(0.5 * (risks[i] + risks[i + 1]))
+    return sorted(out, reverse=True)
+
+
+def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = None,
+          risk_budgets: Sequence[float] | str | None = "auto", n_budgets: int | None = None,
+          model: str = "pointmass", nodes: int | None = None, per: Any = None,
+          executor: Any = None, workers: int | None = None, warm_start: bool = True,
+          progress: Callable[[int, int], None] | None = None, time_weight: float = 1.0,
+          energy_weight: float = 0.0, planner_options: dict | None = None) -> ParetoFront:
+    """Sweep risk against flight time and return the Pareto front.
+
+    Parameters
+    ----------
+    problem : Problem
+    n : int, keyword-only
+        Number of weighted-sum solves (ignored when ``risk_weights`` is given).
+    risk_weights : sequence of float, optional
+        Default :func:`default_risk_weights`.
+    risk_budgets : sequence of float, "auto" or None
+        Epsilon-constraint solves (minimise time subject to risk <= budget).  ``"auto"`` puts
+        ``n_budgets`` (default ``max(2, n // 4)``) budgets in the largest risk gaps of the
+        weighted-sum front; ``None`` skips them.
+    model : {"pointmass", "quadrotor"}
+    nodes : int, optional
+        Shooting nodes (the Planner's default otherwise).
+    per : {"distance", "time"}, optional
+        Default: the problem's objective.
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+    workers : int, optional
+        Make a process pool of this size (ignored when ``executor`` is given).
+    warm_start : bool
+        Warm-start each solve from the previous one in its chunk.
+    progress : callable (done, total), optional
+    time_weight, energy_weight : float
+        The other weights of the objective.
+    planner_options : dict, optional
+        Passed to :class:`~riskopt.plan.Planner`.
+
+    Returns
+    -------
+    ParetoFront
+    """
+    import time as _time
+
+    t_start = _time.perf_counter()
+    if n_budgets is None:
+        n_budgets = max(2, n // 4)
+    weights = list(default_risk_weights(problem, n) if risk_weights is None else risk_weights)
+    if not weights:
+        raise ValidationError("risk_weights", "must not be empty", weights)
+    if any((not math.isfinite(w)) or w < 0 for w in weights):
+        raise ValidationError("risk_weights", "must be finite and >= 0", weights)
+    weights = sorted(weights)
+    data = problem.to_dict()
+    opts = dict(planner_options or {})
+    own_pool = None
+    if executor is None and workers:
+        from concurrent.futures import ProcessPoolExecutor
+
+        own_pool = executor = ProcessPoolExecutor(max_workers=int(workers))
+    try:
+        results: list = []
+        total = len(weights) + (n_budgets if risk_budgets == "auto" else
+                                len(risk_budgets or []))
+        if executor is None:
+            planner = _make_planner(data, model, nodes, opts)
+            prev = None
+            for i, w in enumerate(weights):
+                res = planner.solve(weights={"risk": w, "time": time_weight,
+                                             "energy": energy_weight},
+                                    per=per, warm_start=prev if warm_start else None)
+                results.append(res)
+                prev = res
+                if progress:
+                    progress(i + 1, total)
+        else:
+            if not hasattr(executor, "submit"):
+                raise RiskoptTypeError("executor must have a submit() method (a "
+                                       "concurrent.futures.Executor or a dask Client), got "
+                                       f"{type(executor).__name__}")
+            k = _executor_width(executor)
+            futures = [executor.submit(_solve_chunk, data, model, nodes, chunk, [], per,
+                                       warm_start, opts, time_weight, energy_weight)
+                       for chunk in _chunks(weights, k)]
+            for fut in futures:
+                results.extend(fut.result())
+                if progress:
+                    progress(len(results), total)
+        if risk_budgets == "auto":
+            budgets = _auto_budgets(results, n_budgets)
+        else:
+            budgets = [float(b) for b in (risk_budgets or [])]
+            if any((not math.isfinite(b)) or b < 0 for b in budgets):
+                raise ValidationError("risk_budgets", "must be finite and >= 0", budgets)
+        budget_results: list = []
+        if budgets:
+            if executor is None:
+                for j, b in enumerate(budgets):
+                    res = planner.solve(weights={"risk": 0.0, "time": time_weight,
+                                                 "energy": energy_weight}, per=per,
+                                        risk_budget=b, warm_start=_closest(results, b)
+                                        if warm_start else None)
+                    budget_results.append(res)
+                    if progress:
+                        progress(len(weights) + j + 1, total)
+            else:
+                futures = [executor.submit(_solve_chunk, data, model, nodes, [], chunk, per,
+                                           warm_start, opts, time_weight, energy_weight)
+                           for chunk in _chunks(budgets, _executor_width(executor))]
+                for fut in futures:
+                    budget_results.extend(fut.result())
+    finally:
+        if own_pool is not None:
+            own_pool.shutdown()
+    every = results + budget_results
+    w_all = tuple(float(w) for w in weights) + (math.nan,) * len(budget_results)
+    b_all = (math.nan,) * len(results) + tuple(float(b) for b in budgets)
+    usable = [i for i, r in enumerate(every) if _usable(r)]
+    idx = non_dominated([every[i].time for i in usable], [every[i].risk for i in usable])
+    front = tuple(every[usable[i]] for i in idx)
+    stats = {"solves": len(every), "front_points": len(front),
+             "seconds": _time.perf_counter() - t_start,
+             "executor": type(executor).__name__ if executor is not None else None}
+    return ParetoFront(front, tuple(every), w_all, b_all, problem.name, stats)
+
+
+def _usable(res: Any) -> bool:
+    st = getattr(getattr(res, "status", None), "value", str(getattr(res, "status", "")))
+    return res is not None and st.lower() != "failed" and math.isfinite(float(res.risk)) and \
+        math.isfinite(float(res.time))
+
+
+def _closest(results: list, budget: float) -> Any:
+    """The weighted-sum solution whose risk is closest to the budget from below."""
+    below = [r for r in results if r.risk <= budget]
+    pool = below or results
+    return min(pool, key=lambda r: abs(r.risk - budget)) if pool else None
+
+
+def _executor_width(executor: Any) -> int:
+    for attr in ("_max_workers", "max_workers"):
+        v = getattr(executor, attr, None)
+        if isinstance(v, int) and v > 0:
+            return v
+    ncores = getattr(executor, "ncores", None)  # dask Client
+    if callable(ncores):
+        try:
+            return max(1, len(ncores()))
+        except Exception:
+            pass
+    return 2
