@@ -85,13 +85,16 @@ answer if the budget runs out.
 
 Ties
 ----
-Two exposures within ``1e-12 * max(1, exposure)`` of each other are treated as equal.  Among equal
-optima the answer is the one closest to the middle of the terrain: the offset or exit height
-closest to ``(y_min + y_max) / 2``; for :func:`best_crossing` the ``(y_in, y_out)`` closest (in
-the Euclidean sense) to ``(y_mid, y_mid)``; remaining ties go to the lower value.  Zero-risk gaps
-of the one-dimensional problems are handled exactly; otherwise the search keeps refining cells
-that could hold a closer tie down to a resolution of ``1e-9`` of the terrain's height (``1e-7``
-in 2-D).
+Two exposures within ``1e-12 * max(1, exposure)`` of each other (rounding) are equal.  Among
+equal optima the answer is the one closest to the middle of the terrain: the offset or exit
+height closest to ``y_mid = (y_min + y_max) / 2``; for :func:`best_crossing` the
+``(y_in, y_out)`` closest (in the Euclidean sense) to ``(y_mid, y_mid)`` (for the
+``n_directions`` scheme: in each direction, the line whose middle is closest to ``y_mid``);
+remaining ties go to the lower value.  Zero-risk gaps of the one-dimensional problems are handled
+exactly (up to a rounding margin of ``1e-13`` of the coordinates, so that the chosen line is
+outside every zone in floating point too).  Otherwise the search keeps refining every cell that
+could hold an equal exposure closer to the middle, down to a resolution of ``1e-9`` of the
+terrain's height (``1e-7`` in 2-D), so mirror-image optima are resolved by the rule.
 
 Polygon zones are not supported here (``segment`` is Lemma 1's circular-segment area); a zone set
 with polygons raises :class:`~riskopt.errors.MetricError`.
@@ -131,6 +134,7 @@ _METRIC_CODES = {Metric.SEGMENT: _SEG, Metric.LINEAR: _LIN, Metric.CHORD: _CHO,
 _TIE = 1e-12           # relative tie tolerance between exposures
 _ROUND = 1e-12         # relative allowance for rounding in the bounds
 _MAX_ROUNDS = 400
+_MAX_PAIRS = 40_000_000  # (cell, zone) pairs per round: a memory guard (stops with GAP_LIMIT)
 
 
 class RectilinearStatus(Choice):
@@ -676,15 +680,16 @@ class _Outcome:
 class _Incumbent:
     """Best point so far, with the tie rule (closest to ``mid``, then lowest)."""
 
-    def __init__(self, mid: np.ndarray):
+    def __init__(self, mid: np.ndarray, tol: float):
         self.mid = np.asarray(mid, dtype=float)
+        self.tie_rel = min(_TIE, 0.25 * tol)
         self.param: np.ndarray | None = None
         self.value = math.inf
         self.best = math.inf   # smallest exposure seen (for pruning)
         self.dist = math.inf
 
     def tie(self) -> float:
-        return _TIE * max(1.0, self.best)
+        return self.tie_rel * max(1.0, self.best)
 
     def offer(self, params: np.ndarray, values: np.ndarray) -> None:
         """Consider the points ``params`` (shape (n, dim)) with exposures ``values`` (n,)."""
@@ -729,7 +734,7 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int,
           seeds: list[float] = ()) -> _Outcome:
     """Certified minimum of the exposure over the parameter interval [lo, hi]."""
     sh_lo, sh_hi = fam.lo_sh, fam.hi_sh
-    inc = _Incumbent(np.array([mid]))
+    inc = _Incumbent(np.array([mid]), tol)
     nz = len(sh_lo)
     res = 1e-9 * max(hi - lo, 1e-300)
     # initial cells: about four per mean shadow width, between 16 and 4096
@@ -803,7 +808,8 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int,
         alive = keep | tie_keep
         if np.any(~alive):
             lb_done = min(lb_done, float(lb[~alive].min()))
-        if not np.any(alive) or evaluations >= max_evals:
+        if (not np.any(alive) or evaluations >= max_evals
+                or 2 * np.count_nonzero(alive[pc]) > _MAX_PAIRS):
             if np.any(alive):
                 lb_done = min(lb_done, float(lb[alive].min()))
             else:
@@ -857,7 +863,7 @@ def _bb2d(fam: _Crossing, lo: float, hi: float, *, tol: float, mid: float, max_e
           seeds: list[tuple[float, float]], init: int = 16) -> _Outcome:
     """Certified minimum over the box [lo, hi]² of (y_in, y_out)."""
     t = fam.t
-    inc = _Incumbent(np.array([mid, mid]))
+    inc = _Incumbent(np.array([mid, mid]), tol)
     res = 1e-7 * max(hi - lo, 1e-300)
     if seeds:
         sp = np.array(seeds, dtype=float)
@@ -910,7 +916,8 @@ def _bb2d(fam: _Crossing, lo: float, hi: float, *, tol: float, mid: float, max_e
         alive = keep | tie_keep
         if np.any(~alive):
             lb_done = min(lb_done, float(lb[~alive].min()))
-        if not np.any(alive) or evaluations >= max_evals:
+        if (not np.any(alive) or evaluations >= max_evals
+                or 4 * np.count_nonzero(alive[pb]) > _MAX_PAIRS):
             if np.any(alive):
                 lb_done = min(lb_done, float(lb[alive].min()))
             else:
@@ -1457,7 +1464,7 @@ def _directions(terms: _Terms, box: Rectangle, n: int, tol: float, budget: int) 
     width, height = box.width, box.height
     theta_max = math.atan2(height, width)
     mid = 0.5 * (box.y_min + box.y_max)
-    inc = _Incumbent(np.array([mid, mid]))
+    inc = _Incumbent(np.array([mid, mid]), tol)
     lower = math.inf
     evaluations = 0
     complete = True
