@@ -1,0 +1,316 @@
+"""Run any strategy on a problem and fly it: one entry point for the CLI, the demo and the study.
+
+Strategies (:class:`Strategy`, accepting their string names):
+
+============  ===================================================================================
+straight      the straight line from start to goal (the companion code's "rectilinear" run)
+rectilinear   the paper's best rectilinear crossing: Theorem 4 (:func:`best_ray`) from a fixed
+              start to the side ``x = x_max`` (the flight ends where the best ray leaves the
+              terrain, the goal being free on that side); Corollary 3 (:func:`best_crossing`)
+              when the start is free too
+paper         Algorithm 2 as written (:func:`bug_path`, ``mode="paper"``)
+boundary      zero-risk boundary following (:func:`bug_path`, ``mode="boundary"``)
+safest        the shortest zero-risk path (:func:`safest_path`)
+nlp           the CasADi NLP trading risk against time and energy (:func:`riskopt.plan`)
+============  ===================================================================================
+
+Geometric strategies are flown by the same vehicle: planned with a clearance ``c`` from the
+zones, then smoothed (:func:`riskopt.smooth`) at the same cruise speed with a corridor of ``c``,
+so a zero-risk path stays zero-risk.  Every metric is measured on the flown trajectory, exactly.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ._validation import Choice, nonnegative, positive
+from .errors import ValidationError
+from .geometry import Path, Straight
+from .problem import Problem
+
+__all__ = ["Strategy", "StrategyResult", "plan_path", "fly", "run_strategy", "companion_risk",
+           "GEOMETRIC", "default_clearance"]
+
+log = logging.getLogger(__name__)
+
+
+class Strategy(Choice):
+    """The strategies riskopt can run (accepts the string names)."""
+
+    STRAIGHT = "straight"
+    RECTILINEAR = "rectilinear"
+    PAPER = "paper"
+    BOUNDARY = "boundary"
+    SAFEST = "safest"
+    NLP = "nlp"
+
+
+GEOMETRIC = (Strategy.STRAIGHT, Strategy.RECTILINEAR, Strategy.PAPER, Strategy.BOUNDARY,
+             Strategy.SAFEST)
+
+
+@dataclass(frozen=True)
+class StrategyResult:
+    """A strategy's path, its flown trajectory and the exact metrics of the flight.
+
+    Attributes
+    ----------
+    strategy : Strategy
+    path : Path or None
+        The geometric path (None for the NLP, whose answer is a trajectory).
+    trajectory : Trajectory or None
+        The flown trajectory (None when smoothing was not asked for).
+    status : str
+        The planner's and the smoother's statuses.
+    risk : float
+        Exact exposure of the flown trajectory (linear density, per the problem's ``per``); of
+        the path when nothing was flown.
+    path_risk : float
+        Exact exposure of the geometric path itself (linear density, per distance).
+    segment : float
+        Lemma 1's area (eq. 5) of the path, for straight paths; NaN otherwise.
+    time, length, energy : float
+        Flight time (s), flown length (m), energy (J, momentum theory).
+    battery_used : float
+        Battery percentage used (SwarmLab's battery model), %.
+    counter_risk : float
+        The companion code's risk counter (REFERENCE §1) on the flown trajectory.
+    min_boundary_distance : float
+        Smallest signed distance to a zone boundary along the flight (negative inside), m.
+    verified : bool
+        ``verify(trajectory, reset=True).ok``: states re-integrated interval by interval with an
+        independent integrator, and every limit checked.
+    planning_time : float
+        Wall time of planning and smoothing, s.
+    detail : object
+        The raw planner result.
+    smoothing : SmoothResult or None
+        The smoothing of a geometric path (its polynomial pieces feed the Crazyflie export).
+    """
+
+    strategy: Strategy
+    path: Path | None
+    trajectory: Any
+    status: str
+    risk: float
+    path_risk: float
+    segment: float
+    time: float
+    length: float
+    energy: float
+    battery_used: float
+    counter_risk: float
+    min_boundary_distance: float
+    verified: bool
+    planning_time: float
+    detail: Any = field(default=None, compare=False, repr=False)
+    smoothing: Any = field(default=None, compare=False, repr=False)
+
+    def summary(self) -> dict[str, Any]:
+        """The scalar metrics as a JSON-safe mapping."""
+        out = {"strategy": self.strategy.value, "status": self.status}
+        for k in ("risk", "path_risk", "segment", "time", "length", "energy", "battery_used",
+                  "counter_risk", "min_boundary_distance", "planning_time"):
+            v = float(getattr(self, k))
+            out[k] = v if math.isfinite(v) else None
+        out["verified"] = bool(self.verified)
+        return out
+
+
+def default_clearance(problem: Problem) -> float:
+    """Clearance used to plan zero-risk paths that are then smoothed: 1 % of the problem's size
+    (terrain diagonal, else |ST|), at least 0.05 m."""
+    if problem.terrain is not None:
+        size = math.hypot(problem.terrain.width, problem.terrain.height)
+    else:
+        s, g = problem.endpoints()
+        size = float(np.hypot(*(g - s)))
+    return max(0.05, 0.01 * size)
+
+
+def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | None = None,
+              turn: str = "shorter") -> tuple[Path, Any, str]:
+    """The geometric path of a strategy: ``(path, raw result, status)``.
+
+    Examples
+    --------
+    >>> from riskopt import load_problem
+    >>> prob = load_problem("problems/paper-fig8-detour.yaml")
+    >>> path, raw, status = plan_path(prob, "boundary")
+    >>> round(path.length, 3) > 200, status
+    (True, 'zero-risk')
+    """
+    st = Strategy.coerce(strategy, "strategy")
+    c = default_clearance(problem) if clearance is None else nonnegative(clearance, "clearance")
+    zones = problem.zones
+    s, g = problem.endpoints()
+    if st is Strategy.STRAIGHT:
+        return Path([Straight(s, g)]), None, "ok"
+    if st is Strategy.RECTILINEAR:
+        from .planners.rectilinear import best_crossing, best_ray
+
+        terrain = problem.terrain
+        if terrain is None or not zones.all_circles:
+            return Path([Straight(s, g)]), None, "straight (no terrain or polygon zones)"
+        if problem.has_free_start:
+            res = best_crossing(zones, terrain, metric="segment")
+        else:
+            res = best_ray(zones, terrain, s, metric="segment")
+        return res.path, res, getattr(res.status, "value", str(res.status))
+    if st in (Strategy.PAPER, Strategy.BOUNDARY):
+        from .planners.curvilinear import bug_path
+
+        res = bug_path(zones, s, g, mode=st.value, turn=turn, clearance=c,
+                       terrain=problem.terrain)
+        return res.path, res, getattr(res.status, "value", str(res.status))
+    if st is Strategy.SAFEST:
+        from .planners.curvilinear import safest_path
+
+        res = safest_path(zones, s, g, clearance=c, terrain=problem.terrain)
+        return res.path, res, getattr(res.status, "value", str(res.status))
+    raise ValidationError("strategy", "must be a geometric strategy here (straight, "
+                          "rectilinear, paper, boundary, safest)", st.value)
+
+
+def fly(path: Path, problem: Problem, *, vehicle: Any = None, cruise_speed: float | None = None,
+        corridor: float | None = None) -> Any:
+    """Smooth a path into a flown trajectory at ``cruise_speed`` (m/s) within ``corridor`` (m)."""
+    from .trajopt.smoothing import smooth
+
+    veh = problem.vehicle if vehicle is None else vehicle
+    kw: dict[str, Any] = {"altitude": problem.altitude}
+    if cruise_speed is not None:
+        kw["v_max"] = positive(cruise_speed, "cruise_speed")
+    if corridor is not None:
+        kw["corridor"] = positive(corridor, "corridor")
+    return smooth(path, veh, **kw)
+
+
+def companion_risk(trajectory: Any, zones: Any, *, period: float = 0.5, threshold: float = 10.0,
+                   gain: float = 0.1) -> tuple[float, float]:
+    """The companion code's risk counter and the smallest signed boundary distance.
+
+    Every ``period`` seconds, ``d = min over zones (|x - c| - R)`` (negative inside); if
+    ``d < threshold`` the counter grows by ``gain (threshold - d)`` (REFERENCE §1).
+
+    Returns
+    -------
+    counter, min_distance : float
+    """
+    from .zones import as_zoneset
+
+    zs = as_zoneset(zones)
+    tt = np.arange(trajectory.t[0], trajectory.t[-1] + 1e-9, period)
+    if len(zs.radii) == 0:
+        return 0.0, math.inf
+    p = trajectory.sample(tt)[:, 0:2]
+    d = np.min(np.hypot(p[:, None, 0] - zs.centers[None, :, 0],
+                        p[:, None, 1] - zs.centers[None, :, 1]) - zs.radii[None, :], axis=1)
+    counter = float(np.sum(gain * (threshold - d[d < threshold])))
+    return counter, float(d.min())
+
+
+def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]:
+    per = problem.objective.per.value
+    zones = problem.zones
+    out: dict[str, float] = {}
+    if path is not None:
+        from .exposure import path_exposure
+
+        out["path_risk"] = path_exposure(path, zones).total
+        if all(isinstance(pc, Straight) for pc in path) and zones.all_circles:
+            out["segment"] = path_exposure(path, zones, metric="segment").total
+    if traj is None:
+        return out
+    out["risk"] = traj.exposure(zones, "linear", per).total
+    out["time"] = traj.duration
+    out["length"] = traj.length
+    out["energy"] = traj.energy()
+    try:
+        bat = traj.battery()
+        out["battery_used"] = 100.0 - bat.final_percent
+    except ValidationError:  # a vehicle without a battery model
+        out["battery_used"] = math.nan
+    out["counter_risk"], out["min_boundary_distance"] = companion_risk(traj, zones)
+    return out
+
+
+def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = None,
+                 cruise_speed: float | None = None, clearance: float | None = None,
+                 turn: str = "shorter", fly_path: bool = True, model: str = "quadrotor",
+                 weights: Any = None, nodes: int | None = None, verify: bool = True,
+                 plan_options: dict | None = None) -> StrategyResult:
+    """Plan with a strategy, fly it (smoothing, or the NLP), and measure it exactly.
+
+    Parameters
+    ----------
+    problem : Problem
+    strategy : Strategy or str
+    vehicle : preset name, mapping or Vehicle, optional
+        Default: the problem's.
+    cruise_speed : float, m/s, optional
+        Speed bound of the smoothing (default: the vehicle's maximum speed).
+    clearance : float, m, optional
+        Clearance of zero-risk paths, also the smoothing corridor (default
+        :func:`default_clearance`).
+    turn : {"shorter", "cw", "ccw"}
+        For Algorithm 2 and boundary following.
+    fly_path : bool
+        Smooth geometric paths into trajectories (otherwise only the path is measured).
+    model, weights, nodes, plan_options
+        For the NLP (:func:`riskopt.plan`).
+    verify : bool
+        Run :func:`~riskopt.trajectory.verify` (``reset=True``) on the flown trajectory.
+
+    Returns
+    -------
+    StrategyResult
+    """
+    st = Strategy.coerce(strategy, "strategy")
+    t0 = time.perf_counter()
+    c = default_clearance(problem) if clearance is None else nonnegative(clearance, "clearance")
+    path = None
+    traj = None
+    detail: Any = None
+    sm: Any = None
+    if st is Strategy.NLP:
+        from .plan import plan
+
+        kw = dict(plan_options or {})
+        if weights is not None:
+            kw["weights"] = weights
+        if nodes is not None:
+            kw["nodes"] = nodes
+        detail = plan(problem, model=model, **kw)
+        traj = detail.trajectory
+        status = getattr(detail.status, "value", str(detail.status))
+    else:
+        path, detail, status = plan_path(problem, st, clearance=c, turn=turn)
+        if fly_path:
+            sm = fly(path, problem, vehicle=vehicle, cruise_speed=cruise_speed,
+                     corridor=max(c, 1e-3))
+            traj = sm.trajectory
+            status = f"{status}; smoothing {getattr(sm.status, 'value', sm.status)}"
+    elapsed = time.perf_counter() - t0
+    m = _metrics(problem, traj, path)
+    ok = False
+    if traj is not None and verify:
+        ok = bool(traj.verify(reset=True).ok)
+    nan = math.nan
+    return StrategyResult(
+        strategy=st, path=path, trajectory=traj, status=status,
+        risk=m.get("risk", m.get("path_risk", nan)), path_risk=m.get("path_risk", nan),
+        segment=m.get("segment", nan), time=m.get("time", nan),
+        length=m.get("length", path.length if path is not None else nan),
+        energy=m.get("energy", nan), battery_used=m.get("battery_used", nan),
+        counter_risk=m.get("counter_risk", nan),
+        min_boundary_distance=m.get("min_boundary_distance", nan), verified=ok,
+        planning_time=elapsed, detail=detail, smoothing=sm)
+
+

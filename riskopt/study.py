@@ -1,0 +1,301 @@
+"""The paper's Section VI study, reproducible: strategies compared on risk, time and battery.
+
+The paper validates its strategies with SwarmLab Monte Carlo runs (its companion code, a
+MATLAB GUI) and reports that curvilinear trajectories lower the risk at the cost of battery.
+:func:`run` turns that into a quantified, deterministic study over the companion code's
+configurations (REFERENCE §1):
+
+* terrain 300 m square; 1, 3, 8 or 14 zones on its layout; radii fixed, random with overlaps,
+  or random without overlaps; ``seeds`` random draws each (one for fixed radii, which have no
+  randomness);
+* routes: the companion runs' start and 40° heading (568 m), and corner to corner;
+* strategies: straight (the companion's "rectilinear" run), best rectilinear (Theorem 4),
+  Algorithm 2 (paper mode), boundary following, the safest path, and the NLP at three risk
+  weights (point-mass model); geometric strategies are flown by the same vehicle, smoothed at
+  the same cruise speed (8 m/s as in the companion runs);
+* metrics per run: exact exposure (linear density; Lemma 1's area for straight paths), the
+  companion code's risk counter, flight time, length, energy (momentum theory), battery used
+  (SwarmLab's model), detour factor, planning time, verified feasibility.
+
+The vehicle is SwarmLab's quadcopter (``swarmlab-quad``) with its speed limit raised to
+8.5 m/s: the companion runs flew at 8 m/s, above SwarmLab's own 5 m/s bound, because SwarmLab
+never applied its velocity bounds (a defect its users report, REFERENCE §2).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+
+from ._io import atomic_write
+
+__all__ = ["StudyConfig", "StudyResult", "run", "run_configuration", "PAPER_FIG11"]
+
+log = logging.getLogger(__name__)
+
+#: the companion code's plotted results (paper Fig. 11, REFERENCE §1)
+PAPER_FIG11 = {"rectilinear": {"time": 71.0, "counter_risk": 255.0, "min_boundary": -48.0},
+               "curvilinear": {"time": 129.0, "counter_risk": 222.0, "min_boundary": -16.0}}
+
+STUDY_VEHICLE = {"preset": "swarmlab-quad", "max_speed": 8.5}
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """What the study runs.
+
+    Attributes
+    ----------
+    blocks : tuple of int
+        Companion sparsity settings: 1, 2, 3, 4 blocks give 1, 3, 8, 14 zones.
+    radii : tuple of str
+        ``fixed``, ``overlap``, ``no-overlap``.
+    routes : tuple of str
+        ``companion`` (its start and heading) and ``corner`` (corner to corner).
+    seeds : int
+        Random draws per random-radius configuration (fixed radii run once).
+    base_seed : int
+    strategies : tuple of str
+        Geometric strategies (see :mod:`riskopt.strategies`).
+    nlp_weights : tuple of float
+        Risk weights of the NLP runs, as multiples of the break-even weight
+        (:func:`riskopt.sweep.default_risk_weights`); empty to skip the NLP.
+    nlp_model : str
+    nlp_nodes : int or None
+    cruise_speed : float
+        m/s.
+    sweep_configurations : int
+        How many configurations (the first ones) also get a Pareto sweep.
+    sweep_points : int
+    """
+
+    blocks: tuple[int, ...] = (1, 2, 3, 4)
+    radii: tuple[str, ...] = ("fixed", "overlap", "no-overlap")
+    routes: tuple[str, ...] = ("companion", "corner")
+    seeds: int = 50
+    base_seed: int = 2021
+    strategies: tuple[str, ...] = ("straight", "rectilinear", "paper", "boundary", "safest")
+    nlp_weights: tuple[float, ...] = (0.1, 1.0, 10.0)
+    nlp_model: str = "pointmass"
+    nlp_nodes: int | None = None
+    cruise_speed: float = 8.0
+    sweep_configurations: int = 1
+    sweep_points: int = 8
+
+    @classmethod
+    def quick(cls) -> StudyConfig:
+        """A small run (a few minutes): 3 and 14 zones, 2 seeds, the companion route."""
+        return cls(blocks=(2, 4), radii=("fixed", "overlap"), routes=("companion",), seeds=2,
+                   nlp_weights=(1.0,), sweep_configurations=0)
+
+    def replace(self, **changes: Any) -> StudyConfig:
+        return replace(self, **changes)
+
+    def configurations(self) -> list[dict[str, Any]]:
+        """Every (blocks, radii, route, seed) to run, in a fixed order."""
+        out = []
+        for b in self.blocks:
+            for rmode in self.radii:
+                n_seeds = 1 if rmode == "fixed" else self.seeds
+                for route in self.routes:
+                    for s in range(n_seeds):
+                        out.append({"blocks": b, "radii": rmode, "route": route,
+                                    "seed": self.base_seed + s})
+        return out
+
+
+def _problem(cfg: dict[str, Any]):
+    from .scenarios import companion_problem
+
+    return companion_problem(cfg["blocks"], cfg["radii"], seed=cfg["seed"], route=cfg["route"],
+                             vehicle=STUDY_VEHICLE)
+
+
+def run_configuration(cfg: dict[str, Any], study: StudyConfig) -> list[dict[str, Any]]:
+    """Run every strategy on one configuration; one row per (configuration, strategy)."""
+    from .strategies import run_strategy
+    from .sweep import default_risk_weights
+
+    prob = _problem(cfg)
+    s, g = prob.endpoints()
+    st_len = float(np.hypot(*(g - s)))
+    rows = []
+    runs: list[tuple[str, dict[str, Any]]] = [(name, {}) for name in study.strategies]
+    if study.nlp_weights:
+        w0 = float(default_risk_weights(prob, 3, span=1.0)[1])
+        for k in study.nlp_weights:
+            runs.append((f"nlp-w{k:g}", {"weights": {"risk": k * w0, "time": 1.0,
+                                                     "energy": 0.0}}))
+    for label, kw in runs:
+        strategy = "nlp" if label.startswith("nlp") else label
+        try:
+            res = run_strategy(prob, strategy, cruise_speed=study.cruise_speed,
+                               model=study.nlp_model, nodes=study.nlp_nodes, **kw)
+            row = res.summary()
+            row["strategy"] = label
+            row["detour_factor"] = (res.length / st_len) if st_len > 0 else math.nan
+        except Exception as exc:  # one failed run must not stop the study
+            log.warning("study: %s on %s failed: %s", label, prob.name, exc)
+            row = {"strategy": label, "status": f"error: {exc}", "verified": False}
+        rows.append({"n_zones": len(prob.zones), **cfg, "problem": prob.name, **row})
+    return rows
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """All runs of a study, with the summary, the side-by-side with the paper, and a figure."""
+
+    config: StudyConfig
+    rows: list[dict[str, Any]]
+    fig11: Any = field(default=None, repr=False)
+    front: Any = field(default=None, repr=False)
+
+    _METRICS = ("risk", "counter_risk", "time", "battery_used", "length", "detour_factor",
+                "planning_time")
+
+    def to_csv(self) -> str:
+        keys: list[str] = []
+        for r in self.rows:
+            for k in r:
+                if k not in keys:
+                    keys.append(k)
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=keys, lineterminator="\n")
+        w.writeheader()
+        for r in self.rows:
+            w.writerow({k: r.get(k) for k in keys})
+        return buf.getvalue()
+
+    def groups(self) -> dict[tuple, dict[str, list[dict[str, Any]]]]:
+        out: dict[tuple, dict[str, list[dict[str, Any]]]] = {}
+        for r in self.rows:
+            key = (r["n_zones"], r["radii"], r["route"])
+            out.setdefault(key, {}).setdefault(r["strategy"], []).append(r)
+        return out
+
+    def summary_markdown(self) -> str:
+        """Median [interquartile range] per strategy and configuration."""
+        lines = ["| zones | radii | route | strategy | runs | risk (exact) | companion risk | "
+                 "time s | battery % | detour | verified |", "|" + "---|" * 11]
+
+        def stat(vals: list[float]) -> str:
+            v = np.array([x for x in vals if x is not None and math.isfinite(x)], dtype=float)
+            if not len(v):
+                return "-"
+            q1, med, q3 = np.percentile(v, [25, 50, 75])
+            return f"{med:.4g} [{q1:.3g}, {q3:.3g}]" if len(v) > 1 else f"{med:.4g}"
+
+        for key, by in self.groups().items():
+            for strat, rs in by.items():
+                ver = sum(bool(r.get("verified")) for r in rs)
+                lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {strat} | {len(rs)} | "
+                             f"{stat([r.get('risk') for r in rs])} | "
+                             f"{stat([r.get('counter_risk') for r in rs])} | "
+                             f"{stat([r.get('time') for r in rs])} | "
+                             f"{stat([r.get('battery_used') for r in rs])} | "
+                             f"{stat([r.get('detour_factor') for r in rs])} | {ver}/{len(rs)} |")
+        return "\n".join(lines) + "\n"
+
+    def paper_markdown(self) -> str:
+        """Side by side with the paper's Fig. 11 on the companion's 14-zone scenario."""
+        rs = [r for r in self.rows if r["n_zones"] == 14 and r["radii"] == "fixed"
+              and r["route"] == "companion"]
+        if not rs:
+            return "(the companion's 14-zone fixed scenario was not part of this run)\n"
+        by = {r["strategy"]: r for r in rs}
+        lines = ["| run | time s | companion risk | deepest inside zone, m | exact risk | "
+                 "battery % |", "|---|---|---|---|---|---|"]
+        for name, ref in PAPER_FIG11.items():
+            lines.append(f"| paper's {name} (companion code, Fig. 11) | ~{ref['time']:g} | "
+                         f"~{ref['counter_risk']:g} | ~{-ref['min_boundary']:g} | - | - |")
+        label = {"straight": "riskopt straight (= the companion's rectilinear run)",
+                 "rectilinear": "riskopt best rectilinear (Theorem 4)",
+                 "paper": "riskopt Algorithm 2 (paper mode)",
+                 "boundary": "riskopt boundary following", "safest": "riskopt safest path"}
+        for name, r in by.items():
+            depth = r.get("min_boundary_distance")
+            depth_s = f"{max(0.0, -depth):.3g}" if depth is not None and math.isfinite(
+                depth) else "-"
+
+            def f(k: str, r: dict = r) -> str:
+                v = r.get(k)
+                return "-" if v is None or not math.isfinite(v) else f"{v:.4g}"
+
+            lines.append(f"| {label.get(name, 'riskopt ' + name)} | {f('time')} | "
+                         f"{f('counter_risk')} | {depth_s} | {f('risk')} | {f('battery_used')} |")
+        return "\n".join(lines) + "\n"
+
+    def write(self, folder: str | FsPath, *, overwrite: bool = False) -> list[FsPath]:
+        """Write runs.csv, summary.md, paper.md and fig11.png (and the sweep front) to folder."""
+        d = FsPath(folder)
+        files = [atomic_write(d / "runs.csv", self.to_csv(), overwrite=overwrite),
+                 atomic_write(d / "summary.md", self.summary_markdown(), overwrite=overwrite),
+                 atomic_write(d / "paper.md", self.paper_markdown(), overwrite=overwrite)]
+        if self.fig11 is not None:
+            self.fig11.savefig(d / "fig11.png", dpi=110)
+            files.append(d / "fig11.png")
+        if self.front is not None:
+            files.append(self.front.to_csv(d / "front.csv", overwrite=True))
+            self.front.plot().savefig(d / "front.png", dpi=110)
+            files.append(d / "front.png")
+        return files
+
+
+def run(config: StudyConfig | None = None, *, executor: Any = None,
+        progress: Callable[[int, int], None] | None = None) -> StudyResult:
+    """Run the study (deterministic for a given configuration).
+
+    Parameters
+    ----------
+    config : StudyConfig, optional
+        Default: the full study (50 seeds).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Configurations run in parallel, one task each.
+    progress : callable (done, total), optional
+
+    Returns
+    -------
+    StudyResult
+    """
+    study = config or StudyConfig()
+    cfgs = study.configurations()
+    rows: list[dict[str, Any]] = []
+    if executor is None:
+        for i, c in enumerate(cfgs):
+            rows.extend(run_configuration(c, study))
+            if progress:
+                progress(i + 1, len(cfgs))
+    else:
+        futures = [executor.submit(run_configuration, c, study) for c in cfgs]
+        for i, fut in enumerate(futures):
+            rows.extend(fut.result())
+            if progress:
+                progress(i + 1, len(cfgs))
+    fig = _fig11(study)
+    front = None
+    if study.sweep_configurations and study.sweep_points:
+        from .sweep import sweep
+
+        front = sweep(_problem(cfgs[0]) if cfgs else None, n=study.sweep_points,
+                      model=study.nlp_model, nodes=study.nlp_nodes)
+    return StudyResult(study, rows, fig, front)
+
+
+def _fig11(study: StudyConfig) -> Any:
+    """Fig. 11-like panels on the companion's 14-zone scenario: straight against Algorithm 2."""
+    from .plot import plot_fig11
+    from .strategies import run_strategy
+
+    prob = _problem({"blocks": 4, "radii": "fixed", "route": "companion", "seed": 0})
+    a = run_strategy(prob, "straight", cruise_speed=study.cruise_speed, verify=False)
+    b = run_strategy(prob, "paper", cruise_speed=study.cruise_speed, verify=False)
+    return plot_fig11(a, b, prob.zones, labels=("straight (companion 'rectilinear')",
+                                                "Algorithm 2 (paper mode)"))
