@@ -815,13 +815,17 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int,
             else:
                 complete = True
             break
-        # split points: a break (kink/event) of a non-smooth term in the middle half, else mid
+        # split: at a break (kink/event) of a non-smooth term in the middle half, else into
+        # `parts` equal cells (more parts when few pairs are alive: fewer rounds)
         ids = np.flatnonzero(alive)
+        na = len(ids)
         rank = np.full(ncell, -1)
-        rank[ids] = np.arange(len(ids))
-        mids = 0.5 * (cl + cu)
-        split = mids[ids].copy()
+        rank[ids] = np.arange(na)
         sel = alive[pc]
+        n_sel = int(np.count_nonzero(sel))
+        parts = 8 if n_sel <= 40_000 else 4 if n_sel <= 400_000 else 2
+        mids = 0.5 * (cl + cu)
+        bp_cell = np.full(na, np.nan)
         cand = sel & rest
         if np.any(cand):
             bp = fam.breaks[pz[cand]]
@@ -833,26 +837,50 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int,
                 best = np.full(ncell, np.inf)
                 np.minimum.at(best, owner[okb], off[okb])
                 hit = okb & (off == best[owner])
-                split[rank[owner[hit]]] = bp[hit]
-        pc2, pz2, tl2, tu2 = pc[sel], pz[sel], tl[sel], tu[sel]
-        m_pair = split[rank[pc2]]
-        tm = fam.values(m_pair, pz2)
-        evaluations += len(ids)
-        f_m = bc(rank[pc2], tm, len(ids))
-        inc.offer(split[:, None], f_m)
-        nl = np.empty(2 * len(ids))
-        nu = np.empty(2 * len(ids))
-        nl[0::2], nu[0::2] = cl[ids], split
-        nl[1::2], nu[1::2] = split, cu[ids]
-        left = 2 * rank[pc2]
-        a_z, b_z = sh_lo[pz2], sh_hi[pz2]
-        keep_l = (a_z < split[rank[pc2]]) & (b_z > cl[pc2])
-        keep_r = (a_z < cu[pc2]) & (b_z > split[rank[pc2]])
-        pc = np.concatenate([left[keep_l], left[keep_r] + 1])
-        pz = np.concatenate([pz2[keep_l], pz2[keep_r]])
-        tl = np.concatenate([tl2[keep_l], tm[keep_r]])
-        tu = np.concatenate([tm[keep_l], tu2[keep_r]])
-        cl, cu = nl, nu
+                bp_cell[rank[owner[hit]]] = bp[hit]
+        has_bp = np.isfinite(bp_cell)
+        nsp = np.where(has_bp, 1, parts - 1)           # interior points per alive cell
+        pstart = np.cumsum(nsp) - nsp
+        owner = np.repeat(np.arange(na), nsp)
+        jj = np.arange(int(nsp.sum())) - pstart[owner]
+        lo_a, w_a = cl[ids], width[ids]
+        pts = np.where(has_bp[owner], bp_cell[owner], lo_a[owner] + w_a[owner] * (jj + 1) / parts)
+        # child cells: [l, p_1, ..., p_n, u] for each alive cell
+        nch = nsp + 1
+        cstart = np.cumsum(nch) - nch
+        edges_lo = np.empty(int(nch.sum()))
+        edges_hi = np.empty(int(nch.sum()))
+        first = cstart
+        edges_lo[first] = lo_a
+        edges_hi[first + nsp] = cu[ids]
+        edges_hi[cstart[owner] + jj] = pts
+        edges_lo[cstart[owner] + jj + 1] = pts
+        # values of each alive pair at its cell's interior points
+        prk = rank[pc[sel]]
+        pz2, tl2, tu2 = pz[sel], tl[sel], tu[sel]
+        rep = nsp[prk]
+        q_pair = np.repeat(np.arange(n_sel), rep)
+        q_j = np.arange(int(rep.sum())) - np.repeat(np.cumsum(rep) - rep, rep)
+        q_pt = pstart[prk][q_pair] + q_j
+        vals = fam.values(pts[q_pt], pz2[q_pair])
+        evaluations += len(pts)
+        inc.offer(pts[:, None], bc(q_pt, vals, len(pts)))
+        # per pair the end values [Tl, v_1, ..., v_n, Tu] and its children
+        ext_len = rep + 2
+        eoff = np.cumsum(ext_len) - ext_len
+        ext = np.empty(int(ext_len.sum()))
+        ext[eoff] = tl2
+        ext[eoff + rep + 1] = tu2
+        ext[eoff[q_pair] + q_j + 1] = vals
+        c_pair = np.repeat(np.arange(n_sel), rep + 1)
+        c_j = np.arange(int((rep + 1).sum())) - np.repeat(np.cumsum(rep + 1) - (rep + 1), rep + 1)
+        child = cstart[prk][c_pair] + c_j
+        zc = pz2[c_pair]
+        keep = (sh_lo[zc] < edges_hi[child]) & (sh_hi[zc] > edges_lo[child])
+        pc, pz = child[keep], zc[keep]
+        tl = ext[eoff[c_pair] + c_j][keep]
+        tu = ext[eoff[c_pair] + c_j + 1][keep]
+        cl, cu = edges_lo, edges_hi
     else:
         lb_done = min(lb_done, 0.0)
     lower = min(lb_done, inc.value) if nz else inc.value

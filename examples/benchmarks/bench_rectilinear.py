@@ -1,0 +1,170 @@
+"""Benchmark: the rectilinear strategies on the "strip" family.
+
+Family "strip": the terrain x in [0, 100], y in [0, 1]; k zones with centres x ~ U(0, 100),
+y ~ U(-0.1, 1.1), radii ~ U(0.005, 0.05), weight 1, seed 0 (zones straddle the long sides).
+
+- ``best_offset`` (Algorithm 1, certified to tol 1e-9) for k = 10^3, 10^4, 10^5 against the naive
+  baseline, run in the same process: the exposure of 10^4 evenly spaced offsets, each evaluated
+  against *all* k zones with the vectorized closed form (no culling, no certificate).  At
+  k = 10^5 the naive grid runs on a subset of the offsets and is scaled up linearly (stated).
+  The "naive - ours" column is the naive grid's best exposure minus the certified one (>= 0).
+- ``best_ray`` (Theorem 4, start (0, 0.5)) on the same sizes, with the same kind of baseline over
+  10^4 exit heights; target: within 2x of ``best_offset``.
+- ``best_crossing`` certified (tol 1e-6) for k = 100 and 1000; baseline: a naive 100 x 100 grid
+  of (y_in, y_out) over all zones.
+- ``best_crossing(n_directions=n)``, n = 4, 16, 64, 256, at k = 1000: the paper's scheme, with
+  its gap to the certified optimum next to the paper's claimed bound A / n (A = 100).
+
+Targets (2-core machine): best_offset <= 0.05 s, 0.5 s, 5 s for k = 10^3, 10^4, 10^5 and at
+k = 10^4 at least 20x faster than the naive grid; best_ray within 2x of best_offset; certified
+best_crossing <= 2 s (k = 100) and <= 20 s (k = 1000).
+
+Run: ``python examples/benchmarks/bench_rectilinear.py`` (``--quick`` for a short run); the
+module's ``run(quick)`` returns the rows for ``run_all.py``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import format_table, median_time, row
+
+from riskopt.exposure import crossing
+from riskopt.geometry import Rectangle
+from riskopt.planners import best_crossing, best_offset, best_ray
+from riskopt.zones import ZoneSet
+
+TERRAIN = Rectangle(0.0, 100.0, 0.0, 1.0)
+OFFSET_TARGETS = {1_000: 0.05, 10_000: 0.5, 100_000: 5.0}
+CROSSING_TARGETS = {100: 2.0, 1_000: 20.0}
+
+
+def strip(k: int, seed: int = 0) -> ZoneSet:
+    """The "strip" family."""
+    rng = np.random.default_rng(seed)
+    centres = np.column_stack([rng.uniform(0, 100, k), rng.uniform(-0.1, 1.1, k)])
+    return ZoneSet.from_circles(centres, rng.uniform(0.005, 0.05, k))
+
+
+def naive_lines(zones: ZoneSet, a: np.ndarray, b: np.ndarray, metric: str) -> np.ndarray:
+    """Exposure of each segment a[i] -> b[i] against every zone (no culling), chunked."""
+    c, r = zones.centers, zones.radii
+    out = np.empty(len(a))
+    chunk = max(1, 2_000_000 // max(len(r), 1))
+    for i in range(0, len(a), chunk):
+        aa, bb = a[i:i + chunk, None, :], b[i:i + chunk, None, :]
+        d = bb - aa
+        length = np.hypot(d[..., 0], d[..., 1])
+        ux, uy = d[..., 0] / length, d[..., 1] / length
+        rx, ry = c[None, :, 0] - aa[..., 0], c[None, :, 1] - aa[..., 1]
+        foot = rx * ux + ry * uy
+        h = np.abs(rx * uy - ry * ux)
+        val = crossing(metric, np.broadcast_to(r, h.shape), h, -foot, length - foot)
+        out[i:i + chunk] = np.sum(val, axis=1)
+    return out
+
+
+def naive_offsets(zones: ZoneSet, n: int, metric: str) -> np.ndarray:
+    y = np.linspace(TERRAIN.y_min, TERRAIN.y_max, n)
+    return naive_lines(zones, np.column_stack([np.zeros(n), y]),
+                       np.column_stack([np.full(n, 100.0), y]), metric)
+
+
+def naive_ray(zones: ZoneSet, start, n: int, metric: str) -> np.ndarray:
+    y = np.linspace(TERRAIN.y_min, TERRAIN.y_max, n)
+    return naive_lines(zones, np.tile(start, (n, 1)), np.column_stack([np.full(n, 100.0), y]),
+                       metric)
+
+
+def naive_crossings(zones: ZoneSet, n: int, metric: str) -> np.ndarray:
+    g = np.linspace(TERRAIN.y_min, TERRAIN.y_max, n)
+    ya, yb = (v.ravel() for v in np.meshgrid(g, g, indexing="ij"))
+    return naive_lines(zones, np.column_stack([np.zeros(len(ya)), ya]),
+                       np.column_stack([np.full(len(yb), 100.0), yb]), metric)
+
+
+def _timed_naive(fn, n_full: int, n_sub: int):
+    """Time of ``fn(n_sub)`` scaled to ``n_full`` (linear in the number of lines), its minimum."""
+    t0 = time.perf_counter()
+    vals = fn(n_sub)
+    return (time.perf_counter() - t0) * n_full / n_sub, float(vals.min())
+
+
+def run(quick: bool = False) -> list[dict]:
+    rows: list[dict] = []
+    sizes = [1_000, 10_000] if quick else [1_000, 10_000, 100_000]
+    start = np.array([0.0, 0.5])
+    n_grid = 10_000
+    for k in sizes:
+        zones = strip(k)
+        reps = 3 if (quick or k >= 100_000) else 7
+        metrics = ["segment"] if (quick or k != 10_000) else ["segment", "linear", "chord"]
+        for metric in metrics:
+            # --- Algorithm 1
+            t_off, res = median_time(lambda z=zones, m=metric: best_offset(z, TERRAIN, metric=m),
+                                     repeats=reps)
+            n_sub = n_grid if k * n_grid <= 10 ** 8 else max(200, 10 ** 8 // k // (4 if quick
+                                                                                    else 2))
+            naive_s, naive_min = _timed_naive(lambda n, z=zones, m=metric: naive_offsets(z, n, m),
+                                              n_grid, n_sub)
+            rows.append(row("best_offset", k, t_off, naive_s, OFFSET_TARGETS[k], metric=metric,
+                            gap=res.gap, exposure=res.exposure, status=res.status.value,
+                            **{"naive - ours": naive_min - res.exposure},
+                            note=_naive_note(n_sub, n_grid, "offsets")))
+            if k == 10_000 and metric == "segment":
+                rows[-1]["met"] = bool(rows[-1]["met"] and rows[-1]["ratio"] >= 20)
+                rows[-1]["note"] += "; target also: ratio >= 20"
+            # --- Theorem 4
+            t_ray, rr = median_time(lambda z=zones, m=metric: best_ray(z, TERRAIN, start,
+                                                                       metric=m), repeats=reps)
+            naive_s, naive_min = _timed_naive(
+                lambda n, z=zones, m=metric: naive_ray(z, start, n, m), n_grid, n_sub)
+            rows.append(row("best_ray", k, t_ray, naive_s, 2 * t_off, metric=metric, gap=rr.gap,
+                            exposure=rr.exposure, status=rr.status.value,
+                            **{"naive - ours": naive_min - rr.exposure},
+                            note=f"target: 2 x best_offset; start (0, 0.5); "
+                                 f"{_naive_note(n_sub, n_grid, 'exit heights')}"))
+    # --- Corollary 3, certified, and the paper's scheme
+    for k in ([100] if quick else [100, 1_000]):
+        zones = strip(k)
+        t_cr, opt = median_time(lambda z=zones: best_crossing(z, TERRAIN),
+                                repeats=3 if quick else 5)
+        n_side = 100
+        naive_s, naive_min = _timed_naive(lambda n, z=zones: naive_crossings(z, n, "segment"),
+                                          n_side, n_side)
+        rows.append(row("best_crossing certified", k, t_cr, naive_s, CROSSING_TARGETS[k],
+                        metric="segment", gap=opt.gap, exposure=opt.exposure,
+                        status=opt.status.value, **{"naive - ours": naive_min - opt.exposure},
+                        note=f"naive: {n_side} x {n_side} grid of (y_in, y_out); "
+                             f"evaluations {opt.evaluations}; horizontal optimum "
+                             f"{best_offset(zones, TERRAIN).exposure:.6g}"))
+        if k == (100 if quick else 1_000):
+            area = TERRAIN.area
+            for n in (4, 16, 64, 256):
+                t_n, res = median_time(lambda z=zones, n=n: best_crossing(z, TERRAIN,
+                                                                          n_directions=n),
+                                       repeats=1 if n >= 64 else 3, warmup=0)
+                gap_opt = res.exposure - opt.exposure
+                rows.append(row(f"best_crossing n_directions={n}", k, t_n, None, None,
+                                metric="segment", gap=res.gap, exposure=res.exposure,
+                                status=res.status.value,
+                                **{"V_n - V_opt": gap_opt, "A/n": area / n,
+                                   "bound holds": bool(res.exposure - opt.lower_bound
+                                                       <= area / n)}))
+    return rows
+
+
+def _naive_note(n_sub: int, n_full: int, what: str) -> str:
+    if n_sub >= n_full:
+        return f"naive: {n_full} {what} x all zones"
+    return (f"naive: {n_sub} of {n_full} {what} x all zones, time scaled x{n_full / n_sub:.0f}"
+            f" (its minimum is over the subset)")
+
+
+if __name__ == "__main__":
+    print(format_table(run(quick="--quick" in sys.argv)))
