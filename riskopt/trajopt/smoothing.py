@@ -1,0 +1,1579 @@
+r"""OSQP smoothing: from geometric paths to smooth, dynamically feasible trajectories.
+
+:func:`smooth` turns a path of straights and arcs (or a polyline) into a trajectory a quadrotor
+can fly, keeping the guarantees the path had: the smoothed curve stays within ``corridor``
+metres of the path *for all times*, so a path with clearance ``c`` from the zones smoothed with
+``corridor <= c`` keeps zero exposure.
+
+**Representation.**  ``m`` Bézier pieces of degree 7 in ``x, y`` (``z`` is held at
+``altitude``, yaw at ``yaw``), continuous to the snap (C⁴) at every joint so that the flat
+inputs (rotor thrusts) are continuous.  The objective is ``∫ |p⁽ᵏ⁾|² dt`` (``k = 4`` snap or
+``3`` jerk) computed exactly from the Bernstein Gram matrices
+(:mod:`riskopt.trajopt.bezier`).  The pieces are also returned in ascending powers of local time
+(:class:`~riskopt.trajopt.bezier.PiecewisePolynomial`, degree 7, dims ``x, y, z, yaw``: the
+Crazyflie ``Poly4D`` layout).
+
+**Corridor** (:class:`Corridor`).  The path is cut into sub-pieces, one per Bézier piece, and each
+gets a convex polygon ``K_j`` lying inside the tube of radius ``corridor`` about the path; all
+eight control points of piece ``j`` are constrained to ``K_j``, so by the convex-hull property
+the whole continuous piece is in ``K_j``:
+
+- around a straight sub-piece: the rectangle of half-width ``corridor`` between the
+  perpendiculars ("gates") at its two ends;
+- around a sub-arc of radius ``R`` and sweep ``phi`` (at most 90°, and small enough that
+  ``R cos(phi/2) >= R - corridor/2``): the annular sector ``R - corridor <= rho <= R +
+  corridor`` between the radial gates, made convex by the tangent half-plane of the inner
+  circle at mid-angle (every point beyond it is at distance ``>= R - corridor`` from the centre)
+  and inscribed chords of the outer circle (every point inside is within ``R + corridor``);
+  when ``corridor >= R`` the inner face is dropped (the whole sector is within ``corridor``).
+
+Consecutive polygons meet at the shared gate (the knot lies on it; across a corner the two gates
+differ and the knot lies in the polygons' intersection, on the inside of the turn).  Faces that
+bound the tube are pulled in by ``1e-6 corridor`` so that the solver tolerance never pushes a
+control point out.
+
+**Speed and acceleration.**  The velocity of a piece is a Bézier curve of degree 6 with control
+points ``7 (P_{i+1} - P_i) / T``; constraining them to a polygon inscribed in the disc of
+radius ``v_max`` (8 faces, aligned with the piece's direction: at least ``0.978 v_max`` along
+it, ``0.866 v_max`` backwards) bounds the speed of the continuous curve.  ``a_max`` bounds the
+kinematic acceleration ``p''`` the same way (a regular octagon, ``>= 0.924 a_max`` in every
+direction).
+
+**QP.**  Variables are the control points' offsets from reference points on the path (so every
+row is well scaled), OSQP is called directly on sparse matrices (upper-triangular ``P``, CSC
+``A``) and, when the durations change, updated in place (``Px``, ``Ax``, ``l``, ``u``) and warm
+started.
+
+**Time allocation** (the outer loop).  Initial durations come from a speed profile along the
+path (nominal speed ``0.9 v_max`` on straights, ``sqrt(a R)`` on arcs, a corner speed from the
+turn angle and the corridor, forward-backward passes with half the vehicle's acceleration
+capability).  With ``time_weight = rho`` the global time scale is then chosen to minimise
+``∫|p⁽ᵏ⁾|² + rho · duration``: scaling every duration by ``lambda`` scales the smoothness
+cost by ``lambda^{1-2k}``, so ``lambda* = ((2k - 1) J / (rho T))^{1/(2k)}`` in closed form.
+Then, until the flat inputs (:func:`~riskopt.trajopt.flatness.flat_state`, on 16 samples per
+piece) meet the vehicle's limits with a 3 % margin -- rotor thrusts (or the point mass's thrust
+magnitude), tilt, body rates and speed -- each offending piece is stretched by the ratio of
+value to limit raised to ``1/p`` (``p = 1`` for speed, ``2`` for the others: time scaling
+divides accelerations by ``lambda²``), its neighbours by the square root of that, and the QP
+is solved again (warm).  Slower always helps: with the ends at rest a uniformly stretched
+solution stays feasible for the QP and its inputs tend to hover, so the loop converges for any
+vehicle that can hover, but it may need more than ``max_iterations`` iterations, in which case
+the status says so and the least-violating result is returned.
+
+**Statuses** (:class:`SmoothStatus`): ``optimal`` (the QP for the final durations is solved, the
+corridor, speed and acceleration constraints check exactly on the control points, and the
+sampled flat inputs meet the vehicle limits), ``limits-violated`` (iteration budget spent, the
+QP guarantees hold, the vehicle limits do not), ``infeasible`` (no curve meets the corridor,
+bounds and boundary conditions for any tried allocation: the result is the same QP without the
+speed/acceleration bounds, or without the corridor too, and says so), ``inaccurate`` (OSQP did
+not converge tightly enough for the exact check of the constraints).
+
+**Degenerate inputs.**  A single straight is cut into at least four pieces; a 180° turn is a
+corner whose two polygons coincide (the curve turns round inside the corridor, slowing down); a
+very short path gets short durations (the QP works in normalised time, so durations of
+milliseconds and minutes are both well conditioned); ``corridor <= 0`` raises
+:class:`~riskopt.errors.ValidationError`: piecewise polynomials cannot follow an arc or a corner
+exactly, so there is no "exact interpolation" mode.
+
+Examples
+--------
+>>> import numpy as np
+>>> res = smooth([[0, 0], [20, 0], [20, 20]], "crazyflie", corridor=0.5, altitude=2.0)
+>>> res.status.value, res.trajectory.model
+('optimal', Quadrotor('crazyflie'))
+>>> bool(res.max_deviation <= 0.5), res.polynomial.coefficients.shape[1:]
+(True, (8, 4))
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._validation import Choice, as_float, positive
+from ..errors import GeometryError, RiskoptTypeError, ValidationError
+from ..geometry import Arc, Path, Straight
+from .bezier import (
+    PiecewisePolynomial,
+    bernstein,
+    cost_matrix,
+    derivative_matrix,
+    gram_matrix,
+    monomial_matrix,
+)
+from .models import Model, ModelKind, Quadrotor
+from .vehicles import vehicle as _vehicle
+
+__all__ = ["smooth", "SmoothResult", "SmoothStatus", "SmoothObjective", "Corridor",
+           "PiecewisePolynomial", "DEGREE", "CONTINUITY"]
+
+logger = logging.getLogger(__name__)
+
+DEGREE = 7
+"""Degree of every Bézier piece (the Crazyflie firmware takes degree <= 7)."""
+CONTINUITY = 5
+"""Derivatives continuous at the joints: position to crackle (C⁵), so rotor thrusts are C¹."""
+_BC_ORDER = 4            # derivatives fixed at the ends: position to snap
+
+_NC = DEGREE + 1
+_ARC_FILL = 0.5          # sub-arcs keep at least (1 - fill) * corridor of room at their ends
+_MAX_SUB_SWEEP = math.pi / 2
+_LIMIT_MARGIN = 0.03     # flat inputs are kept 3 % inside the vehicle limits
+_SAMPLES_PER_PIECE = 16
+_DEVIATION_SAMPLES = 32
+_MIN_PIECES = 4
+_MAX_PIECES = 600
+# velocity polygon: vertices on the unit circle (degrees from the piece's direction)
+_VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
+_ACC_SIDES = 8
+_REGULARIZATION = 1e-9   # tie-breaker eps ∫|p - r|² dt, relative to the largest snap entry
+
+
+class SmoothStatus(Choice):
+    """Outcome of :func:`smooth` (see the module docstring)."""
+
+    OPTIMAL = "optimal"
+    LIMITS_VIOLATED = "limits-violated"
+    INFEASIBLE = "infeasible"
+    INACCURATE = "inaccurate"
+
+
+class SmoothObjective(Choice):
+    """The derivative whose squared integral is minimised."""
+
+    JERK = "jerk"
+    SNAP = "snap"
+
+    @property
+    def order(self) -> int:
+        """3 for jerk, 4 for snap."""
+        return 3 if self is SmoothObjective.JERK else 4
+
+
+# ----------------------------------------------------------------------------- path primitives
+
+
+@dataclass(frozen=True)
+class _Prim:
+    """A straight (``center`` None) or an arc of the input path, with local arc length s."""
+
+    a: np.ndarray            # start point
+    length: float
+    direction: np.ndarray | None = None    # straight
+    center: np.ndarray | None = None       # arc
+    radius: float = 0.0
+    start_angle: float = 0.0
+    sign: float = 1.0
+
+    @property
+    def is_arc(self) -> bool:
+        return self.center is not None
+
+    def point(self, s: np.ndarray) -> np.ndarray:
+        s = np.asarray(s, dtype=float)
+        if not self.is_arc:
+            return self.a + s[..., None] * self.direction
+        ang = self.start_angle + self.sign * s / self.radius
+        return self.center + self.radius * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+
+    def tangent(self, s: float) -> np.ndarray:
+        if not self.is_arc:
+            return self.direction
+        ang = self.start_angle + self.sign * s / self.radius
+        return self.sign * np.array([-math.sin(ang), math.cos(ang)])
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        """Exact distance (n,) from points (n, 2) to the primitive."""
+        if not self.is_arc:
+            d = pts - self.a
+            s = np.clip(d @ self.direction, 0.0, self.length)
+            return np.linalg.norm(d - s[:, None] * self.direction, axis=1)
+        d = pts - self.center
+        rho = np.linalg.norm(d, axis=1)
+        ang = np.arctan2(d[:, 1], d[:, 0])
+        sweep = self.length / self.radius
+        rel = np.mod(self.sign * (ang - self.start_angle), 2 * math.pi)
+        on = rel <= sweep
+        ends = np.minimum(np.linalg.norm(pts - self.point(0.0), axis=1),
+                          np.linalg.norm(pts - self.point(self.length), axis=1))
+        return np.where(on, np.abs(rho - self.radius), ends)
+
+
+def _as_path(path: Any) -> Path:
+    if isinstance(path, Path):
+        return path
+    if isinstance(path, (Straight, Arc)):
+        return Path((path,))
+    if isinstance(path, (list, tuple, np.ndarray)):
+        try:
+            pts = np.array(path, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise RiskoptTypeError("path must be a Path, a Straight/Arc piece or a polyline "
+                                   "array of shape (n, 2)") from exc
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2:
+            raise ValidationError("path", "must be a polyline of shape (n, 2) with n >= 2, m",
+                                  f"shape {pts.shape}")
+        if not np.all(np.isfinite(pts)):
+            raise ValidationError("path", "must contain only finite coordinates", "NaN or inf")
+        return Path.from_polyline(pts)
+    raise RiskoptTypeError(f"path must be a Path, a Straight/Arc piece or a polyline array of "
+                           f"shape (n, 2), got {type(path).__name__}")
+
+
+def _primitives(path: Path) -> list[_Prim]:
+    scale = max(1.0, max(abs(v) for v in path.bounds()))
+    tol = 1e-9 * scale
+    prims: list[_Prim] = []
+    for piece in path.pieces:
+        if piece.length <= tol:
+            continue
+        if isinstance(piece, Straight):
+            prims.append(_Prim(a=piece.a.copy(), length=piece.length,
+                               direction=piece.direction.copy()))
+        else:
+            prims.append(_Prim(a=piece.start.copy(), length=piece.length,
+                               center=piece.center.copy(), radius=float(piece.radius),
+                               start_angle=float(piece.start_angle),
+                               sign=1.0 if piece.sweep >= 0 else -1.0))
+    if not prims:
+        raise GeometryError("path", "must have a positive length (m)", float(path.length))
+    return prims
+
+
+def _turn_angle(u: np.ndarray, v: np.ndarray) -> float:
+    return float(math.atan2(abs(u[0] * v[1] - u[1] * v[0]), float(u @ v)))
+
+
+# ----------------------------------------------------------------------------- corridor
+
+
+@dataclass(frozen=True, eq=False)
+class Corridor:
+    """The convex polygons the control points of each Bézier piece are constrained to.
+
+    Polygon ``j`` is ``{x : normals[j, f] · x <= offsets[j, f]}`` over its faces
+    ``f < counts[j]`` (further rows are padding: zero normal, zero offset).  Every polygon lies
+    inside the tube of radius ``width`` about the input path (module docstring), faces bounding
+    the tube already pulled in by ``margin``.
+
+    Attributes
+    ----------
+    width : float
+        The corridor (m).
+    margin : float
+        How far the tube faces were pulled in, m.
+    normals : ndarray, shape (m, f, 2)
+    offsets : ndarray, shape (m, f), m
+    counts : ndarray of int, shape (m,)
+    kinds : ndarray of int, shape (m, f)
+        0 a tube face, 1 the start gate, 2 the end gate, -1 padding.
+
+    Examples
+    --------
+    >>> res = smooth([[0, 0], [10, 0]], "rpg-quad", corridor=1.0)
+    >>> c = res.corridor
+    >>> c.normals.shape[0] == res.polynomial.n_pieces, c.width
+    (True, 1.0)
+    >>> bool(np.all(c.violation(res.control_points) <= 1e-7))
+    True
+    """
+
+    width: float
+    margin: float
+    normals: np.ndarray
+    offsets: np.ndarray
+    counts: np.ndarray
+    kinds: np.ndarray
+
+    def violation(self, control_points: Any, *, tube_only: bool = False) -> np.ndarray:
+        """Largest ``normal · P - offset`` per piece (m,) over its control points (m, k, 2), m.
+
+        ``tube_only=True`` checks only the faces that bound the tube (not the gates between
+        consecutive polygons).
+
+        Examples
+        --------
+        >>> res = smooth([[0, 0], [10, 0]], "rpg-quad", corridor=1.0)
+        >>> float(res.corridor.violation(res.control_points + [0.0, 5.0]).max()) > 3.9
+        True
+        """
+        p = np.asarray(control_points, dtype=float)
+        v = np.einsum("mfd,mkd->mfk", self.normals, p) - self.offsets[:, :, None]
+        use = self.kinds == 0 if tube_only else self.kinds >= 0
+        v = np.where(use[:, :, None], v, -np.inf)
+        return v.max(axis=(1, 2))
+
+
+@dataclass
+class _Seg:
+    prim: int                    # primitive index, or -1 for a piece spanning several
+    s0: float                    # global arc length at the start, m
+    s1: float
+    normals: list
+    offsets: list
+    kinds: list
+    ref: np.ndarray              # (8, 2) reference control points
+    heading: float               # direction of the velocity polygon, rad
+
+
+def _faces(pr: _Prim, s0: float, s1: float, c: float, margin: float
+           ) -> tuple[list, list, list]:
+    """Faces (normal, offset, kind) of the convex polygon about ``pr`` between s0 and s1."""
+    pa, pb = pr.point(s0), pr.point(s1)
+    ua, ub = pr.tangent(s0), pr.tangent(s1)
+    normals = [-ua, ub]
+    offsets = [float(-ua @ pa), float(ub @ pb)]
+    kinds = [1, 2]
+    if not pr.is_arc:
+        n = np.array([-pr.direction[1], pr.direction[0]])
+        for sgn in (1.0, -1.0):
+            normals.append(sgn * n)
+            offsets.append(float(sgn * n @ pa) + c - margin)
+            kinds.append(0)
+        return normals, offsets, kinds
+    phi = (s1 - s0) / pr.radius
+    R = pr.radius
+    a0 = pr.start_angle + pr.sign * s0 / R
+    mid = a0 + pr.sign * phi / 2
+    m = np.array([math.cos(mid), math.sin(mid)])
+    if R - c + margin > 0:
+        normals.append(-m)
+        offsets.append(float(-m @ pr.center) - (R - c + margin))
+        kinds.append(0)
+    outer = R + c - margin
+    # chords of the outer circle: each must keep the arc inside with room c/2
+    half = math.acos(min(1.0, (R + 0.5 * c) / outer)) if outer > R + 0.5 * c else 0.0
+    q = 1 if half <= 0 else max(1, min(6, math.ceil(phi / (2 * half))))
+    for i in range(q):
+        ang = a0 + pr.sign * phi * (i + 0.5) / q
+        mi = np.array([math.cos(ang), math.sin(ang)])
+        normals.append(mi)
+        offsets.append(float(mi @ pr.center) + outer * math.cos(phi / (2 * q)))
+        kinds.append(0)
+    return normals, offsets, kinds
+
+
+# ----------------------------------------------------------------------------- allocation
+
+
+@dataclass(frozen=True)
+class _Limits:
+    v_nom: float
+    a_nom: float
+    v_bar: float | None
+    a_bar: float | None
+
+
+def _speed_profile(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Limits,
+                   v_start: float, v_end: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Grid over the path: (prim index per cell (n,), s grid per prim concatenated (n+1,),
+    times (n+1,)).  Forward-backward passes with acceleration a_nom."""
+    total = sum(p.length for p in prims)
+    ds_target = total / 2000.0
+    prim_of, s_loc, vlim = [], [], []
+    for k, pr in enumerate(prims):
+        n = max(4, min(400, math.ceil(pr.length / ds_target)))
+        v = lim.v_nom if not pr.is_arc else min(lim.v_nom, math.sqrt(lim.a_nom * pr.radius))
+        s = np.linspace(0.0, pr.length, n + 1)
+        start = 0 if k == 0 else 1
+        prim_of.extend([k] * (n + 1 - start))
+        s_loc.extend(s[start:].tolist())
+        vv = np.full(n + 1 - start, v)
+        vlim.append(vv)
+        if k > 0:
+            # junction node: the last node of the previous prim
+            alpha = corner_angles[k - 1]
+            vj = min(vlim[-2][-1], v)
+            if alpha > 1e-6:
+                ch = math.cos(alpha / 2)
+                rho = c * ch / (1 - ch) if ch > 1e-12 else 0.0
+                rho = max(rho, 0.25 * c)
+                vj = min(vj, math.sqrt(lim.a_nom * rho))
+            vlim[-2][-1] = vj
+    vl = np.concatenate(vlim)
+    prim_arr = np.array(prim_of)
+    s_arr = np.array(s_loc)
+    # cumulative arc length
+    cum = np.array([0.0] + list(np.cumsum([p.length for p in prims])))
+    sg = cum[prim_arr] + s_arr
+    sg[-1] = total
+    ds = np.diff(sg)
+    v = vl.copy()
+    v[0] = min(v[0], v_start)
+    v[-1] = min(v[-1], v_end)
+    a = lim.a_nom
+    for i in range(len(ds)):
+        v[i + 1] = min(v[i + 1], math.sqrt(v[i] ** 2 + 2 * a * ds[i]))
+    for i in range(len(ds) - 1, -1, -1):
+        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + 2 * a * ds[i]))
+    vs = v[:-1] + v[1:]
+    dt = np.where(vs > 0, 2 * ds / np.where(vs > 0, vs, 1.0), 0.0)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    return sg, t, cum
+
+
+def _parts(prims: list[_Prim], cum: np.ndarray, sa: float, sb: float) -> list[tuple]:
+    """The primitives' local pieces ``(k, s0, s1)`` covering global arc lengths [sa, sb]."""
+    out = []
+    for k in range(len(prims)):
+        a, b = max(sa, cum[k]), min(sb, cum[k + 1])
+        if b > a or (sa == sb and cum[k] <= sa <= cum[k + 1]):
+            out.append((k, a - cum[k], b - cum[k]))
+    return out
+
+
+def _path_points(prims: list[_Prim], cum: np.ndarray, s: np.ndarray) -> np.ndarray:
+    k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(prims) - 1)
+    out = np.empty((len(s), 2))
+    for kk in np.unique(k):
+        sel = k == kk
+        out[sel] = prims[kk].point(np.clip(s[sel] - cum[kk], 0.0, prims[kk].length))
+    return out
+
+
+def _chord_deviation(prims: list[_Prim], parts: list[tuple], a: np.ndarray,
+                     n: np.ndarray) -> float:
+    """Exact largest ``|n · (p - a)|`` over the path points of ``parts``."""
+    dev = 0.0
+    for k, s0, s1 in parts:
+        pr = prims[k]
+        pts = [pr.point(s0), pr.point(s1)]
+        if pr.is_arc:
+            for sgn in (1.0, -1.0):
+                theta = math.atan2(sgn * n[1], sgn * n[0])
+                rel = ((pr.sign * (theta - pr.start_angle)) % (2 * math.pi)) * pr.radius
+                if s0 <= rel <= s1:
+                    pts.append(pr.point(rel))
+        dev = max(dev, max(abs(float(n @ (p - a))) for p in pts))
+    return dev
+
+
+def _chord_faces(prims: list[_Prim], parts: list[tuple], pa: np.ndarray, pb: np.ndarray,
+                 c: float, margin: float):
+    """Rectangle about the chord ``pa -> pb`` of half-width ``c - delta`` (``delta``: the
+    path's largest distance from the chord line), or None if ``delta > fill * c``.
+
+    Inside the tube: a point at chord coordinate ``s`` in [0, L] and lateral offset
+    ``|l| <= c - delta`` is within ``|l| + delta <= c`` of the path point with the same chord
+    coordinate (which exists by continuity, the path running from ``s = 0`` to ``s = L``)."""
+    d = pb - pa
+    length = float(np.hypot(*d))
+    if length <= 0:
+        return None
+    u = d / length
+    n = np.array([-u[1], u[0]])
+    delta = _chord_deviation(prims, parts, pa, n)
+    if delta > _ARC_FILL * c:
+        return None
+    normals = [-u, u, n, -n]
+    offsets = [float(-u @ pa), float(u @ pb), float(n @ pa) + c - delta - margin,
+               float(-n @ pa) + c - delta - margin]
+    return normals, offsets, [1, 2, 0, 0]
+
+
+def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Limits,
+             v_start: float, v_end: float, margin: float) -> tuple[list[_Seg], np.ndarray]:
+    """Bézier pieces with their polygons, and initial durations.
+
+    Each primitive is cut into pieces of about ``t_target`` seconds (arcs also by the sweep
+    their polygon allows); a piece much shorter in time than its neighbours is then merged
+    into one across a tangent junction when the chord rectangle of the union fits
+    (:func:`_chord_faces`), since a very short piece among long ones, with C⁵ joints and
+    pinned gates, can make the QP infeasible."""
+    sg, tg, cum = _speed_profile(prims, corner_angles, c, lim, v_start, v_end)
+    total_t = float(tg[-1])
+    t_target = max(total_t / 40.0, min(1.0, total_t / _MIN_PIECES))
+
+    def t_at(x: float) -> float:
+        return float(np.interp(x, sg, tg))
+
+    pieces: list[list[float]] = []
+    for k, pr in enumerate(prims):
+        t0, t1 = t_at(cum[k]), t_at(cum[k + 1])
+        n_time = max(1, math.ceil((t1 - t0) / t_target - 1e-9))
+        if pr.is_arc:
+            ratio = _ARC_FILL * c / pr.radius
+            phi_max = _MAX_SUB_SWEEP if ratio >= 1 else min(_MAX_SUB_SWEEP,
+                                                            2 * math.acos(1 - ratio))
+            n = max(n_time, math.ceil(pr.length / pr.radius / phi_max - 1e-9))
+            s = cum[k] + np.linspace(0.0, pr.length, n + 1)
+        else:
+            s = np.interp(np.linspace(t0, t1, n_time + 1), tg, sg)
+            s[0], s[-1] = cum[k], cum[k + 1]
+            s = np.maximum.accumulate(s)
+        pieces.extend([float(s[i]), float(s[i + 1])] for i in range(len(s) - 1)
+                      if s[i + 1] > s[i])
+    corner_at = {float(cum[k + 1]) for k, a in enumerate(corner_angles) if a > 1e-6}
+
+    def seg_time(p) -> float:
+        return t_at(p[1]) - t_at(p[0])
+
+    # merge pieces much shorter (in time) than a neighbour, across tangent junctions
+    changed = True
+    while changed and len(pieces) > _MIN_PIECES:
+        changed = False
+        times = [seg_time(p) for p in pieces]
+        for j in np.argsort(times):
+            j = int(j)
+            nb = [i for i in (j - 1, j + 1) if 0 <= i < len(pieces)]
+            nb = [i for i in nb if times[j] < 0.35 * times[i]]
+            nb.sort(key=lambda i: times[i])
+            for i in nb:
+                lo_, hi_ = min(i, j), max(i, j)
+                sa, sb = pieces[lo_][0], pieces[hi_][1]
+                if pieces[lo_][1] in corner_at:
+                    continue
+                parts = _parts(prims, cum, sa, sb)
+                pa, pb = _path_points(prims, cum, np.array([sa, sb]))
+                if len(parts) > 1 and _chord_faces(prims, parts, pa, pb, c, margin) is None:
+                    continue
+                pieces[lo_:hi_ + 1] = [[sa, sb]]
+                changed = True
+                break
+            if changed:
+                break
+    # at least _MIN_PIECES pieces: split the longest (in time) repeatedly
+    while len(pieces) < _MIN_PIECES:
+        i = max(range(len(pieces)), key=lambda j: seg_time(pieces[j]))
+        a, b = pieces[i]
+        pieces[i:i + 1] = [[a, 0.5 * (a + b)], [0.5 * (a + b), b]]
+    if len(pieces) > _MAX_PIECES:
+        raise ValidationError("corridor", f"needs {len(pieces)} Bézier pieces (more than "
+                              f"{_MAX_PIECES}) for this path; use a wider corridor (m)", c)
+    segs: list[_Seg] = []
+    durations = []
+    frac = np.arange(_NC) / DEGREE
+    for sa, sb in pieces:
+        parts = _parts(prims, cum, sa, sb)
+        ref = _path_points(prims, cum, sa + frac * (sb - sa))
+        if len(parts) == 1:
+            k, a, b = parts[0]
+            nrm, off, kinds = _faces(prims[k], a, b, c, margin)
+        else:
+            nrm, off, kinds = _chord_faces(prims, parts, ref[0], ref[-1], c, margin)
+        d = ref[-1] - ref[0]
+        heading = math.atan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
+        segs.append(_Seg(parts[0][0] if len(parts) == 1 else -1, sa, sb, nrm, off, kinds,
+                         ref, heading))
+        durations.append(seg_time((sa, sb)))
+    dur = np.array(durations)
+    # no piece much shorter than a fifth of the target (tiny pieces between corners)
+    dur = np.maximum(dur, 0.2 * min(t_target, float(dur.max())))
+    # merge the gates of consecutive pieces that meet tangentially: one face, opposite signs
+    for j in range(len(segs) - 1):
+        e, s_ = segs[j], segs[j + 1]
+        ne, oe = e.normals[1], e.offsets[1]
+        ns = s_.normals[0]
+        if _turn_angle(ne, -ns) < 1e-9 and abs(oe + s_.offsets[0]) <= 1e-9 * (1 + abs(oe)):
+            s_.normals[0] = -ne
+            s_.offsets[0] = -oe
+    return segs, dur
+
+
+# ----------------------------------------------------------------------------- the QP
+
+
+@dataclass
+class _QPSolution:
+    ok: bool
+    status: str
+    control_points: np.ndarray | None     # (m, 8, 2)
+    iterations: int
+    solve_time: float
+    x: np.ndarray | None = None
+    certified: bool = False
+
+
+class _QP:
+    """The smoothing QP for fixed pieces; durations enter through ``Px``, ``Ax``, ``l``, ``u``."""
+
+    def __init__(self, segs: list[_Seg], order: int, start: np.ndarray, end: np.ndarray,
+                 v_start: np.ndarray, v_end: np.ndarray, v_bar: float | None,
+                 a_bar: float | None, use_corridor: bool = True, width: float = 1.0,
+                 regularization: float = 0.0):
+        self.m = m = len(segs)
+        self.order = order
+        self.regularization = regularization
+        self.nv = 2 * _NC * m
+        self.ref = np.stack([s.ref for s in segs])          # (m, 8, 2)
+        self.rvec = self._flat(self.ref)
+        self.start, self.end = start, end
+        self.v_start, self.v_end = v_start, v_end
+        self.v_bar, self.a_bar = v_bar, a_bar
+        self._solver = None
+        rows, cols, base, piece, power, tbar_pair = [], [], [], [], [], []
+        lo, hi = [], []           # bounds in P space: (constant, T-coefficient kind)
+        self._bound_kind: list[tuple] = []
+        r_count = 0
+
+        tight_abs, tight_rel = [], []
+
+        def add_row(entries, lo_spec, hi_spec, tpair=(-1, -1), tighten=(0.0, 0.0)):
+            nonlocal r_count
+            tight_abs.append(tighten[0])
+            tight_rel.append(tighten[1])
+            for col, val, pc, pw in entries:
+                rows.append(r_count)
+                cols.append(col)
+                base.append(val)
+                piece.append(pc)
+                power.append(pw)
+            tbar_pair.append(tpair)
+            lo.append(lo_spec)
+            hi.append(hi_spec)
+            r_count += 1
+
+        idx = self.index
+        n = DEGREE
+        # boundary conditions: derivatives 0.._BC_ORDER at both ends
+        for r in range(_BC_ORDER + 1):
+            fwd = derivative_matrix(n, r)[0] / math.perm(n, r)
+            bwd = derivative_matrix(n, r)[-1] / math.perm(n, r)
+            for d in range(2):
+                val0 = start[d] if r == 0 else (v_start[d] if r == 1 else 0.0)
+                val1 = end[d] if r == 0 else (v_end[d] if r == 1 else 0.0)
+                ent = [(idx(0, d, i), fwd[i], -1, 0) for i in range(_NC) if fwd[i] != 0]
+                spec = ("bc", 0, r, val0)
+                add_row(ent, spec, spec)
+                ent = [(idx(m - 1, d, i), bwd[i], -1, 0) for i in range(_NC) if bwd[i] != 0]
+                spec = ("bc", m - 1, r, val1)
+                add_row(ent, spec, spec)
+        # continuity: (Tbar/T_j)^r bwd^r P_j - (Tbar/T_{j+1})^r fwd^r P_{j+1} = 0
+        for j in range(m - 1):
+            for r in range(CONTINUITY + 1):
+                fwd = derivative_matrix(n, r)[0] / math.perm(n, r)
+                bwd = derivative_matrix(n, r)[-1] / math.perm(n, r)
+                for d in range(2):
+                    ent = [(idx(j, d, i), bwd[i], j, r) for i in range(_NC) if bwd[i] != 0]
+                    ent += [(idx(j + 1, d, i), -fwd[i], j + 1, r) for i in range(_NC)
+                            if fwd[i] != 0]
+                    add_row(ent, ("const", 0.0), ("const", 0.0), (j, j + 1))
+        self.n_eq = r_count
+        # corridor faces
+        hover_start = not np.any(v_start)
+        hover_end = not np.any(v_end)
+        if use_corridor:
+            for j, sg in enumerate(segs):
+                for nrm, off, kind in zip(sg.normals, sg.offsets, sg.kinds, strict=True):
+                    for i in range(_NC):
+                        if j == 0 and i <= _BC_ORDER and hover_start:
+                            continue   # fixed at the start point by the boundary conditions
+                        if j == m - 1 and i >= DEGREE - _BC_ORDER and hover_end:
+                            continue
+                        if i == 0 and j > 0 and _same_face(nrm, off, segs[j - 1]):
+                            continue   # the knot already has it (merged gate, shared side)
+                        ent = [(idx(j, 0, i), float(nrm[0]), -1, 0),
+                               (idx(j, 1, i), float(nrm[1]), -1, 0)]
+                        ent = [e for e in ent if e[1] != 0.0]
+                        if not ent:
+                            continue
+                        merged = kind == 2 and i == DEGREE and j < m - 1 and \
+                            segs[j + 1].offsets[0] == -off and \
+                            np.array_equal(segs[j + 1].normals[0], -nrm)
+                        lo_spec = ("const", off) if merged else ("const", -np.inf)
+                        add_row(ent, lo_spec, ("const", off), tighten=(1e-4 * width, 0.0))
+        # speed: n_k . (P_{i+1} - P_i) <= v_bar T_j / 7
+        if v_bar is not None:
+            verts = _VEL_VERTICES
+            for j, sg in enumerate(segs):
+                for f in range(len(verts)):
+                    b0, b1 = verts[f], verts[(f + 1) % len(verts)]
+                    if b1 < b0:
+                        b1 += 2 * math.pi
+                    ang = sg.heading + 0.5 * (b0 + b1)
+                    nrm = (math.cos(ang), math.sin(ang))
+                    dist = math.cos(0.5 * (b1 - b0))
+                    for i in range(DEGREE):
+                        ent = []
+                        for d in range(2):
+                            if nrm[d] != 0.0:
+                                ent += [(idx(j, d, i + 1), nrm[d], -1, 0),
+                                        (idx(j, d, i), -nrm[d], -1, 0)]
+                        add_row(ent, ("const", -np.inf), ("vel", j, v_bar * dist / DEGREE),
+                                tighten=(0.0, 1e-4))
+        if a_bar is not None:
+            dist = math.cos(math.pi / _ACC_SIDES)
+            for j in range(m):
+                for f in range(_ACC_SIDES):
+                    ang = 2 * math.pi * f / _ACC_SIDES
+                    nrm = (math.cos(ang), math.sin(ang))
+                    for i in range(DEGREE - 1):
+                        ent = []
+                        for d in range(2):
+                            if abs(nrm[d]) > 1e-15:
+                                ent += [(idx(j, d, i + 2), nrm[d], -1, 0),
+                                        (idx(j, d, i + 1), -2 * nrm[d], -1, 0),
+                                        (idx(j, d, i), nrm[d], -1, 0)]
+                        add_row(ent, ("const", -np.inf),
+                                ("acc", j, a_bar * dist / (DEGREE * (DEGREE - 1))),
+                                tighten=(0.0, 1e-4))
+        self.n_rows = r_count
+        rows_a = np.array(rows)
+        cols_a = np.array(cols)
+        from scipy import sparse
+
+        marker = sparse.csc_matrix((np.arange(1, len(rows_a) + 1, dtype=float),
+                                    (rows_a, cols_a)), shape=(r_count, self.nv))
+        marker.sort_indices()
+        self._a_perm = marker.data.astype(np.int64) - 1
+        self._a_indices = marker.indices.copy()
+        self._a_indptr = marker.indptr.copy()
+        self._a_base = np.array(base)[self._a_perm]
+        self._a_piece = np.array(piece)[self._a_perm]
+        self._a_power = np.array(power)[self._a_perm]
+        self._a_row = rows_a[self._a_perm]
+        self._tbar_pair = np.array(tbar_pair)
+        self._lo0, self._lo1, self._lo_j, self._lo_p = self._bound_arrays(lo)
+        self._hi0, self._hi1, self._hi_j, self._hi_p = self._bound_arrays(hi)
+        self._last: tuple | None = None
+        self._tight_abs = np.array(tight_abs)
+        self._tight_rel = np.array(tight_rel)
+        self._ineq = (self._lo0 != self._hi0) | (self._lo1 != self._hi1)
+        self.finish_steps = 0
+
+        # objective pattern: block diagonal, upper triangle of each 8x8 block
+        q = cost_matrix(n, order)
+        iu, ju = np.triu_indices(_NC)
+        pr_rows, pr_cols, pr_blk, pr_val, pr_gram = [], [], [], [], []
+        gram = gram_matrix(n)
+        for j in range(m):
+            for d in range(2):
+                o = idx(j, d, 0)
+                pr_rows.append(o + iu)
+                pr_cols.append(o + ju)
+                pr_blk.append(np.full(len(iu), j))
+                pr_val.append(q[iu, ju])
+                pr_gram.append(gram[iu, ju])
+        pr_rows_a = np.concatenate(pr_rows)
+        pr_cols_a = np.concatenate(pr_cols)
+        pmark = sparse.csc_matrix((np.arange(1, len(pr_rows_a) + 1, dtype=float),
+                                   (pr_rows_a, pr_cols_a)), shape=(self.nv, self.nv))
+        pmark.sort_indices()
+        perm = pmark.data.astype(np.int64) - 1
+        self._p_indices = pmark.indices.copy()
+        self._p_indptr = pmark.indptr.copy()
+        self._p_base = np.concatenate(pr_val)[perm]
+        self._p_blk = np.concatenate(pr_blk)[perm]
+        self._p_gram = np.concatenate(pr_gram)[perm]
+        self._q_full = q
+
+    def _tighten(self, dur: np.ndarray) -> np.ndarray:
+        hi_p = self._hi0 + self._hi1 * dur[self._hi_j] ** self._hi_p
+        return self._tight_abs + self._tight_rel * np.abs(np.where(np.isfinite(hi_p), hi_p,
+                                                                   0.0))
+
+    # indices -------------------------------------------------------------------------
+    @staticmethod
+    def index(j: int, d: int, i: int) -> int:
+        return (2 * j + d) * _NC + i
+
+    def _flat(self, pts: np.ndarray) -> np.ndarray:
+        """(m, 8, 2) -> vector in variable order."""
+        return np.ascontiguousarray(pts.transpose(0, 2, 1)).ravel()
+
+    def _unflat(self, vec: np.ndarray) -> np.ndarray:
+        return vec.reshape(self.m, 2, _NC).transpose(0, 2, 1)
+
+    # matrices --------------------------------------------------------------------------
+    def matrices(self, dur: np.ndarray):
+        from scipy import sparse
+
+        t_ref = float(np.median(dur))
+        w = (dur / t_ref) ** (1 - 2 * self.order)
+        snap = 2.0 * self._p_base * w[self._p_blk]
+        p_snap = sparse.csc_matrix((snap, self._p_indices, self._p_indptr),
+                                   shape=(self.nv, self.nv))
+        reg = 2.0 * self.regularization * float(np.max(np.abs(snap))) * \
+            (dur / t_ref)[self._p_blk] * self._p_gram
+        p_data = snap + reg
+        P = sparse.csc_matrix((p_data, self._p_indices, self._p_indptr),
+                              shape=(self.nv, self.nv))
+        tbar = np.ones(self.n_rows)
+        pairs = self._tbar_pair
+        has = pairs[:, 0] >= 0
+        tbar[has] = 0.5 * (dur[pairs[has, 0]] + dur[pairs[has, 1]])
+        scale = np.ones(len(self._a_base))
+        sel = self._a_piece >= 0
+        scale[sel] = (tbar[self._a_row[sel]] / dur[self._a_piece[sel]]) ** self._a_power[sel]
+        a_data = self._a_base * scale
+        A = sparse.csc_matrix((a_data, self._a_indices, self._a_indptr),
+                              shape=(self.n_rows, self.nv))
+        lo = self._lo0 + self._lo1 * dur[self._lo_j] ** self._lo_p
+        hi = self._hi0 + self._hi1 * dur[self._hi_j] ** self._hi_p
+        ar = A @ self.rvec
+        q = p_snap @ self.rvec + p_snap.T @ self.rvec - p_snap.diagonal() * self.rvec
+        return P, q, A, lo - ar, hi - ar, p_data, a_data, t_ref
+
+    @staticmethod
+    def _bound_arrays(specs: list) -> tuple[np.ndarray, ...]:
+        """Bounds as ``c0 + c1 * dur[j] ** p`` (vectorised over rows)."""
+        n = len(specs)
+        c0, c1 = np.zeros(n), np.zeros(n)
+        jj, pp = np.zeros(n, dtype=np.int64), np.zeros(n)
+        for k, spec in enumerate(specs):
+            kind = spec[0]
+            if kind == "const":
+                c0[k] = spec[1]
+            elif kind == "vel":
+                jj[k], c1[k], pp[k] = spec[1], spec[2], 1.0
+            elif kind == "acc":
+                jj[k], c1[k], pp[k] = spec[1], spec[2], 2.0
+            else:   # boundary condition: value * T^r / perm(n, r)
+                _, j, r, val = spec
+                if r == 0:
+                    c0[k] = val
+                else:
+                    jj[k], c1[k], pp[k] = j, val / math.perm(DEGREE, r), float(r)
+        return c0, c1, jj, pp
+
+    def solve(self, dur: np.ndarray, *, eps: float = 1e-3, max_iter: int = 4000
+              ) -> _QPSolution:
+        """OSQP (loose, warm started), then the exact active-set finisher (:func:`_finish`)."""
+        import osqp
+
+        P, q, A, lo, hi, p_data, a_data, _ = self.matrices(dur)
+        sc = 1.0 / float(np.max(np.abs(p_data)))
+        P = P * sc
+        q = q * sc
+        p_data = p_data * sc
+        # ADMM on bounds tightened by 1e-4 of each row's scale, so that its (inexact) solution
+        # is a feasible start for the exact finisher
+        tight = self._tighten(dur)
+        lo_t = np.where(self._ineq, lo + tight, lo)
+        hi_t = np.where(self._ineq, hi - tight, hi)
+        lo_t = np.minimum(lo_t, hi_t)
+        t0 = time.perf_counter()
+        if self._solver is None:
+            solver = osqp.OSQP()
+            solver.setup(P, q, A, lo_t, hi_t, verbose=False, eps_abs=eps, eps_rel=eps,
+                         max_iter=max_iter, polishing=False, warm_starting=True,
+                         adaptive_rho=True, scaling=10)
+            self._solver = solver
+        else:
+            solver = self._solver
+            solver.update(q=q, l=lo_t, u=hi_t, Px=p_data, Ax=a_data)
+            if self._last is not None:
+                x_last, y_last, sc_last = self._last
+                solver.warm_start(x=x_last, y=y_last * (sc / sc_last))
+        res = solver.solve(raise_error=False)
+        status_val = int(res.info.status_val)
+        iters = int(res.info.iter)
+        status = str(res.info.status)
+        x = None if res.x is None else np.asarray(res.x, dtype=float)
+        usable = x is not None and np.all(np.isfinite(x)) and status_val in (1, 2, 7, 8)
+        certified = False
+        if usable:
+            y = np.asarray(res.y, dtype=float)
+            x, y, certified, steps = _finish(P, q, A, lo, hi, x, y)
+            logger.debug("QP: OSQP %s after %d iterations; refinement %d step(s), %s", status,
+                         iters, steps, "certified" if certified else "NOT certified")
+            self._last = (x.copy(), y.copy(), sc)
+            self.finish_steps += steps
+            if certified:
+                status = "solved (KKT certified)"
+            elif status_val not in (1, 2):
+                usable = False
+        elapsed = time.perf_counter() - t0
+        if not usable:
+            return _QPSolution(False, status, None, iters, elapsed)
+        return _QPSolution(True, status, self._unflat(x + self.rvec), iters, elapsed, x,
+                           certified=certified)
+
+
+class _KKT:
+    """The equality-constrained KKT matrix ``[[P, A_Eᵀ], [A_E, 0]]``, factored once (sparse LU
+    of the regularised quasi-definite matrix, two steps of iterative refinement on the exact
+    one).  Inequality rows of a working set enter through a dense Schur complement."""
+
+    def __init__(self, Pf, a_eq, b_eq: np.ndarray, q: np.ndarray):
+        from scipy import sparse
+        from scipy.sparse.linalg import splu
+
+        n, ne = Pf.shape[0], a_eq.shape[0]
+        delta = 1e-10
+        reg = sparse.bmat([[Pf + delta * sparse.identity(n), a_eq.T],
+                           [a_eq, -delta * sparse.identity(ne)]], format="csc")
+        self.exact = sparse.bmat([[Pf, a_eq.T], [a_eq, None]], format="csc")
+        self.lu = splu(reg)
+        self.n = n
+        self.z0 = self.solve(np.concatenate([-q, b_eq]))
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        z = self.lu.solve(rhs)
+        for _ in range(2):
+            z = z + self.lu.solve(rhs - self.exact @ z)
+        return z
+
+
+def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 300):
+    """Exact optimum of ``min ½xᵀPx + qᵀx`` s.t. ``lo <= Ax <= hi`` from an ADMM point.
+
+    A primal active-set method (``P`` upper triangular; equality rows ``lo == hi`` always
+    active), range-space form: the equality KKT matrix is factored once (:class:`_KKT`) and
+    each working set of inequality rows is solved through its Schur complement, so a step
+    costs one sparse solve for a row entering the set plus a small dense solve.  The start
+    ``x`` is OSQP's solution of the QP with its inequality bounds tightened, so it is feasible;
+    the working set starts as the rows with a non-negligible OSQP multiplier.  Each step moves
+    towards the optimum on the working set as far as the other rows allow (ratio test; the
+    blocking row joins the set); at a full step the row with the most wrongly signed multiplier
+    leaves, or, if none, the point is the certified optimum (KKT conditions: feasibility to
+    1e-9, multiplier signs).  The min-snap QP is very ill-conditioned in the long-wavelength
+    directions (the condition number of its reduced Hessian grows like ``m⁸``), so ADMM stops
+    with small residuals far from the minimiser; this step gives the exact optimum.
+
+    Returns ``(x, y, certified, steps)``, ``y`` in OSQP's sign convention (upper bound active:
+    ``y > 0``).
+    """
+    from scipy import sparse
+
+    Pf = (P + P.T - sparse.diags(P.diagonal())).tocsc()
+    A = A.tocsr()
+    n = Pf.shape[0]
+    eq = lo == hi
+    eq_rows = np.flatnonzero(eq)
+    try:
+        kkt = _KKT(Pf, A[eq_rows], hi[eq_rows], q)
+    except RuntimeError:
+        return x, y, False, 0
+    fin_u = np.isfinite(hi)
+    fin_l = np.isfinite(lo)
+    y = np.asarray(y, dtype=float)
+    ymax = float(np.max(np.abs(y))) if len(y) else 0.0
+    up = ~eq & fin_u & (y > 1e-9 * ymax)
+    low = ~eq & fin_l & (y < -1e-9 * ymax) & ~up
+    x = np.asarray(x, dtype=float).copy()
+    scale_u = 1.0 + np.abs(np.where(fin_u, hi, 0.0))
+    scale_l = 1.0 + np.abs(np.where(fin_l, lo, 0.0))
+    cache: dict[int, np.ndarray] = {}
+    ne = len(eq_rows)
+
+    def column(i: int) -> np.ndarray:
+        w = cache.get(i)
+        if w is None:
+            rhs = np.zeros(n + ne)
+            row = A.getrow(i)
+            rhs[row.indices] = row.data
+            w = cache[i] = kkt.solve(rhs)
+        return w
+
+    lam = np.zeros(len(lo))
+    for step in range(1, max_steps + 1):
+        rows = np.flatnonzero(up | low)
+        if len(rows):
+            wmat = np.column_stack([column(int(i)) for i in rows])
+            a_w = A[rows]
+            s_mat = np.asarray(a_w @ wmat[:n])
+            # dual regularisation: nearly dependent rows share their multiplier
+            s_mat = s_mat + 1e-10 * max(float(np.max(np.abs(np.diag(s_mat)))), 1e-300) * \
+                np.eye(len(rows))
+            b = np.where(up[rows], hi[rows], lo[rows])
+            rhs = a_w @ kkt.z0[:n] - b
+            try:
+                mu = np.linalg.solve(s_mat, rhs)
+            except np.linalg.LinAlgError:
+                mu = np.linalg.lstsq(s_mat, rhs, rcond=None)[0]
+            z = kkt.z0 - wmat @ mu
+        else:
+            mu = np.zeros(0)
+            z = kkt.z0
+        xs = z[:n]
+        if not np.all(np.isfinite(xs)):
+            return x, lam, False, step
+        lam = np.zeros(len(lo))
+        lam[eq_rows] = z[n:]
+        lam[rows] = mu
+        p = xs - x
+        ax, ap = A @ x, A @ p
+        ratio = np.full(len(lo), np.inf)
+        mu_ = ~eq & ~up & fin_u & (ap > 0)
+        ratio[mu_] = np.maximum(hi[mu_] - ax[mu_], 0.0) / ap[mu_]
+        ratio_l = np.full(len(lo), np.inf)
+        ml = ~eq & ~low & fin_l & (ap < 0)
+        ratio_l[ml] = np.maximum(lo[ml] - ax[ml], 0.0) / ap[ml]
+        iu, il = int(np.argmin(ratio)), int(np.argmin(ratio_l))
+        alpha = min(1.0, ratio[iu], ratio_l[il])
+        x = x + alpha * p
+        if alpha < 1.0:
+            if ratio[iu] <= ratio_l[il]:
+                up[iu] = True
+            else:
+                low[il] = True
+            continue
+        axx = A @ x
+        over = np.where(fin_u & ~up & ~eq, (axx - hi) / scale_u, -np.inf)
+        under = np.where(fin_l & ~low & ~eq, (lo - axx) / scale_l, -np.inf)
+        k_o, k_u = int(np.argmax(over)), int(np.argmax(under))
+        if max(over[k_o], under[k_u]) > 1e-9:      # a row violated from the start
+            if over[k_o] >= under[k_u]:
+                up[k_o] = True
+            else:
+                low[k_u] = True
+            continue
+        tol_d = 1e-9 * max(1.0, float(np.max(np.abs(mu))) if len(mu) else 1.0)
+        wrong = np.where(up, -lam, 0.0) + np.where(low, lam, 0.0)
+        k = int(np.argmax(wrong))
+        if wrong[k] <= tol_d:
+            return x, lam, True, step
+        up[k] = False
+        low[k] = False
+    return x, lam, False, max_steps
+
+
+def _same_face(nrm: np.ndarray, off: float, prev: _Seg) -> bool:
+    """Whether ``nrm · x <= off`` (or its merged-gate opposite) is a face of ``prev``."""
+    tol = 1e-12 * max(1.0, abs(off))
+    for n2, o2, k2 in zip(prev.normals, prev.offsets, prev.kinds, strict=True):
+        if k2 == 2 and np.array_equal(n2, -nrm) and o2 == -off:
+            return True      # merged gate: an equality on the knot
+        if k2 == 0 and abs(o2 - off) <= tol and float(np.max(np.abs(n2 - nrm))) <= 1e-12:
+            return True
+    return False
+
+
+def _velocity_polygon_ratio(v: np.ndarray, heading: float) -> float:
+    """Smallest v_bar for which the velocity ``v`` lies in the piece's velocity polygon, m/s."""
+    verts = _VEL_VERTICES
+    out = 0.0
+    for f in range(len(verts)):
+        b0, b1 = verts[f], verts[(f + 1) % len(verts)]
+        if b1 < b0:
+            b1 += 2 * math.pi
+        ang = heading + 0.5 * (b0 + b1)
+        out = max(out, (v[0] * math.cos(ang) + v[1] * math.sin(ang)) / math.cos(0.5 * (b1 - b0)))
+    return out
+
+
+# ----------------------------------------------------------------------------- evaluation
+
+
+def _derivatives(cps: np.ndarray, dur: np.ndarray, tau: np.ndarray, upto: int) -> np.ndarray:
+    """(upto+1, m, len(tau), 2) derivatives in local time of each piece at tau."""
+    out = []
+    for r in range(upto + 1):
+        e = bernstein(DEGREE - r, tau) @ derivative_matrix(DEGREE, r)   # (nt, 8)
+        out.append(np.einsum("ti,mid->mtd", e, cps) / dur[:, None, None] ** r)
+    return np.stack(out)
+
+
+def _flat_derivs(d2: np.ndarray, altitude: float) -> np.ndarray:
+    """(k, n, 2) planar derivatives -> (k, n, 3) with z = altitude."""
+    k, n, _ = d2.shape
+    out = np.zeros((k, n, 3))
+    out[:, :, :2] = d2
+    out[0, :, 2] = altitude
+    return out
+
+
+def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: float,
+                  yaw: float) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
+    """Per piece: worst ratio value/limit (m,), stretch factor (m,), and worst ratio per limit."""
+    from .flatness import flat_state
+
+    tau = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE)
+    m = len(dur)
+    d = _derivatives(cps, dur, tau, 4)                          # (5, m, nt, 2)
+    flat = _flat_derivs(d.reshape(5, -1, 2), altitude)
+    veh = model.vehicle
+    mu = 1.0 - _LIMIT_MARGIN
+    fs = flat_state(model, flat, yaw=yaw)
+    ratios: dict[str, np.ndarray] = {}
+    powers: dict[str, float] = {}
+    speed = np.linalg.norm(flat[1], axis=1)
+    ratios["speed"] = speed / (veh.max_speed * mu)
+    powers["speed"] = 1.0
+    if model.kind is ModelKind.QUADROTOR:
+        th = fs.u
+        hover = veh.hover_thrust
+        up = (veh.thrust_max - hover) * mu
+        down = (hover - veh.thrust_min) * mu
+        ratios["thrust_max"] = np.max(th - hover, axis=1) / up
+        ratios["thrust_min"] = np.max(hover - th, axis=1) / down
+        cos_tilt = np.clip(fs.rotation[:, 2, 2], -1.0, 1.0)
+        tilt = np.arccos(cos_tilt)
+        ratios["body_rate_xy"] = np.max(np.abs(fs.body_rates[:, :2]), axis=1) / (
+            veh.max_body_rate_xy * mu)
+        ratios["body_rate_z"] = np.abs(fs.body_rates[:, 2]) / (veh.max_body_rate_z * mu)
+        powers.update(thrust_max=2.0, thrust_min=2.0, body_rate_xy=2.0, body_rate_z=2.0)
+    else:
+        f = fs.u
+        fmag = np.linalg.norm(f, axis=1)
+        g = veh.gravity
+        ratios["thrust_max"] = (fmag - g) / ((veh.thrust_accel_max - g) * mu)
+        ratios["thrust_min"] = (g - fmag) / ((g - veh.thrust_accel_min) * mu)
+        tilt = np.arctan2(np.hypot(f[:, 0], f[:, 1]), f[:, 2])
+        powers.update(thrust_max=2.0, thrust_min=2.0)
+    max_tilt = veh.max_tilt * mu
+    if max_tilt < math.pi / 2:
+        ratios["tilt"] = np.tan(np.minimum(tilt, math.pi / 2 - 1e-9)) / math.tan(max_tilt)
+        powers["tilt"] = 2.0
+    worst = np.zeros(m)
+    stretch = np.ones(m)
+    summary = {}
+    for name, r in ratios.items():
+        rr = r.reshape(m, len(tau))
+        per = np.max(rr, axis=1)
+        summary[name] = float(per.max())
+        worst = np.maximum(worst, per)
+        stretch = np.maximum(stretch, np.maximum(per, 1.0) ** (1.0 / powers[name]))
+    return worst, stretch, summary
+
+
+def _max_deviation(prims: list[_Prim], cps: np.ndarray, dur: np.ndarray) -> float:
+    tau = np.linspace(0.0, 1.0, _DEVIATION_SAMPLES)
+    pts = np.einsum("ti,mid->mtd", bernstein(DEGREE, tau), cps).reshape(-1, 2)
+    dist = np.full(len(pts), np.inf)
+    for pr in prims:
+        dist = np.minimum(dist, pr.distance(pts))
+    return float(dist.max())
+
+
+def _polynomial(cps: np.ndarray, dur: np.ndarray, altitude: float, yaw: float
+                ) -> PiecewisePolynomial:
+    mono = monomial_matrix(DEGREE)                      # (8, 8): tau-power coefficients
+    coef_tau = np.einsum("ki,mid->mkd", mono, cps)      # (m, 8, 2)
+    powers = dur[:, None] ** np.arange(_NC)[None, :]
+    coef = np.zeros((len(dur), _NC, 4))
+    coef[:, :, :2] = coef_tau / powers[:, :, None]
+    coef[:, 0, 2] = altitude
+    coef[:, 0, 3] = yaw
+    return PiecewisePolynomial(dur, coef, ("x", "y", "z", "yaw"))
+
+
+def _objective_value(cps: np.ndarray, dur: np.ndarray, order: int) -> float:
+    q = cost_matrix(DEGREE, order)
+    per = np.einsum("mid,ij,mjd->m", cps, q, cps)
+    return float(np.sum(per * dur ** (1 - 2 * order)))
+
+
+def _constraint_check(qp: _QP, corridor: Corridor, cps: np.ndarray, dur: np.ndarray,
+                      v_max: float | None, a_max: float | None) -> tuple[float, float, float]:
+    """Exact checks on the control points: corridor excess (m), speed and acceleration ratios."""
+    corr = float(corridor.violation(cps, tube_only=True).max())
+    gate = float(corridor.violation(cps).max())
+    corr = max(corr, gate - 1e-6 * max(1.0, corridor.width))
+    vel = DEGREE * np.diff(cps, axis=1) / dur[:, None, None]
+    v_ratio = float(np.linalg.norm(vel, axis=2).max() / v_max) if v_max else 0.0
+    acc = DEGREE * (DEGREE - 1) * np.diff(cps, n=2, axis=1) / dur[:, None, None] ** 2
+    a_ratio = float(np.linalg.norm(acc, axis=2).max() / a_max) if a_max else 0.0
+    return corr, v_ratio, a_ratio
+
+
+# ----------------------------------------------------------------------------- result
+
+
+@dataclass(frozen=True, eq=False)
+class SmoothResult:
+    """Result of :func:`smooth`.
+
+    Attributes
+    ----------
+    trajectory : Trajectory
+        Full states and inputs of the model from differential flatness at the nodes
+        (``"cubic"`` input interpolation), ``z = altitude``, constant yaw.
+    status : SmoothStatus
+    max_deviation : float
+        Largest distance from the smoothed curve to the input path, m (exact distances at 32
+        samples per piece; the corridor bounds it for the continuous curve when the status is
+        ``optimal`` or ``limits-violated``).
+    iterations : int
+        Outer (time-allocation) iterations, i.e. QP solves.
+    solve_time : float
+        Wall time of the whole call, s.
+    polynomial : PiecewisePolynomial
+        The pieces: ``durations (m,)``, ``coefficients (m, 8, 4)`` in ascending powers of local
+        time for ``x, y, z, yaw``.
+    control_points : ndarray, shape (m, 8, 2)
+        Bézier control points of ``x, y`` per piece, m.
+    corridor : Corridor
+        The polygons the control points were constrained to.
+    objective : float
+        ``∫ |p⁽ᵏ⁾|² dt`` of the result (m²/s⁷ for snap, m²/s⁵ for jerk).
+    qp_iterations : int
+        Total OSQP iterations.
+    limit_ratio : float
+        Worst sampled value/limit over the vehicle limits (<= 1 when met; the limits carry a
+        3 % margin, so 1 is 97 % of the vehicle's limit).
+    limit_ratios : dict
+        The same per limit (``speed``, ``thrust_max``, ``thrust_min``, ``tilt``,
+        ``body_rate_xy``, ``body_rate_z``).
+    message : str
+        What happened, in words.
+    report : FeasibilityReport or None
+        With ``verify=True``, the :func:`~riskopt.trajectory.verify` report.
+
+    Examples
+    --------
+    >>> res = smooth([[0, 0], [10, 0]], "rpg-quad", corridor=0.5)
+    >>> res.status is SmoothStatus.OPTIMAL, res.iterations >= 1
+    (True, True)
+    >>> round(res.duration, 3) == round(res.polynomial.duration, 3)
+    True
+    """
+
+    trajectory: Any
+    status: SmoothStatus
+    max_deviation: float
+    iterations: int
+    solve_time: float
+    polynomial: PiecewisePolynomial
+    control_points: np.ndarray
+    corridor: Corridor
+    objective: float
+    qp_iterations: int
+    limit_ratio: float
+    limit_ratios: dict = field(default_factory=dict)
+    message: str = ""
+    report: Any = None
+
+    @property
+    def duration(self) -> float:
+        """Flight time, s."""
+        return self.polynomial.duration
+
+    @property
+    def durations(self) -> np.ndarray:
+        """Piece durations (m,), s."""
+        return self.polynomial.durations
+
+    @property
+    def ok(self) -> bool:
+        """``status is SmoothStatus.OPTIMAL``."""
+        return self.status is SmoothStatus.OPTIMAL
+
+
+# ----------------------------------------------------------------------------- smooth
+
+
+def _as_model(value: Any) -> Model:
+    if isinstance(value, Model):
+        return value
+    return Quadrotor(_vehicle(value))
+
+
+def _boundary_velocity(value: Any, name: str) -> np.ndarray:
+    if value is None:
+        return np.zeros(2)
+    try:
+        v = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise RiskoptTypeError(f"{name} must be 2 (or 3) numbers, m/s") from exc
+    if v.shape not in ((2,), (3,)) or not np.all(np.isfinite(v)):
+        raise ValidationError(name, "must be finite (vx, vy) or (vx, vy, 0), m/s", value)
+    if v.shape == (3,):
+        if v[2] != 0.0:
+            raise ValidationError(f"{name}[2]", "must be 0: the altitude is held constant",
+                                  float(v[2]))
+        v = v[:2]
+    return v
+
+
+def _positive_int(value: Any, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValidationError(name, "must be an integer >= 1", value)
+    return int(value)
+
+
+def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = None,
+           objective: SmoothObjective | str = "snap", time_weight: float | None = None,
+           v_max: float | None = None, a_max: float | None = None, start_velocity: Any = None,
+           end_velocity: Any = None, max_iterations: int = 25, altitude: float = 30.0,
+           yaw: float = 0.0, node_spacing: float = 0.03, verify: bool = False
+           ) -> SmoothResult:
+    r"""Smooth a geometric path into a dynamically feasible trajectory (OSQP).
+
+    Parameters
+    ----------
+    path : Path, Straight, Arc, or array_like of shape (n, 2)
+        The geometric path (m); a polyline is a sequence of straights with corners.
+    vehicle : str, Mapping, Vehicle or Model, default ``"rpg-quad"``
+        A preset name, vehicle parameters, or a model (``Quadrotor`` or ``PointMass``; a
+        vehicle gives a ``Quadrotor``).  Its limits drive the time allocation.
+    corridor : float, keyword-only
+        Largest distance (m, > 0) of the smoothed curve from the path, guaranteed for the
+        continuous curve.  Default 1 m.  Use the path's clearance from the zones to keep zero
+        risk.  0 is rejected (see the module docstring).
+    objective : {"snap", "jerk"}, keyword-only
+        Minimise ``∫|p''''|² dt`` or ``∫|p'''|² dt``.
+    time_weight : float, optional, keyword-only
+        ``rho >= 0``: also minimise ``rho`` times the duration through the global time scale
+        (closed form, module docstring), cost units per second.  Default None: keep the
+        nominal allocation (as fast as ``0.9 v_max`` and half the vehicle's acceleration
+        allow) and stretch it only where the limits need.
+    v_max : float, optional, keyword-only
+        Speed bound imposed on the continuous curve by the QP, m/s.  Default: the vehicle's
+        ``max_speed``; ``math.inf`` for none.
+    a_max : float, optional, keyword-only
+        Bound on the kinematic acceleration ``|p''|`` of the continuous curve, m/s².  Default:
+        none (the vehicle's thrust and tilt limits are met by the time allocation).
+    start_velocity, end_velocity : array_like (2,) or (3,), optional, keyword-only
+        Horizontal velocity at the ends, m/s (default 0: hover, with acceleration, jerk and
+        snap 0 as well, so the flight starts and ends in the hover state).
+    max_iterations : int, keyword-only
+        Budget of QP solves for the time-allocation loop.
+    altitude : float, keyword-only
+        Constant flight altitude ``z``, m (default 30; pass ``problem.altitude``).
+    yaw : float, keyword-only
+        Constant heading, rad (the rpg-quad's 0.3 rad/s yaw-rate limit makes following the
+        path's heading impractical).
+    node_spacing : float, keyword-only
+        Mean time between the trajectory's nodes, s (each piece gets at least 8, clustered
+        towards its ends); 0.03 s re-simulates within :func:`~riskopt.trajectory.verify`'s
+        default tolerances.
+    verify : bool, keyword-only
+        Also run :func:`~riskopt.trajectory.verify` (``reset=True``) on the final trajectory;
+        the report is ``result.report`` and a failed check makes the status
+        ``limits-violated``.
+
+    Returns
+    -------
+    SmoothResult
+        Never None: a failure is a status with the best result found.
+
+    Raises
+    ------
+    ValidationError
+        Bad input: a path of zero length, ``corridor <= 0``, negative weights or bounds, ...
+    RiskoptTypeError
+        A path or vehicle of the wrong type.
+
+    Examples
+    --------
+    An arc joined to straights, flown by the crazyflie at 1 m altitude:
+
+    >>> import math
+    >>> from riskopt.geometry import Arc, Path, Straight
+    >>> p = Path([Straight([0, 0], [5, 0]), Arc([5, 2], 2.0, -math.pi / 2, math.pi / 2),
+    ...           Straight([7, 2], [7, 6])])
+    >>> res = smooth(p, "crazyflie", corridor=0.2, altitude=1.0)
+    >>> res.status.value, bool(res.max_deviation <= 0.2), bool(res.limit_ratio <= 1.0)
+    ('optimal', True, True)
+    >>> res.trajectory.positions[0].round(6).tolist(), res.trajectory.positions[-1].round(6).tolist()
+    ([0.0, 0.0, 1.0], [7.0, 6.0, 1.0])
+    >>> smooth(p, "crazyflie", corridor=0.0)
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.ValidationError: corridor must be > 0 m (piecewise polynomials cannot follow arcs and corners exactly), got 0.0
+    """
+    t_start = time.perf_counter()
+    geo = _as_path(path)
+    model = _as_model(vehicle)
+    veh = model.vehicle
+    c = 1.0 if corridor is None else as_float(corridor, "corridor")
+    if not c > 0:
+        raise ValidationError("corridor", "must be > 0 m (piecewise polynomials cannot follow "
+                              "arcs and corners exactly)", c)
+    obj = SmoothObjective.coerce(objective, "objective")
+    rho = None if time_weight is None else as_float(time_weight, "time_weight")
+    if rho is not None and rho < 0:
+        raise ValidationError("time_weight", "must be >= 0 (cost per second)", rho)
+    if v_max is None:
+        vmax = veh.max_speed * (1.0 - _LIMIT_MARGIN)
+    else:
+        vmax = as_float(v_max, "v_max", finite=False)
+        if not vmax > 0:
+            raise ValidationError("v_max", "must be > 0 m/s (or math.inf)", vmax)
+    amax = None
+    if a_max is not None:
+        amax = as_float(a_max, "a_max", finite=False)
+        if not amax > 0:
+            raise ValidationError("a_max", "must be > 0 m/s² (or math.inf)", amax)
+        if math.isinf(amax):
+            amax = None
+    v_bar = None if math.isinf(vmax) else vmax
+    vs = _boundary_velocity(start_velocity, "start_velocity")
+    ve = _boundary_velocity(end_velocity, "end_velocity")
+    iters = _positive_int(max_iterations, "max_iterations")
+    alt = positive(altitude, "altitude")
+    psi = as_float(yaw, "yaw")
+    spacing = positive(node_spacing, "node_spacing")
+
+    prims = _primitives(geo)
+    corner = [_turn_angle(prims[k].tangent(prims[k].length), prims[k + 1].tangent(0.0))
+              for k in range(len(prims) - 1)]
+    g = veh.gravity
+    a_cap = g * math.tan(min(veh.max_tilt, 1.4))
+    a_cap = min(a_cap, math.sqrt(max(veh.thrust_accel_max ** 2 - g ** 2, 1e-6)))
+    if amax is not None:
+        a_cap = min(a_cap, amax)
+    v_cap = min(vmax, veh.max_speed)
+    lim = _Limits(v_nom=0.9 * v_cap, a_nom=0.5 * a_cap, v_bar=v_bar, a_bar=amax)
+    margin = 1e-6 * c
+    v0n, v1n = float(np.hypot(*vs)), float(np.hypot(*ve))
+    segs, dur = _segment(prims, corner, c, lim, max(v0n, 1e-9) if v0n else 0.0,
+                         max(v1n, 1e-9) if v1n else 0.0, margin)
+    corridor_obj = _corridor_of(segs, c, margin)
+    start = prims[0].point(0.0)
+    end = prims[-1].point(prims[-1].length)
+    qp = _QP(segs, obj.order, start, end, vs, ve, v_bar, amax, width=c,
+             regularization=_REGULARIZATION)
+    logger.debug("smooth: %d primitives, %d pieces, %d variables, %d rows", len(prims),
+                 len(segs), qp.nv, qp.n_rows)
+
+    qp_iters = 0
+    best: tuple | None = None          # (worst, dur, cps, summary, qp status)
+    status = None
+    message = ""
+    it = 0
+    scaled = rho is None
+    infeasible_boundary = v_bar is not None and max(
+        _velocity_polygon_ratio(vs, segs[0].heading),
+        _velocity_polygon_ratio(ve, segs[-1].heading)) > v_bar * (1 + 1e-12)
+    n_infeasible = 0
+    local_left = max(1, iters // 3)
+    while it < iters and not infeasible_boundary:
+        it += 1
+        sol = qp.solve(dur)
+        qp_iters += sol.iterations
+        if not sol.ok:
+            n_infeasible += 1
+            logger.debug("smooth: iteration %d: QP %s; stretching all durations", it,
+                         sol.status)
+            dur = dur * 1.5
+            continue
+        cps = sol.control_points
+        if not scaled:
+            scaled = True
+            jv = _objective_value(cps, dur, obj.order)
+            k2 = 2 * obj.order
+            lam = ((k2 - 1) * jv / (rho * dur.sum())) ** (1.0 / k2) if rho > 0 else 10.0
+            # keep the QP's speed / acceleration bounds feasible for the scaled curve
+            _, vr, ar = _constraint_check(qp, corridor_obj, cps, dur, v_bar, amax)
+            lam_min = max(vr, math.sqrt(ar), 1e-3)
+            lam = float(min(max(lam, lam_min), 10.0))
+            logger.debug("smooth: time weight %g: global time scale %.4g", rho, lam)
+            if abs(lam - 1.0) > 1e-3:
+                dur = dur * lam
+                continue
+        worst, stretch, summary = _limit_ratios(model, cps, dur, alt, psi)
+        w = float(worst.max())
+        if best is None or w < best[0] - 1e-12 or (w <= 1.0 and best[0] <= 1.0):
+            best = (w, dur.copy(), cps.copy(), summary, sol.status)
+        logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g", it,
+                     dur.sum(), w)
+        if w <= 1.0:
+            status = SmoothStatus.OPTIMAL
+            break
+        if local_left > 0:
+            # redistribute: stretch the offending pieces, spill over to two neighbours
+            local_left -= 1
+            f = np.where(stretch > 1.0, stretch * 1.03, 1.0)
+            lf = np.log(f)
+            spread = lf.copy()
+            for k, wgt in ((1, 0.6), (2, 0.3)):
+                spread = np.maximum(spread, wgt * np.r_[np.zeros(k), lf[:-k]])
+                spread = np.maximum(spread, wgt * np.r_[lf[k:], np.zeros(k)])
+            dur = dur * np.exp(spread)
+        else:
+            # uniform stretch: every limit ratio decays at least like 1/lambda, so this meets
+            # them unless the re-solved QP moves the curve
+            dur = dur * (w * 1.01)
+    relaxed_note = ""
+    if best is None:
+        # no QP solve succeeded: relax the speed/acceleration bounds, then the corridor
+        cps_r, dur_r, relaxed_note, extra = _relaxed(segs, obj.order, start, end, vs, ve, dur,
+                                                     c)
+        qp_iters += extra
+        worst, _, summary = _limit_ratios(model, cps_r, dur_r, alt, psi)
+        best = (float(worst.max()), dur_r, cps_r, summary, "relaxed")
+        status = SmoothStatus.INFEASIBLE
+        why = ("the boundary velocity exceeds the speed bound" if infeasible_boundary else
+               f"the QP was infeasible for {n_infeasible} allocation(s)")
+        message = (f"no curve meets the corridor, bounds and boundary conditions ({why}); "
+                   f"returned {relaxed_note}")
+    w, dur, cps, summary, _ = best
+    corr_ex, v_ratio, a_ratio = _constraint_check(qp, corridor_obj, cps, dur, v_bar, amax)
+    if status is SmoothStatus.INFEASIBLE:
+        pass
+    elif corr_ex > 0.5 * margin + 1e-9 or v_ratio > 1 + 1e-6 or a_ratio > 1 + 1e-6:
+        status = SmoothStatus.INACCURATE
+        message = (f"the QP solution misses its constraints (corridor by {corr_ex:.3g} m, "
+                   f"speed ratio {v_ratio:.6g}, acceleration ratio {a_ratio:.6g})")
+    elif status is None:
+        status = SmoothStatus.LIMITS_VIOLATED
+        worst_name = max(summary, key=summary.get)
+        message = (f"the vehicle limits were not met within max_iterations={iters} "
+                   f"(worst: {worst_name} at {summary[worst_name]:.4g} of its limit "
+                   f"with a {_LIMIT_MARGIN:.0%} margin); returned the least violating result")
+    else:
+        message = f"solved in {it} iteration(s); duration {dur.sum():.4g} s"
+
+    poly = _polynomial(cps, dur, alt, psi)
+    traj = _trajectory(model, poly, cps, dur, alt, psi, spacing)
+    report = None
+    if verify:
+        report = traj.verify(reset=True)
+        if not report.ok and status is SmoothStatus.OPTIMAL:
+            status = SmoothStatus.LIMITS_VIOLATED
+            message = f"verify failed: {report}"
+    dev = _max_deviation(prims, cps, dur)
+    result = SmoothResult(
+        trajectory=traj, status=status, max_deviation=dev, iterations=it,
+        solve_time=time.perf_counter() - t_start, polynomial=poly, control_points=cps,
+        corridor=corridor_obj, objective=_objective_value(cps, dur, obj.order),
+        qp_iterations=qp_iters, limit_ratio=w, limit_ratios=summary, message=message,
+        report=report)
+    logger.info("smooth: %s (%s)", status.value, message)
+    return result
+
+
+def _corridor_of(segs: list[_Seg], c: float, margin: float) -> Corridor:
+    m = len(segs)
+    kmax = max(len(s.normals) for s in segs)
+    normals = np.zeros((m, kmax, 2))
+    offsets = np.zeros((m, kmax))
+    kinds = np.full((m, kmax), -1, dtype=int)
+    counts = np.zeros(m, dtype=int)
+    for j, s in enumerate(segs):
+        k = len(s.normals)
+        normals[j, :k] = np.array(s.normals)
+        offsets[j, :k] = s.offsets
+        kinds[j, :k] = s.kinds
+        counts[j] = k
+    for arr in (normals, offsets, kinds, counts):
+        arr.setflags(write=False)
+    return Corridor(c, margin, normals, offsets, counts, kinds)
+
+
+def _relaxed(segs, order, start, end, vs, ve, dur, width):
+    """Solve without the speed/acceleration bounds, then without the corridor."""
+    for use_corridor, note in ((True, "the curve without the speed and acceleration bounds"),
+                               (False, "the curve without the corridor and bounds")):
+        qp = _QP(segs, order, start, end, vs, ve, None, None, use_corridor=use_corridor,
+                 width=width, regularization=_REGULARIZATION)
+        sol = qp.solve(dur)
+        if sol.ok:
+            return sol.control_points, dur, note, sol.iterations
+    # equality-constrained QP without a corridor is always solvable; fall back to the
+    # reference points only if OSQP itself failed
+    return np.stack([s.ref for s in segs]), dur, "the reference control points", 0
+
+
+def _trajectory(model: Model, poly: PiecewisePolynomial, cps: np.ndarray, dur: np.ndarray,
+                altitude: float, yaw: float, spacing: float):
+    from .flatness import flat_trajectory
+
+    # nodes per piece: at least 8, spacing <= node_spacing on average, half uniform and half
+    # Chebyshev-clustered towards the knots (where the thrust's second derivative jumps)
+    per = np.maximum(8, np.ceil(dur / spacing).astype(int))
+    taus = []
+    for k in per:
+        u = np.arange(k) / k
+        taus.append(0.5 * u + 0.25 * (1.0 - np.cos(np.pi * u)))
+    k_need = 5 if model.kind is ModelKind.QUADROTOR else 3
+    chunks_t, chunks_d = [], []
+    b = poly.breakpoints
+    for j, tau in enumerate(taus):
+        d = _derivatives(cps[j:j + 1], dur[j:j + 1], tau, k_need - 1)[:, 0]   # (k, nt, 2)
+        chunks_t.append(b[j] + tau * dur[j])
+        chunks_d.append(d)
+    d_end = _derivatives(cps[-1:], dur[-1:], np.array([1.0]), k_need - 1)[:, 0]
+    chunks_t.append(b[-1:])
+    chunks_d.append(d_end)
+    t = np.concatenate(chunks_t)
+    d2 = np.concatenate(chunks_d, axis=1)
+    return flat_trajectory(model, _flat_derivs(d2, altitude), t, yaw=yaw)
