@@ -242,7 +242,7 @@ def test_enclosures_contain_values_and_derivatives(metric):
     for fam in fams:
         lo, hi = _random_cells(rng, n, box.y_min, box.y_max)
         tl, tu = fam.values(lo, z), fam.values(hi, z)
-        lbt, gl, gh, conc = fam.enclose(lo, hi, z, tl, tu)
+        lbt, gl, gh, conc = fam.enclose(lo, hi, np.arange(n), z, tl, tu)
         for t in rng.uniform(0, 1, (3, n)):
             x = lo + t * (hi - lo)
             v = fam.values(x, z)

@@ -209,22 +209,24 @@ def _dh_kernel(c: int, r, hl, hu, s0l, s0u, s1l, s1u):
     ends = (((a_l > s0l) & (a_u < s1u)).astype(float)
             + ((-a_u > s0l) & (-a_l < s1u)).astype(float))
     ends = np.where(n_out > 0, ends, 0.0)
+    # ends inside the piece for every line of the cell (the chord must exist for all of them)
     sure = (((a_u > s0u) & (a_l < s1l)).astype(float)
             + ((-a_l > s0u) & (-a_u < s1l)).astype(float))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    sure = np.where(a_u > 0, sure, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         lo = np.where(ends > 0, -ends * hu / a_u, 0.0)
-        hi = np.where((sure > 0) & (a_l > 0), -sure * hl / a_l, 0.0)
-    lo = np.where(np.isnan(lo), -np.inf, lo)
+        hi = np.where(sure > 0, -sure * hl / np.where(a_l > 0, a_l, 1.0), 0.0)
+    lo = np.where(np.isnan(lo) | (lo < -1e100), -np.inf, lo)   # not usefully Lipschitz
     return lo, np.minimum(hi, 0.0)
 
 
 def _imul(al, ah, bl, bh):
     """Interval product (nan from 0 * inf widened to infinity)."""
     with np.errstate(invalid="ignore", over="ignore"):
-        p = np.stack([al * bl, al * bh, ah * bl, ah * bh])
-    lo = np.min(np.where(np.isnan(p), -np.inf, p), axis=0)
-    hi = np.max(np.where(np.isnan(p), np.inf, p), axis=0)
-    return lo, hi
+        p1, p2, p3, p4 = al * bl, al * bh, ah * bl, ah * bh
+    lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
+    hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
+    return np.nan_to_num(lo, nan=-np.inf), np.nan_to_num(hi, nan=np.inf)
 
 
 def _abs_range(lo, hi):
@@ -307,13 +309,15 @@ class _Terms:
             p0l, p0h = phi(hu, s0max), phi(hl, s0min)
             p1l, p1h = phi(hu, s1max), phi(hl, s1min)
         out = []
-        for dd, ds0, ds1 in derivs:
-            gl, gh = _imul(tdl, tdh, dd[0], dd[1])
-            if ds0 is not None:
-                a_l, a_h = _imul(-p0h, -p0l, ds0[0], ds0[1])
-                b_l, b_h = _imul(p1l, p1h, ds1[0], ds1[1])
-                gl, gh = gl + a_l + b_l, gh + a_h + b_h
-            out.append((w * gl, w * gh))
+        with np.errstate(over="ignore", invalid="ignore"):  # infinite enclosures stay infinite
+            for dd, ds0, ds1 in derivs:
+                gl, gh = _imul(tdl, tdh, dd[0], dd[1])
+                if ds0 is not None:
+                    a_l, a_h = _imul(-p0h, -p0l, ds0[0], ds0[1])
+                    b_l, b_h = _imul(p1l, p1h, ds1[0], ds1[1])
+                    gl, gh = gl + a_l + b_l, gh + a_h + b_h
+                gl, gh = w * gl, w * gh
+                out.append((np.nan_to_num(gl, nan=-np.inf), np.nan_to_num(gh, nan=np.inf)))
         return lbt, out
 
 
@@ -480,8 +484,10 @@ class _Parallel:
         h, s0, s1 = self._geom(c, z)
         return self.t.value(z, h, s0, s1)
 
-    def enclose(self, l, u, z, tl, tu):
+    def enclose(self, cl, cu, pc, z, tl, tu):
+        """Per pair (cell ``pc``, zone ``z``): lower bound, derivative enclosure, concavity."""
         t = self.t
+        l, u = cl[pc], cu[pc]
         relx = t.px[z] - self.x0
         # d = relx uy - (py - c) ux increases with c; the foot decreases with slope uy
         dl = relx * self.uy - (t.py[z] - l) * self.ux
@@ -519,6 +525,7 @@ class _Ray:
         rely = terms.py - self.sy
         self.dist = np.hypot(relx, rely)
         self.phi = np.arctan2(rely, relx)
+        self.cos_phi, self.sin_phi = np.cos(self.phi), np.sin(self.phi)
         with np.errstate(divide="ignore", invalid="ignore"):
             kink = np.where(relx > 0, self.sy + self.wp * rely / relx, np.nan)
         if not isinstance(terms.code, int) or terms.code == _CHO:
@@ -543,45 +550,52 @@ class _Ray:
         h = np.abs(relx * uy - rely * ux)
         return t.value(z, h, -foot, length - foot)
 
-    def enclose(self, l, u, z, tl, tu):
+    def enclose(self, cl, cu, pc, z, tl, tu):
+        """Per pair (cell ``pc``, zone ``z``): lower bound, derivative enclosure, concavity."""
         t = self.t
         wp = self.wp
-        thl = np.arctan2(l - self.sy, wp)
-        thu = np.arctan2(u - self.sy, wp)
-        dist = self.dist[z]
-        psl = thl - self.phi[z]
-        psu = thu - self.phi[z]
-        sl, sh = _sin_range(psl, psu)
-        cl, ch = _cos_range(psl, psu)
-        dl, du = dist * sl, dist * sh
-        fl, fu = dist * cl, dist * ch
+        # per cell: the angles of the lines and what depends on them only
+        thl = np.arctan2(cl - self.sy, wp)
+        thu = np.arctan2(cu - self.sy, wp)
+        ca, sa, cb, sb = np.cos(thl), np.sin(thl), np.cos(thu), np.sin(thu)
         tmin, tmax = _abs_range(thl, thu)
-        lmin, lmax = wp / np.cos(tmin), wp / np.cos(tmax)
+        cmin, cmax = np.cos(tmax), np.cos(tmin)        # cos over the cell
+        lmin_c, lmax_c = wp / cmax, wp / cmin
+        kl_c, kh_c = cmin ** 2 / wp, cmax ** 2 / wp
+        # per pair: psi = theta - phi, by the angle-addition formulas (no trigonometry per pair)
+        cp, sp = self.cos_phi[z], self.sin_phi[z]
+        ca, sa, cb, sb = ca[pc], sa[pc], cb[pc], sb[pc]
+        psl = thl[pc] - self.phi[z]
+        psu = thu[pc] - self.phi[z]
+        s_a, s_b = sa * cp - ca * sp, sb * cp - cb * sp    # sin(psi) at the ends
+        c_a, c_b = ca * cp + sa * sp, cb * cp + sb * sp    # cos(psi) at the ends
+        sl, sh = _trig_range(psl, psu, s_a, s_b, 0.5 * math.pi)
+        cl_, ch_ = _trig_range(psl, psu, c_a, c_b, 0.0)
+        dist = self.dist[z]
+        dl, du = dist * sl, dist * sh
+        fl, fu = dist * cl_, dist * ch_
+        lmin, lmax = lmin_c[pc], lmax_c[pc]
         s0l, s0u = -fu, -fl
         s1l, s1u = lmin - fu, lmax - fl
-        kl, kh = np.cos(tmax) ** 2 / wp, np.cos(tmin) ** 2 / wp
+        kl, kh = kl_c[pc], kh_c[pc]
         ddl, ddh = _imul(fl, fu, kl, kh)
         dsl, dsh = _imul(dl, du, kl, kh)
-        s1dl, s1dh = np.sin(thl) + dsl, np.sin(thu) + dsh
+        s1dl, s1dh = sa + dsl, sb + dsh
         lbt, g = t.enclose(z, dl, du, s0l, s0u, s1l, s1u,
                            [((ddl, ddh), (dsl, dsh), (s1dl, s1dh))])
         return lbt, g[0][0], g[0][1], np.zeros(len(z), dtype=bool)
 
 
-def _sin_range(a, b):
-    """Exact range of sin over [a, b] (b - a < 2 pi), vectorized."""
-    lo = np.minimum(np.sin(a), np.sin(b))
-    hi = np.maximum(np.sin(a), np.sin(b))
+def _trig_range(a, b, fa, fb, peak):
+    """Range over [a, b] (b - a < 2 pi) of a function f(x) = cos(x - peak) with values fa, fb at
+    the ends: the extremes ±1 are reached where x = peak (mod 2 pi), or peak + pi."""
+    lo, hi = np.minimum(fa, fb), np.maximum(fa, fb)
     two = 2 * math.pi
-    kmax = np.ceil((a - 0.5 * math.pi) / two)
-    hi = np.where(0.5 * math.pi + two * kmax <= b, 1.0, hi)
-    kmin = np.ceil((a + 0.5 * math.pi) / two)
-    lo = np.where(-0.5 * math.pi + two * kmin <= b, -1.0, lo)
+    kmax = np.ceil((a - peak) / two)
+    hi = np.where(peak + two * kmax <= b, 1.0, hi)
+    kmin = np.ceil((a - peak - math.pi) / two)
+    lo = np.where(peak + math.pi + two * kmin <= b, -1.0, lo)
     return lo, hi
-
-
-def _cos_range(a, b):
-    return _sin_range(a + 0.5 * math.pi, b + 0.5 * math.pi)
 
 
 class _Crossing:
@@ -779,9 +793,10 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int,
             complete = True
             break
         width = cu - cl
-        lbt, gl, gh, conc = fam.enclose(cl[pc], cu[pc], pz, tl, tu)
-        fin = np.isfinite(gl) & np.isfinite(gh)
-        loss_s = 0.25 * width[pc] * np.where(fin, gh - gl, np.inf)
+        lbt, gl, gh, conc = fam.enclose(cl, cu, pc, pz, tl, tu)
+        fin = (np.abs(gl) < 1e100) & (np.abs(gh) < 1e100)
+        gl, gh = np.where(fin, gl, 0.0), np.where(fin, gh, 0.0)
+        loss_s = np.where(fin, 0.25 * width[pc] * (gh - gl), np.inf)
         loss_r = 0.5 * (tl + tu) - lbt
         smooth = ~conc & fin & (loss_s <= loss_r)
         rest = ~conc & ~smooth
@@ -920,7 +935,10 @@ def _bb2d(fam: _Crossing, lo: float, hi: float, *, tol: float, mid: float, max_e
         inc.offer(np.column_stack([ma, mb]), fm)
         ea, eb = 0.5 * (au - al), 0.5 * (bu - bl)
         (gal, gah), (gbl, gbh) = g
-        fin = np.isfinite(gal) & np.isfinite(gah) & np.isfinite(gbl) & np.isfinite(gbh)
+        fin = ((np.abs(gal) < 1e100) & (np.abs(gah) < 1e100) & (np.abs(gbl) < 1e100)
+               & (np.abs(gbh) < 1e100))
+        gal, gah = np.where(fin, gal, 0.0), np.where(fin, gah, 0.0)
+        gbl, gbh = np.where(fin, gbl, 0.0), np.where(fin, gbh, 0.0)
         loss_s = np.where(fin, 0.5 * (ea[pb] * (gah - gal) + eb[pb] * (gbh - gbl)), np.inf)
         smooth = fin & (loss_s <= tm - lbt)
         s_val = bc(pb, np.where(smooth, tm, 0.0), nbox)
