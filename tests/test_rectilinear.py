@@ -201,6 +201,22 @@ def test_best_crossing_matches_brute_force(metric):
         assert res.exposure <= horiz.exposure + tol * max(1.0, horiz.exposure)
 
 
+def test_crossing_with_zones_bunched_on_one_side():
+    # every centre in the left fifth (and some left of the terrain): empty candidate buckets
+    rng = np.random.default_rng(9)
+    k = 80
+    zs = ZoneSet.from_circles(np.column_stack([rng.uniform(-0.5, 2, k), rng.uniform(0, 1, k)]),
+                              rng.uniform(0.03, 0.12, k))
+    box = Rectangle(0, 10, 0, 1)
+    res = best_crossing(zs, box)
+    check_certificate(res, zs, "segment", 1e-6)
+    bf = brute_2d(crossing_fn(zs, box, "segment"), 0, 1)
+    assert res.exposure <= bf + 1e-6 * max(1, bf)
+    np.testing.assert_allclose(res.profile(np.array([[0.2, 0.9], [0.5, 0.5]])),
+                               crossing_fn(zs, box, "segment")([[0.2, 0.9], [0.5, 0.5]]),
+                               rtol=1e-12)
+
+
 def test_profile_metric_and_weights():
     rng = np.random.default_rng(5)
     box = Rectangle(0, 6, 0, 2)

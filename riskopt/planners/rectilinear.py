@@ -50,7 +50,8 @@ meets it:
 
 Cells whose bound is above the best exposure found (less the tolerance) are discarded; the others
 are split (in 1-D at a kink or singularity of one of their terms when one lies near the middle,
-else in half).  The answer is certified when every cell is discarded: then
+else into 2 to 8 equal parts, more when few pairs are alive so that fewer rounds are needed; in
+2-D into four).  The answer is certified when every cell is discarded: then
 ``lower_bound = min`` of the discarded cells' bounds and ``gap = exposure - lower_bound <= tol *
 max(1, exposure)``.  Bounds are exact real-number bounds evaluated in floating point; they are
 lowered by ``1e-12`` of the cell's exposure to cover rounding (the closed forms are accurate to
@@ -69,6 +70,8 @@ Shapes of the profile (DESIGN.md §4), and how they are used
   smaller of its end values.
 - ``linear`` (and ``quadratic``): no global shape (``linear`` terms change from concave to convex
   at ``h = 0.55243 r``); the derivative enclosures give the rigorous branch and bound.
+- For the rotating line (:func:`best_ray`) and for general crossings no shape is assumed for any
+  metric: the derivative enclosures do all the work.
 
 Complexity
 ----------
@@ -221,12 +224,12 @@ def _dh_kernel(c: int, r, hl, hu, s0l, s0u, s1l, s1u):
 
 
 def _imul(al, ah, bl, bh):
-    """Interval product (nan from 0 * inf widened to infinity)."""
+    """Interval product.  A nan (0 * inf) propagates, and the callers widen it to infinity."""
     with np.errstate(invalid="ignore", over="ignore"):
         p1, p2, p3, p4 = al * bl, al * bh, ah * bl, ah * bh
     lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
     hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
-    return np.nan_to_num(lo, nan=-np.inf), np.nan_to_num(hi, nan=np.inf)
+    return lo, hi
 
 
 def _abs_range(lo, hi):
@@ -238,8 +241,8 @@ def _abs_range(lo, hi):
 class _Terms:
     """Circle zones relevant to a terrain, as arrays, with the metric's code per zone."""
 
-    def __init__(self, zs: ZoneSet, metric: Metric, keep: np.ndarray | None = None):
-        ids = np.arange(len(zs.radii)) if keep is None else np.flatnonzero(keep)
+    def __init__(self, zs: ZoneSet, metric: Metric):
+        ids = np.arange(len(zs.radii))
         self.ids = ids
         self.px = zs.centers[ids, 0].copy()
         self.py = zs.centers[ids, 1].copy()
@@ -466,12 +469,6 @@ class _Parallel:
             self.breaks = np.column_stack([kink, np.where(cho, self.lo_sh, np.nan),
                                            np.where(cho, self.hi_sh, np.nan)])
 
-    def lines(self, c):
-        c = np.asarray(c, dtype=float)
-        a = np.stack([np.full(c.shape, self.x0), c], axis=-1)
-        b = np.stack([np.full(c.shape, self.x1), c + self.dy], axis=-1)
-        return a, b
-
     def _geom(self, c, z):
         t = self.t
         relx = t.px[z] - self.x0
@@ -532,12 +529,6 @@ class _Ray:
             self.breaks = np.column_stack([kink, self.lo_sh, self.hi_sh])
         else:
             self.breaks = kink[:, None]
-
-    def lines(self, y):
-        y = np.asarray(y, dtype=float)
-        a = np.stack([np.full(y.shape, self.sx), np.full(y.shape, self.sy)], axis=-1)
-        b = np.stack([np.full(y.shape, self.x1), y], axis=-1)
-        return a, b
 
     def values(self, y, z):
         t = self.t
@@ -606,12 +597,6 @@ class _Crossing:
         self.x0, self.x1 = terrain.x_min, terrain.x_max
         self.width = self.x1 - self.x0
         self.bins = _XBins(terms, self.x0, self.x1)
-
-    def lines(self, p):
-        p = np.asarray(p, dtype=float)
-        a = np.stack([np.full(p.shape[:-1], self.x0), p[..., 0]], axis=-1)
-        b = np.stack([np.full(p.shape[:-1], self.x1), p[..., 1]], axis=-1)
-        return a, b
 
     def values(self, ya, yb, z):
         t = self.t
@@ -744,8 +729,7 @@ def _cell_bound(cl, cu, fs_l, fs_u, g_lo, g_hi, cv_l, cv_u, r_sum):
     return np.where(inner, np.minimum(lb, at(np.where(inner, cx, cl))), lb)
 
 
-def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int,
-          seeds: list[float] = ()) -> _Outcome:
+def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int) -> _Outcome:
     """Certified minimum of the exposure over the parameter interval [lo, hi]."""
     sh_lo, sh_hi = fam.lo_sh, fam.hi_sh
     inc = _Incumbent(np.array([mid]), tol)
@@ -762,8 +746,6 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int,
     q = np.linspace(lo, hi, g + 1)
     if lo < mid < hi:
         q[g // 2] = mid
-    q = np.unique(np.concatenate([q, [s for s in seeds if lo < s < hi]]))
-    g = len(q) - 1
     j0 = np.searchsorted(q[1:], sh_lo, side="right")
     j1 = np.searchsorted(q[:-1], sh_hi, side="left")
     cnt = np.maximum(j1 - j0, 0)
@@ -1016,10 +998,10 @@ class _XBins:
         self.start = np.searchsorted(b[order], np.arange(nb + 1))
         self.rmax = np.zeros(nb)
         np.maximum.at(self.rmax, b, t.r)
-        self.lo_x = np.minimum(self.edges[:-1], np.minimum.reduceat(t.px[order], self.start[:-1])
-                               if k else self.edges[:-1])
-        self.hi_x = np.maximum(self.edges[1:], np.maximum.reduceat(t.px[order], self.start[:-1])
-                               if k else self.edges[1:])
+        self.lo_x = self.edges[:-1].copy()   # centres outside [x0, x1] join the end buckets
+        self.hi_x = self.edges[1:].copy()
+        np.minimum.at(self.lo_x, b, t.px)
+        np.maximum.at(self.hi_x, b, t.px)
 
     def query(self, a_lo, a_hi, b_lo, b_hi):
         """Pairs (bundle, zone) for the bundles of lines from (x0, [a_lo, a_hi]) to
@@ -1036,9 +1018,9 @@ class _XBins:
             ta, tb = (xa - self.x0) / w, (xb - self.x0) / w
             lo = np.minimum(a_lo + ta * (b_lo - a_lo), a_lo + tb * (b_lo - a_lo))
             hi = np.maximum(a_hi + ta * (b_hi - a_hi), a_hi + tb * (b_hi - a_hi))
-            # the slope stretches the vertical reach of a disk by at most sqrt(1 + m^2)
-            m = np.maximum(np.abs(b_lo - a_lo), np.abs(b_hi - a_hi)) / w
-            reach = rm * np.sqrt(1.0 + m * m) * (1 + 1e-12) + 1e-300
+            # a point P of a line within r of the centre p has |P_y - p_y| < r and P_x within
+            # r of p_x, so p_y lies within r of the bundle's y-range over [xa, xb]
+            reach = rm * (1 + 1e-12)
             i0 = s + np.searchsorted(self.py[s:e], lo - reach, side="left")
             i1 = s + np.searchsorted(self.py[s:e], hi + reach, side="right")
             cnt = i1 - i0
@@ -1212,7 +1194,7 @@ def _budget(max_evaluations: Any) -> int:
     return int(max_evaluations)
 
 
-def _result(zs, metric, problem, param, entry, exit_, lower, evaluations, tol, complete, prof):
+def _result(zs, metric, problem, param, entry, exit_, lower, evaluations, tol, prof):
     entry = np.asarray(entry, dtype=float)
     exit_ = np.asarray(exit_, dtype=float)
     piece = Straight(entry, exit_)
@@ -1324,7 +1306,7 @@ def best_offset(zones: Any, terrain: Any, *, metric: Metric | str = "segment",
         return _eval_points_1d(fam, v)
 
     return _result(zs, m, "offset", np.array([c]), [box.x_min, c], [box.x_max, c], out.lower,
-                   out.evaluations, t, out.complete, prof)
+                   out.evaluations, t, prof)
 
 
 def _solve_parallel(fam: _Parallel, lo: float, hi: float, tol: float, budget: int) -> _Outcome:
@@ -1394,7 +1376,7 @@ def best_ray(zones: Any, terrain: Any, start: Any, *, metric: Metric | str = "se
         def prof0(v):
             return np.zeros(np.size(v))
 
-        return _result(zs, m, "ray", np.array([s[1]]), s, s, 0.0, 0, t, True, prof0)
+        return _result(zs, m, "ray", np.array([s[1]]), s, s, 0.0, 0, t, prof0)
     terms = _Terms(zs, m)
     fam = _Ray(terms, box, s)
     keep = (fam.hi_sh > fam.lo_sh) & (terms.px + terms.r > s[0]) & (terms.px - terms.r < box.x_max)
@@ -1418,7 +1400,7 @@ def best_ray(zones: Any, terrain: Any, start: Any, *, metric: Metric | str = "se
             out = _bb1d(fam, lo, hi, tol=t, mid=mid, max_evals=budget)
     y = float(out.param[0])
     return _result(zs, m, "ray", np.array([y]), s, [box.x_max, y], out.lower, out.evaluations,
-                   t, out.complete, prof)
+                   t, prof)
 
 
 def best_crossing(zones: Any, terrain: Any, *, metric: Metric | str = "segment",
@@ -1502,7 +1484,7 @@ def best_crossing(zones: Any, terrain: Any, *, metric: Metric | str = "segment",
         out.evaluations += horiz.evaluations
     ya, yb = float(out.param[0]), float(out.param[1])
     return _result(zs, m, "crossing", np.array([ya, yb]), [box.x_min, ya], [box.x_max, yb],
-                   out.lower, out.evaluations, t, out.complete, prof)
+                   out.lower, out.evaluations, t, prof)
 
 
 def _directions(terms: _Terms, box: Rectangle, n: int, tol: float, budget: int) -> _Outcome:
