@@ -37,6 +37,15 @@ Three planners from a start ``S`` to a goal ``T`` among circular zones, all retu
 that distance from every zone); exposure is always measured against the zones as given.
 ``terrain`` (a :class:`~riskopt.geometry.Rectangle`) must contain S and T; paths stay inside it.
 
+**Sampling.**  ``result.path.sample(max_deviation)`` (circumscribed) of a zero-risk path stays
+outside the zone each arc goes round, and outside every zone at distance ``>= max_deviation``
+from the path; at the union's vertices both circles curve away from the free side, so
+boundary-following paths sample safely there too.  The polyline can enter a zone only where the
+exact path passes within ``max_deviation`` of it (e.g. through a gap narrower than that between two
+zones).  With ``clearance >= max_deviation`` the sampled polyline of a path that keeps the clearance
+(every zero-risk boundary or safest path; paper-mode paths when the grown disks are disjoint) is
+zero-risk.
+
 Statuses (:class:`CurvilinearStatus`):
 
 ====================  ==========================================================================
@@ -347,14 +356,14 @@ def _run_paper(pb: _Problem, disks: Disks, turn: Turn):
             detours.append(Detour((zone,), None, 0.0))
             s_cur = max(s_cur, s_in)
             continue
-        if math.hypot(*(A - cur)) > 0:
+        if math.hypot(*(A - cur)) > ch.tol:
             pieces.append(Straight(cur, A))
         arc = Arc(disks.c[i], r, theta, chosen)
         pieces.append(arc)
         detours.append(Detour((zone,), Turn.CCW if chosen > 0 else Turn.CW, arc.length))
         cur = ch.point(s_out)
         s_cur = s_out
-    if math.hypot(*(T - cur)) > 0 or not pieces:
+    if math.hypot(*(T - cur)) > ch.tol or not pieces:
         start = pieces[-1].end if pieces else S
         pieces.append(Straight(start, T))
     return pieces, detours, blocked
@@ -474,6 +483,8 @@ class _Walker:
             if abs(math.hypot(H[0] - ci[0], H[1] - ci[1]) - ri) <= 1e-9 * D.scale:
                 th_h = math.atan2(H[1] - ci[1], H[0] - ci[0])
                 tH = float(self._norm(d * (th_h - th)))
+                if tH * ri <= 1e3 * D.eps and total <= 1e3 * D.eps:
+                    tH = TWO_PI                # we are at H: back to it after a full turn
                 if tH <= tau + tol_a and total + tH * ri > 1e3 * D.eps:
                     if tH * ri > 0:
                         arcs.append((i, th, d * tH))
@@ -587,7 +598,11 @@ def _run_boundary(pb: _Problem, disks: Disks, turn: Turn):
 
     def add_straight(b: np.ndarray) -> None:
         a = pieces[-1].end if pieces else S
-        if math.hypot(*(b - a)) > 0:
+        if math.hypot(*(b - a)) <= ch.tol:
+            return
+        if pieces and isinstance(pieces[-1], Straight):   # consecutive pieces of ST: merge
+            pieces[-1] = Straight(pieces[-1].a, b)
+        else:
             pieces.append(Straight(a, b))
 
     def add_arcs(arcs: list) -> None:
@@ -687,8 +702,10 @@ def bug_path(zones: Any, start: Any, goal: Any, *, mode: BugMode | str = "paper"
 
     Notes
     -----
-    Cost: the chords of ST come from one STRtree query, ``O(k log k)`` for paper mode.  Boundary
-    mode adds, per circle visited on the union's boundary, one tree query for its neighbours.
+    Cost: the chords of ST through all zones come from one vectorized pass, then a sort:
+    ``O(k log k)`` for paper mode (a naive version re-tests every zone at every step,
+    ``O(k m)`` for ``m`` detours).  Boundary mode adds an STRtree of the disks and, per circle
+    visited on the union's boundary, one tree query for its neighbours.
 
     Examples
     --------
@@ -715,7 +732,11 @@ def bug_path(zones: Any, start: Any, goal: Any, *, mode: BugMode | str = "paper"
 
 def _bug(pb: _Problem, m: BugMode, tr: Turn, *, index: bool = True) -> CurvilinearResult:
     if m is BugMode.PAPER:
-        disks = _disks(pb, drop_contained=False, index=index)
+        # every circle counts (Algorithm 2 goes round a zone inside another one if ST enters it
+        # ahead); identical circles need no merging (the copy's entry is then behind)
+        zs = pb.zones
+        disks = Disks(zs.centers, zs.radii + pb.clearance, zs.circle_ids, scale=pb.scale,
+                      terrain=pb.terrain, merge_identical=False, index=index)
         pieces, detours, blocked = _run_paper(pb, disks, tr)
         stats = {"method": "bug-paper", "disks": disks.n}
     else:
@@ -814,16 +835,25 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
 
     No pair of circles is skipped for being far apart, so optimality is kept for every ``k``.
 
-    **Crossing graph** (no zero-risk path, or ``risk_weight`` given).  The same nodes plus the
-    circles' intersection points and the nearest boundary points of disks containing S or T;
-    every tangent segment and arc is an edge, with cost ``length + w * exposure``, and so is ST.
-    The result is exactly optimal *over this graph*, hence an upper bound on the continuous
-    optimum of ``length + w * exposure``.  It can be above it: inside a zone the continuous optimum
-    bends (it trades length for lower density, like refraction), and its crossing points need not
-    be tangent or intersection points.  The graph always contains ST, the zero-risk paths and the
-    boundary arcs through overlaps, so the result is never worse than the best of those; in the
-    tests (walls of overlapping disks closing the terrain) it was within 3 % of a dense graph with
-    chords between 96 boundary samples per circle (see ``tests/test_curvilinear.py``).
+    **Crossing graph** (no zero-risk path, or ``risk_weight`` given).  The same nodes plus, on each
+    circle, its intersection points with the overlapping circles, 24 equally spaced boundary
+    samples, and the nearest boundary point of a disk containing S or T.  Edges: every tangent
+    segment and every arc (covered or not), the common chord of each pair of overlapping circles,
+    straight crossings from S and to T to every sample, and between the samples of a circle and of
+    the circles overlapping it, and ST itself; cost ``length + w * exposure`` (exposure of arcs by
+    16-point Gauss-Legendre on the exact in/out angles, relative error about 1e-12).  A* with the
+    bound ``length(ST) + w * exposure(ST)`` keeps it exact over this graph.
+
+    *How far from optimal.*  The result is the optimum over the graph, so an upper bound on the
+    continuous optimum of ``length + w * exposure``, which it can exceed: inside a zone the
+    continuous optimum bends (it trades length for lower density, like refraction) and its
+    crossing points need not be graph nodes.  It is never worse than ST, than the shortest
+    zero-risk path (so it tends to it as ``w`` grows) or than following the union's boundary.
+    On walls of 2-4 overlapping disks closing the terrain (the tests), it was within 0.12 % of a
+    dense graph of chords between 96 boundary samples per circle, and within 7 % without the
+    samples and chords: the gap comes from where the crossing enters and leaves the zones.
+    Cost: ``O(k)`` extra nodes and, per circle reached, ``O(24² m)`` crossing edges for ``m``
+    overlapping circles; slower than the zero-risk graph (seconds for ``k`` = 1000).
 
     Examples
     --------

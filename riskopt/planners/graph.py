@@ -391,6 +391,7 @@ class Disks:
         -------
         idx : ndarray of int, shape (m,)
             Disks the segment enters by more than eps (tangency is not a crossing).
+            Cost O(k), one vectorized pass.
         s_in, s_out : ndarray, shape (m,), metres
             Unclipped distances from ``a`` along the line of the entry and exit points
             (``s_in < 0`` when ``a`` is inside, ``s_out > |ab|`` when ``b`` is inside).
@@ -399,8 +400,10 @@ class Disks:
         b = np.asarray(b, dtype=float)
         length = math.hypot(*(b - a))
         u = (b - a) / length
-        _, idx = self.query_segments(a[None, :], b[None, :])
-        rel = self.c[idx] - a
+        # one vectorized pass over all disks: for a single segment this is cheaper than building
+        # and querying an index (O(k) against O(k log k))
+        idx = np.arange(self.n)
+        rel = self.c - a
         foot = rel @ u
         h = np.abs(rel[:, 0] * u[1] - rel[:, 1] * u[0])
         r = self.r[idx]
