@@ -1,0 +1,75 @@
+"""The strategy runner: flown geometric strategies keep their risk, metrics are exact."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from riskopt.errors import UnknownNameError
+from riskopt.exposure import path_exposure
+from riskopt.geometry import Straight
+from riskopt.problem import load_problem
+from riskopt.strategies import Strategy, companion_risk, plan_path, run_strategy
+from riskopt.trajectory import Trajectory
+from riskopt.trajopt import PointMass
+from riskopt.zones import ZoneSet
+
+
+@pytest.fixture(scope="module")
+def fig8():
+    return load_problem("problems/paper-fig8-detour.yaml")
+
+
+@pytest.mark.parametrize("name", ["boundary", "safest"])
+def test_zero_risk_strategies_stay_zero_risk_when_flown(fig8, name):
+    res = run_strategy(fig8, name, cruise_speed=8.0)
+    assert res.path_risk == 0.0
+    assert res.risk == 0.0                       # exact exposure of the flown trajectory
+    assert res.min_boundary_distance > 0
+    assert res.verified
+    assert res.time > 0 and res.energy > 0 and 0 < res.battery_used < 100
+
+
+def test_straight_metrics_are_the_exact_ones(fig8):
+    res = run_strategy(fig8, "straight", cruise_speed=8.0)
+    line = Straight(fig8.start, fig8.goal)
+    assert res.path_risk == path_exposure(line, fig8.zones).total
+    assert res.segment == path_exposure(line, fig8.zones, metric="segment").total
+    assert res.risk == pytest.approx(res.trajectory.exposure(fig8.zones).total, rel=1e-12)
+    assert res.risk > 0
+    # the safest path is longer but has no risk: the trade-off the paper describes
+    safe = run_strategy(fig8, "safest", cruise_speed=8.0, verify=False)
+    assert safe.length > res.length and safe.risk < res.risk
+
+
+def test_rectilinear_is_theorem_4(fig8):
+    from riskopt.planners import best_ray
+
+    path, raw, _ = plan_path(fig8, "rectilinear")
+    ref = best_ray(fig8.zones, fig8.terrain, fig8.start, metric="segment")
+    assert np.allclose(path.end, ref.exit) and raw.exposure == ref.exposure
+
+
+def test_companion_counter_by_hand():
+    m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
+    t = np.linspace(0.0, 10.0, 11)
+    x = np.zeros((11, 6))
+    x[:, 0] = 8.0 * t
+    x[:, 3] = 8.0
+    tr = Trajectory(t, x, np.tile([0, 0, 9.81], (10, 1)), m)
+    zones = ZoneSet.from_circles([[40.0, 5.0]], [10.0])
+    counter, dmin = companion_risk(tr, zones)
+    expected = 0.0
+    for k in range(21):                           # every 0.5 s over 10 s
+        px = 8.0 * 0.5 * k
+        d = np.hypot(px - 40.0, 5.0) - 10.0
+        if d < 10.0:
+            expected += 0.1 * (10.0 - d)
+    assert counter == pytest.approx(expected, rel=1e-12)
+    assert dmin == pytest.approx(-5.0, abs=1e-9)
+
+
+def test_strategy_names():
+    assert Strategy.coerce("SAFEST") is Strategy.SAFEST
+    with pytest.raises(UnknownNameError, match="did you mean 'paper'"):
+        Strategy.coerce("papr", "strategy")
