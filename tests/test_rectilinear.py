@@ -315,6 +315,15 @@ def test_lower_bound_holds_when_the_budget_runs_out():
     assert res.exposure >= full.lower_bound
     assert res.exposure == pytest.approx(path_exposure(res.path, zs, metric="segment").total,
                                          rel=1e-12)
+    # the same for the one-dimensional searches (a dense instance: no zero-risk gap)
+    dense = strip(400, seed=1)
+    for solve in (lambda b: best_offset(dense, STRIP, metric="linear", max_evaluations=b),
+                  lambda b: best_ray(dense, STRIP, [0, 0.5], metric="linear",
+                                     max_evaluations=b)):
+        cut, full = solve(1), solve(None)
+        assert cut.status is RectilinearStatus.GAP_LIMIT
+        assert cut.lower_bound <= full.exposure <= cut.exposure
+        assert full.status is RectilinearStatus.OPTIMAL
 
 
 # ----------------------------------------------------------------------------- profile shapes
