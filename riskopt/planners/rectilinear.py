@@ -279,8 +279,10 @@ class _Terms:
     def enclose(self, z, dl, du, s0l, s0u, s1l, s1u, derivs):
         """Per-term lower bound and derivative enclosures over a cell of lines.
 
-        ``derivs``: list over parameters of ``(dd, ds0, ds1)`` interval pairs (``ds`` may be
-        None when the piece does not move).  Returns ``lbt, [(g_lo, g_hi), ...]``.
+        ``derivs``: list over parameters of ``(dd, ds)``: ``dd`` the interval pair of the
+        derivative of the signed distance, ``ds(mask)`` a function giving the interval pairs of the
+        derivatives of the piece's ends for the pairs ``mask`` (None when the piece does not
+        move).  Returns ``lbt, [(g_lo, g_hi), ...]``.
         """
         n = len(z)
         r = self.r[z]
@@ -301,24 +303,31 @@ class _Terms:
         # d -> h = |d|
         tdl = np.where(dl >= 0, ghl, np.where(du <= 0, -ghh, ghl))
         tdh = np.where(dl >= 0, ghh, np.where(du <= 0, -ghl, -ghl))
-        need_s = any(ds0 is not None for _, ds0, _ in derivs)
-        if need_s:
+        # the ends of the piece matter only where the integrand there can be non-zero (|s| < r)
+        mask = None
+        if any(ds is not None for _, ds in derivs):
             s0min, s0max = _abs_range(s0l, s0u)
             s1min, s1max = _abs_range(s1l, s1u)
+            mask = np.flatnonzero((s0min < r) | (s1min < r))
+            if mask.size:
+                cm = code if isinstance(code, int) else code[mask]
+                rm, hlm, hum = r[mask], hl[mask], hu[mask]
 
-            def phi(h, s):
-                return _by_code(code, _phi_kernel, n, r, h, s)
+                def phi(h, sv):
+                    return _by_code(cm, _phi_kernel, mask.size, rm, h, sv)
 
-            p0l, p0h = phi(hu, s0max), phi(hl, s0min)
-            p1l, p1h = phi(hu, s1max), phi(hl, s1min)
+                p0l, p0h = phi(hum, s0max[mask]), phi(hlm, s0min[mask])
+                p1l, p1h = phi(hum, s1max[mask]), phi(hlm, s1min[mask])
         out = []
         with np.errstate(over="ignore", invalid="ignore"):  # infinite enclosures stay infinite
-            for dd, ds0, ds1 in derivs:
+            for dd, ds in derivs:
                 gl, gh = _imul(tdl, tdh, dd[0], dd[1])
-                if ds0 is not None:
-                    a_l, a_h = _imul(-p0h, -p0l, ds0[0], ds0[1])
-                    b_l, b_h = _imul(p1l, p1h, ds1[0], ds1[1])
-                    gl, gh = gl + a_l + b_l, gh + a_h + b_h
+                if ds is not None and mask is not None and mask.size:
+                    (d0l, d0h), (d1l, d1h) = ds(mask)
+                    a_l, a_h = _imul(-p0h, -p0l, d0l, d0h)
+                    b_l, b_h = _imul(p1l, p1h, d1l, d1h)
+                    gl[mask] += a_l + b_l
+                    gh[mask] += a_h + b_h
                 gl, gh = w * gl, w * gh
                 out.append((np.nan_to_num(gl, nan=-np.inf), np.nan_to_num(gh, nan=np.inf)))
         return lbt, out
@@ -496,10 +505,15 @@ class _Parallel:
         s1l, s1u = self.length - fu, self.length - fl
         one = np.full(len(z), self.ux)
         if self.horizontal:
-            derivs = [((one, one), None, None)]
+            derivs = [((one, one), None)]
         else:
-            ds = np.full(len(z), self.uy)
-            derivs = [((one, one), (ds, ds), (ds, ds))]
+            uy = self.uy
+
+            def ends(m):
+                ds = np.full(len(m), uy)
+                return (ds, ds), (ds, ds)
+
+            derivs = [((one, one), ends)]
         lbt, g = t.enclose(z, dl, du, s0l, s0u, s1l, s1u, derivs)
         if self.horizontal:
             lbt = np.minimum(tl, tu)  # exact: unimodal terms, fixed piece
@@ -570,10 +584,12 @@ class _Ray:
         s1l, s1u = lmin - fu, lmax - fl
         kl, kh = kl_c[pc], kh_c[pc]
         ddl, ddh = _imul(fl, fu, kl, kh)
-        dsl, dsh = _imul(dl, du, kl, kh)
-        s1dl, s1dh = sa + dsl, sb + dsh
-        lbt, g = t.enclose(z, dl, du, s0l, s0u, s1l, s1u,
-                           [((ddl, ddh), (dsl, dsh), (s1dl, s1dh))])
+
+        def ends(m):
+            dsl, dsh = _imul(dl[m], du[m], kl[m], kh[m])
+            return (dsl, dsh), (sa[m] + dsl, sb[m] + dsh)
+
+        lbt, g = t.enclose(z, dl, du, s0l, s0u, s1l, s1u, [((ddl, ddh), ends)])
         return lbt, g[0][0], g[0][1], np.zeros(len(z), dtype=bool)
 
 
@@ -659,8 +675,12 @@ class _Crossing:
         ds0_b = (-df_b[1], -df_b[0])
         ds1_a = (-sin_l[1] - df_a[1], -sin_l[0] - df_a[0])
         ds1_b = (sin_l[0] - df_b[1], sin_l[1] - df_b[0])
+
+        def pick(*pairs):
+            return lambda m: tuple((lo_[m], hi_[m]) for lo_, hi_ in pairs)
+
         lbt, g = t.enclose(z, dl, du, s0l, s0u, s1l, s1u,
-                           [(dd_a, ds0_a, ds1_a), (dd_b, ds0_b, ds1_b)])
+                           [(dd_a, pick(ds0_a, ds1_a)), (dd_b, pick(ds0_b, ds1_b))])
         return relevant, lbt, g
 
 
