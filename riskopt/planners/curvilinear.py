@@ -55,7 +55,8 @@ Statuses (:class:`CurvilinearStatus`):
                       inside a zone, T enclosed by a zone component)
 ``terrain-blocked``   a detour fitted in the terrain neither way round; the path crossed the
                       zone(s) along ST instead (:func:`bug_path`)
-``no-zero-risk-path`` :func:`safest_path`: no zero-risk path exists; the path minimises
+``no-zero-risk-path`` :func:`safest_path`: no path keeps ``clearance`` from every zone (with
+                      ``clearance = 0``: no zero-risk path exists); the path minimises
                       ``length + w * exposure`` on the crossing graph (``w`` in ``stats``)
 ``weighted``          :func:`safest_path` with ``risk_weight``: the minimiser of
                       ``length + risk_weight * exposure`` on the crossing graph
@@ -237,6 +238,7 @@ def _finish(pb: _Problem, pieces: list, detours: list, status: CurvilinearStatus
     rep = path_exposure(path, pb.zones)
     # path_exposure's arc quadrature can return -1e-30 for an arc grazing a zone; clamp
     per_zone = np.maximum(np.asarray(rep.per_zone, dtype=float), 0.0)
+    per_zone.setflags(write=False)
     total = math.fsum(per_zone.tolist())
     if status is None:
         tol = 1e-12 * max(1.0, pb.r_max ** 2)
@@ -878,7 +880,8 @@ def _safest(pb: _Problem, w: float | None, *, index: bool = True, prune: bool = 
             ) -> CurvilinearResult:
     S, T = pb.S, pb.T
     if S.tolist() == T.tolist():
-        return _finish(pb, [Straight(S, T)], [], None, {"method": "safest"})
+        return _finish(pb, [Straight(S, T)], [], None if w is None else CurvilinearStatus.WEIGHTED,
+                       {"method": "safest", "risk_weight": w})
     disks = _disks(pb, drop_contained=True, index=index)
     stats: dict = {"method": "safest"}
     if w is not None:
