@@ -131,7 +131,9 @@ _MAX_PIECES = 600
 # velocity polygon: vertices on the unit circle (degrees from the piece's direction)
 _VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
 _ACC_SIDES = 8
-_REGULARIZATION = 1e-9   # tie-breaker eps ∫|p - r|² dt, relative to the largest snap entry
+_FINISH_BELOW = 1.15     # finish the QP exactly once the ADMM curve is this close to the limits
+_REGULARIZATION = 1e-9
+_DUAL_REG = 1e-8         # relative dual regularisation of the active-set Schur complement   # tie-breaker eps ∫|p - r|² dt, relative to the largest snap entry
 
 
 class SmoothStatus(Choice):
@@ -272,6 +274,13 @@ class Corridor:
     counts : ndarray of int, shape (m,)
     kinds : ndarray of int, shape (m, f)
         0 a tube face, 1 the start gate, 2 the end gate, -1 padding.
+    reference : ndarray, shape (m, 8, 2)
+        Reference control points: the path's points at equal arc-length fractions ``i/7`` of
+        each piece's stretch of path, m (the QP's variables are offsets from them, and the
+        tie-breaker term pulls towards their Bézier curve).
+    headings : ndarray, shape (m,)
+        Direction of each piece (of the chord of its stretch of path), rad: the speed polygon
+        of the piece is oriented along it.
 
     Examples
     --------
@@ -289,6 +298,8 @@ class Corridor:
     offsets: np.ndarray
     counts: np.ndarray
     kinds: np.ndarray
+    reference: np.ndarray
+    headings: np.ndarray
 
     def violation(self, control_points: Any, *, tube_only: bool = False) -> np.ndarray:
         """Largest ``normal · P - offset`` per piece (m,) over its control points (m, k, 2), m.
@@ -580,13 +591,14 @@ def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Lim
 
 @dataclass
 class _QPSolution:
-    ok: bool
+    ok: bool                              # OSQP converged: usable for the limit checks
     status: str
     control_points: np.ndarray | None     # (m, 8, 2)
     iterations: int
     solve_time: float
     x: np.ndarray | None = None
-    certified: bool = False
+    certified: bool = False               # exact optimum, KKT conditions checked
+    feasible: bool = False                # meets every constraint to 1e-9
 
 
 class _QP:
@@ -606,28 +618,7 @@ class _QP:
         self.v_start, self.v_end = v_start, v_end
         self.v_bar, self.a_bar = v_bar, a_bar
         self._solver = None
-        rows, cols, base, piece, power, tbar_pair = [], [], [], [], [], []
-        lo, hi = [], []           # bounds in P space: (constant, T-coefficient kind)
-        self._bound_kind: list[tuple] = []
-        r_count = 0
-
-        tight_abs, tight_rel = [], []
-
-        def add_row(entries, lo_spec, hi_spec, tpair=(-1, -1), tighten=(0.0, 0.0)):
-            nonlocal r_count
-            tight_abs.append(tighten[0])
-            tight_rel.append(tighten[1])
-            for col, val, pc, pw in entries:
-                rows.append(r_count)
-                cols.append(col)
-                base.append(val)
-                piece.append(pc)
-                power.append(pw)
-            tbar_pair.append(tpair)
-            lo.append(lo_spec)
-            hi.append(hi_spec)
-            r_count += 1
-
+        rb = _RowBuilder()
         idx = self.index
         n = DEGREE
         # boundary conditions: derivatives 0.._BC_ORDER at both ends
@@ -635,86 +626,45 @@ class _QP:
             fwd = derivative_matrix(n, r)[0] / math.perm(n, r)
             bwd = derivative_matrix(n, r)[-1] / math.perm(n, r)
             for d in range(2):
-                val0 = start[d] if r == 0 else (v_start[d] if r == 1 else 0.0)
-                val1 = end[d] if r == 0 else (v_end[d] if r == 1 else 0.0)
-                ent = [(idx(0, d, i), fwd[i], -1, 0) for i in range(_NC) if fwd[i] != 0]
-                spec = ("bc", 0, r, val0)
-                add_row(ent, spec, spec)
-                ent = [(idx(m - 1, d, i), bwd[i], -1, 0) for i in range(_NC) if bwd[i] != 0]
-                spec = ("bc", m - 1, r, val1)
-                add_row(ent, spec, spec)
+                for j, coef, val in ((0, fwd, start[d] if r == 0 else
+                                      (v_start[d] if r == 1 else 0.0)),
+                                     (m - 1, bwd, end[d] if r == 0 else
+                                      (v_end[d] if r == 1 else 0.0))):
+                    nz = np.flatnonzero(coef)
+                    # value * T^r / perm(n, r): constant for r = 0
+                    c0, c1, pw = (val, 0.0, 0.0) if r == 0 else (0.0, val / math.perm(n, r),
+                                                                  float(r))
+                    rb.add(np.zeros(len(nz), dtype=np.int64), idx(j, d, 0) + nz, coef[nz],
+                           bounds=((c0, c1, j, pw), (c0, c1, j, pw)))
         # continuity: (Tbar/T_j)^r bwd^r P_j - (Tbar/T_{j+1})^r fwd^r P_{j+1} = 0
-        for j in range(m - 1):
-            for r in range(CONTINUITY + 1):
-                fwd = derivative_matrix(n, r)[0] / math.perm(n, r)
-                bwd = derivative_matrix(n, r)[-1] / math.perm(n, r)
-                for d in range(2):
-                    ent = [(idx(j, d, i), bwd[i], j, r) for i in range(_NC) if bwd[i] != 0]
-                    ent += [(idx(j + 1, d, i), -fwd[i], j + 1, r) for i in range(_NC)
-                            if fwd[i] != 0]
-                    add_row(ent, ("const", 0.0), ("const", 0.0), (j, j + 1))
-        self.n_eq = r_count
+        jj = np.arange(m - 1)
+        for r in range(CONTINUITY + 1):
+            fwd = derivative_matrix(n, r)[0] / math.perm(n, r)
+            bwd = derivative_matrix(n, r)[-1] / math.perm(n, r)
+            nb, nf = np.flatnonzero(bwd), np.flatnonzero(fwd)
+            for d in range(2):
+                loc = np.concatenate([np.repeat(jj, len(nb)), np.repeat(jj, len(nf))])
+                col = np.concatenate([(((2 * jj + d) * _NC)[:, None] + nb[None, :]).ravel(),
+                                      (((2 * (jj + 1) + d) * _NC)[:, None] + nf[None, :])
+                                      .ravel()])
+                val = np.concatenate([np.tile(bwd[nb], m - 1), np.tile(-fwd[nf], m - 1)])
+                pc = np.concatenate([np.repeat(jj, len(nb)), np.repeat(jj + 1, len(nf))])
+                rb.add(loc, col, val, piece=pc, power=np.full(len(loc), r), n_rows=m - 1,
+                       bounds=((0.0, 0.0, 0, 0.0), (0.0, 0.0, 0, 0.0)), tbar=jj)
+        self.n_eq = rb.n
         # corridor faces
         hover_start = not np.any(v_start)
         hover_end = not np.any(v_end)
         if use_corridor:
-            for j, sg in enumerate(segs):
-                for nrm, off, kind in zip(sg.normals, sg.offsets, sg.kinds, strict=True):
-                    for i in range(_NC):
-                        if j == 0 and i <= _BC_ORDER and hover_start:
-                            continue   # fixed at the start point by the boundary conditions
-                        if j == m - 1 and i >= DEGREE - _BC_ORDER and hover_end:
-                            continue
-                        if i == 0 and j > 0 and _same_face(nrm, off, segs[j - 1]):
-                            continue   # the knot already has it (merged gate, shared side)
-                        ent = [(idx(j, 0, i), float(nrm[0]), -1, 0),
-                               (idx(j, 1, i), float(nrm[1]), -1, 0)]
-                        ent = [e for e in ent if e[1] != 0.0]
-                        if not ent:
-                            continue
-                        merged = kind == 2 and i == DEGREE and j < m - 1 and \
-                            segs[j + 1].offsets[0] == -off and \
-                            np.array_equal(segs[j + 1].normals[0], -nrm)
-                        lo_spec = ("const", off) if merged else ("const", -np.inf)
-                        add_row(ent, lo_spec, ("const", off), tighten=(1e-4 * width, 0.0))
-        # speed: n_k . (P_{i+1} - P_i) <= v_bar T_j / 7
+            self._corridor_rows(rb, segs, hover_start, hover_end, width)
+        # speed: n_f . (P_{i+1} - P_i) <= v_bar cos(half_f) T_j / 7
         if v_bar is not None:
-            verts = _VEL_VERTICES
-            for j, sg in enumerate(segs):
-                for f in range(len(verts)):
-                    b0, b1 = verts[f], verts[(f + 1) % len(verts)]
-                    if b1 < b0:
-                        b1 += 2 * math.pi
-                    ang = sg.heading + 0.5 * (b0 + b1)
-                    nrm = (math.cos(ang), math.sin(ang))
-                    dist = math.cos(0.5 * (b1 - b0))
-                    for i in range(DEGREE):
-                        ent = []
-                        for d in range(2):
-                            if nrm[d] != 0.0:
-                                ent += [(idx(j, d, i + 1), nrm[d], -1, 0),
-                                        (idx(j, d, i), -nrm[d], -1, 0)]
-                        add_row(ent, ("const", -np.inf), ("vel", j, v_bar * dist / DEGREE),
-                                tighten=(0.0, 1e-4))
+            self._polygon_rows(rb, segs, _speed_faces(), 1, v_bar)
+        # acceleration: n_f . (P_{i+2} - 2 P_{i+1} + P_i) <= a_bar cos(pi/8) T_j^2 / 42
         if a_bar is not None:
-            dist = math.cos(math.pi / _ACC_SIDES)
-            for j in range(m):
-                for f in range(_ACC_SIDES):
-                    ang = 2 * math.pi * f / _ACC_SIDES
-                    nrm = (math.cos(ang), math.sin(ang))
-                    for i in range(DEGREE - 1):
-                        ent = []
-                        for d in range(2):
-                            if abs(nrm[d]) > 1e-15:
-                                ent += [(idx(j, d, i + 2), nrm[d], -1, 0),
-                                        (idx(j, d, i + 1), -2 * nrm[d], -1, 0),
-                                        (idx(j, d, i), nrm[d], -1, 0)]
-                        add_row(ent, ("const", -np.inf),
-                                ("acc", j, a_bar * dist / (DEGREE * (DEGREE - 1))),
-                                tighten=(0.0, 1e-4))
-        self.n_rows = r_count
-        rows_a = np.array(rows)
-        cols_a = np.array(cols)
+            self._polygon_rows(rb, segs, _accel_faces(), 2, a_bar)
+        self.n_rows = r_count = rb.n
+        rows_a, cols_a, base, piece, power = rb.entries()
         from scipy import sparse
 
         marker = sparse.csc_matrix((np.arange(1, len(rows_a) + 1, dtype=float),
@@ -723,16 +673,18 @@ class _QP:
         self._a_perm = marker.data.astype(np.int64) - 1
         self._a_indices = marker.indices.copy()
         self._a_indptr = marker.indptr.copy()
-        self._a_base = np.array(base)[self._a_perm]
-        self._a_piece = np.array(piece)[self._a_perm]
-        self._a_power = np.array(power)[self._a_perm]
+        self._a_base = base[self._a_perm]
+        self._a_piece = piece[self._a_perm]
+        self._a_power = power[self._a_perm]
         self._a_row = rows_a[self._a_perm]
-        self._tbar_pair = np.array(tbar_pair)
-        self._lo0, self._lo1, self._lo_j, self._lo_p = self._bound_arrays(lo)
-        self._hi0, self._hi1, self._hi_j, self._hi_p = self._bound_arrays(hi)
+        self._tbar_pair = rb.tbar_pairs()
+        (self._lo0, self._lo1, self._lo_j, self._lo_p,
+         self._hi0, self._hi1, self._hi_j, self._hi_p) = rb.bounds()
+        self._tight_abs, self._tight_rel = rb.tightening()
         self._last: tuple | None = None
-        self._tight_abs = np.array(tight_abs)
-        self._tight_rel = np.array(tight_rel)
+        self._pending: tuple | None = None
+        self._active: tuple | None = None
+        self.finish_budget = 400
         self._ineq = (self._lo0 != self._hi0) | (self._lo1 != self._hi1)
         self.finish_steps = 0
 
@@ -762,10 +714,102 @@ class _QP:
         self._p_gram = np.concatenate(pr_gram)[perm]
         self._q_full = q
 
+    def project_equalities(self, dur: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """Control points (m, 8, 2) of the nearest point to ``x`` meeting the equality rows
+        (continuity and boundary conditions) exactly."""
+        from scipy import sparse
+        from scipy.sparse.linalg import splu
+
+        _, _, A, _, hi, _, _, _ = self.matrices(dur)
+        rows = np.flatnonzero(~self._ineq)
+        ae = A.tocsr()[rows]
+        kk = sparse.bmat([[sparse.identity(self.nv), ae.T], [ae, None]], format="csc")
+        z = splu(kk).solve(np.concatenate([x, hi[rows]]))
+        return self._unflat(z[:self.nv] + self.rvec)
+
+    def regularization_weight(self, dur: np.ndarray) -> float:
+        """The tie-breaker's weight ``eps`` in ``∫|p⁽ᵏ⁾|² dt + eps ∫|p - r|² dt`` (s^-2k)."""
+        t_ref = float(np.median(dur))
+        w = (dur / t_ref) ** (1 - 2 * self.order)
+        big = float(np.max(np.abs(2.0 * self._p_base * w[self._p_blk])))
+        return self.regularization * big * t_ref ** (-2 * self.order)
+
     def _tighten(self, dur: np.ndarray) -> np.ndarray:
         hi_p = self._hi0 + self._hi1 * dur[self._hi_j] ** self._hi_p
         return self._tight_abs + self._tight_rel * np.abs(np.where(np.isfinite(hi_p), hi_p,
                                                                    0.0))
+
+    def _corridor_rows(self, rb: _RowBuilder, segs: list[_Seg], hover_start: bool,
+                       hover_end: bool, width: float) -> None:
+        """Rows ``n_f · P_{j,i} <= offset_f`` for every piece, face and control point, except
+        control points fixed by hover boundary conditions and knot faces the previous piece
+        already imposes; a knot on a merged gate gets an equality."""
+        m = self.m
+        fj, ff, nrm, off, kind = [], [], [], [], []
+        for j, sg in enumerate(segs):
+            for f, (nv, ov, kv) in enumerate(zip(sg.normals, sg.offsets, sg.kinds,
+                                                 strict=True)):
+                fj.append(j)
+                ff.append(f)
+                nrm.append(nv)
+                off.append(ov)
+                kind.append(kv)
+        fj = np.array(fj)
+        nrm = np.array(nrm)
+        off = np.array(off)
+        kind = np.array(kind)
+        nface = len(fj)
+        keep = np.ones((nface, _NC), dtype=bool)
+        if hover_start:
+            keep[fj == 0, :_BC_ORDER + 1] = False
+        if hover_end:
+            keep[fj == m - 1, DEGREE - _BC_ORDER:] = False
+        merged = np.zeros(nface, dtype=bool)
+        for k in range(nface):
+            j = fj[k]
+            if j > 0 and _same_face(nrm[k], off[k], segs[j - 1]):
+                keep[k, 0] = False
+            if kind[k] == 2 and j < m - 1 and segs[j + 1].offsets[0] == -off[k] and \
+                    np.array_equal(segs[j + 1].normals[0], -nrm[k]):
+                merged[k] = True
+        kf, ki = np.nonzero(keep)
+        nrows = len(kf)
+        lo0 = np.full(nrows, -np.inf)
+        eq_knot = merged[kf] & (ki == DEGREE)
+        lo0[eq_knot] = off[kf[eq_knot]]
+        base_col = 2 * fj[kf] * _NC + ki
+        loc = np.concatenate([np.arange(nrows), np.arange(nrows)])
+        col = np.concatenate([base_col, base_col + _NC])
+        val = np.concatenate([nrm[kf, 0], nrm[kf, 1]])
+        rb.add(loc, col, val, n_rows=nrows, bounds=((lo0, 0.0, 0, 0.0),
+                                                    (off[kf], 0.0, 0, 0.0)),
+               tighten=(1e-4 * width, 0.0))
+
+    def _polygon_rows(self, rb: _RowBuilder, segs: list[_Seg], faces: np.ndarray, r: int,
+                      bound: float) -> None:
+        """Rows ``n_f · (Δ^r P_j)_i <= bound cos(half_f) T_j^r / perm(7, r)`` for every piece
+        ``j``, face ``f`` of the polygon (``faces``: (angle, cos(half)) relative to the piece's
+        heading for speed, absolute for acceleration) and derivative control point ``i``."""
+        m = self.m
+        coef = derivative_matrix(DEGREE, r)[0][: r + 1] / math.perm(DEGREE, r)   # Δ^r weights
+        npts = DEGREE + 1 - r
+        heading = np.array([s.heading for s in segs]) if r == 1 else np.zeros(m)
+        ang = heading[:, None] + faces[None, :, 0]                 # (m, F)
+        nf = len(faces)
+        jj, ff, ii = np.meshgrid(np.arange(m), np.arange(nf), np.arange(npts), indexing="ij")
+        jj, ff, ii = jj.ravel(), ff.ravel(), ii.ravel()
+        nrows = len(jj)
+        locs, cols, vals = [], [], []
+        for d, trig in ((0, np.cos), (1, np.sin)):
+            comp = trig(ang[jj, ff])
+            for t in range(r + 1):
+                locs.append(np.arange(nrows))
+                cols.append((2 * jj + d) * _NC + ii + t)
+                vals.append(coef[t] * comp)
+        hi1 = bound * faces[ff, 1] / math.perm(DEGREE, r)
+        rb.add(np.concatenate(locs), np.concatenate(cols), np.concatenate(vals),
+               n_rows=nrows, bounds=((-np.inf, 0.0, 0, 0.0), (0.0, hi1, jj, float(r))),
+               tighten=(0.0, 1e-4))
 
     # indices -------------------------------------------------------------------------
     @staticmethod
@@ -809,31 +853,14 @@ class _QP:
         q = p_snap @ self.rvec + p_snap.T @ self.rvec - p_snap.diagonal() * self.rvec
         return P, q, A, lo - ar, hi - ar, p_data, a_data, t_ref
 
-    @staticmethod
-    def _bound_arrays(specs: list) -> tuple[np.ndarray, ...]:
-        """Bounds as ``c0 + c1 * dur[j] ** p`` (vectorised over rows)."""
-        n = len(specs)
-        c0, c1 = np.zeros(n), np.zeros(n)
-        jj, pp = np.zeros(n, dtype=np.int64), np.zeros(n)
-        for k, spec in enumerate(specs):
-            kind = spec[0]
-            if kind == "const":
-                c0[k] = spec[1]
-            elif kind == "vel":
-                jj[k], c1[k], pp[k] = spec[1], spec[2], 1.0
-            elif kind == "acc":
-                jj[k], c1[k], pp[k] = spec[1], spec[2], 2.0
-            else:   # boundary condition: value * T^r / perm(n, r)
-                _, j, r, val = spec
-                if r == 0:
-                    c0[k] = val
-                else:
-                    jj[k], c1[k], pp[k] = j, val / math.perm(DEGREE, r), float(r)
-        return c0, c1, jj, pp
+    def solve(self, dur: np.ndarray, *, eps: float = 1e-3, max_iter: int = 4000,
+              finish: bool = True, polish: bool = False) -> _QPSolution:
+        """OSQP (loose, warm started) on the QP with slightly tightened inequality bounds, then,
+        with ``finish``, the exact active-set finisher (:func:`_finish`, also :meth:`finish`).
 
-    def solve(self, dur: np.ndarray, *, eps: float = 1e-3, max_iter: int = 4000
-              ) -> _QPSolution:
-        """OSQP (loose, warm started), then the exact active-set finisher (:func:`_finish`)."""
+        The ADMM solution of the tightened QP meets the true bounds (OSQP's residual is far
+        below the 1e-4 relative tightening), so it is usable as it is, only not optimal to
+        better than about 1e-3 in the objective."""
         import osqp
 
         P, q, A, lo, hi, p_data, a_data, _ = self.matrices(dur)
@@ -841,8 +868,6 @@ class _QP:
         P = P * sc
         q = q * sc
         p_data = p_data * sc
-        # ADMM on bounds tightened by 1e-4 of each row's scale, so that its (inexact) solution
-        # is a feasible start for the exact finisher
         tight = self._tighten(dur)
         lo_t = np.where(self._ineq, lo + tight, lo)
         hi_t = np.where(self._ineq, hi - tight, hi)
@@ -851,11 +876,13 @@ class _QP:
         if self._solver is None:
             solver = osqp.OSQP()
             solver.setup(P, q, A, lo_t, hi_t, verbose=False, eps_abs=eps, eps_rel=eps,
-                         max_iter=max_iter, polishing=False, warm_starting=True,
-                         adaptive_rho=True, scaling=10)
+                         max_iter=max_iter, polishing=polish, polish_refine_iter=5,
+                         warm_starting=True, adaptive_rho=True, scaling=10)
             self._solver = solver
         else:
             solver = self._solver
+            solver.update_settings(eps_abs=eps, eps_rel=eps, max_iter=max_iter,
+                                   polishing=polish)
             solver.update(q=q, l=lo_t, u=hi_t, Px=p_data, Ax=a_data)
             if self._last is not None:
                 x_last, y_last, sc_last = self._last
@@ -864,30 +891,55 @@ class _QP:
         status_val = int(res.info.status_val)
         iters = int(res.info.iter)
         status = str(res.info.status)
-        x = None if res.x is None else np.asarray(res.x, dtype=float)
-        usable = x is not None and np.all(np.isfinite(x)) and status_val in (1, 2, 7, 8)
-        certified = False
-        if usable:
-            y = np.asarray(res.y, dtype=float)
-            x, y, certified, steps = _finish(P, q, A, lo, hi, x, y)
-            logger.debug("QP: OSQP %s after %d iterations; refinement %d step(s), %s", status,
-                         iters, steps, "certified" if certified else "NOT certified")
-            self._last = (x.copy(), y.copy(), sc)
-            self.finish_steps += steps
-            if certified:
-                status = "solved (KKT certified)"
-            elif status_val not in (1, 2):
-                usable = False
         elapsed = time.perf_counter() - t0
-        if not usable:
+        x = None if res.x is None else np.asarray(res.x, dtype=float)
+        if x is None or not np.all(np.isfinite(x)) or status_val not in (1, 2, 7, 8):
+            self._pending = None
             return _QPSolution(False, status, None, iters, elapsed)
-        return _QPSolution(True, status, self._unflat(x + self.rvec), iters, elapsed, x,
-                           certified=certified)
+        y = np.asarray(res.y, dtype=float)
+        self._last = (x.copy(), y.copy(), sc)
+        self._pending = (P, q, A, lo, hi, x, y)
+        # usable as it is when it meets the true constraints (to 1e-8): with polishing (an
+        # exact solve on OSQP's guess of the active set) the equalities are exact and, thanks
+        # to the tightening, the inequalities strict
+        ax = A @ x
+        eq_res = float(np.max(np.abs(ax[~self._ineq] - hi[~self._ineq]), initial=0.0))
+        viol = float(max(np.max(ax - hi, initial=0.0), np.max(lo - ax, initial=0.0)))
+        feasible = status_val in (1, 2) and eq_res <= 1e-8 and viol <= 1e-8
+        if not feasible:
+            status = f"{status} (polishing {'failed' if res.info.status_polish < 0 else 'off'})"
+        sol = _QPSolution(status_val in (1, 2), status, self._unflat(x + self.rvec), iters,
+                          elapsed, x, feasible=feasible)
+        if finish:
+            sol = self.finish(sol)
+        return sol
+
+    def finish(self, sol: _QPSolution) -> _QPSolution:
+        """Run the exact finisher from the last ADMM solution (warm: the last active set)."""
+        if self._pending is None:
+            return sol
+        P, q, A, lo, hi, x, y = self._pending
+        t0 = time.perf_counter()
+        xf, yf, certified, steps, active = _finish(P, q, A, lo, hi, x, y,
+                                                   guess=self._active,
+                                                   max_steps=self.finish_budget)
+        logger.debug("QP: OSQP %s after %d iterations; finisher %d step(s), %s", sol.status,
+                     sol.iterations, steps, "certified" if certified else "NOT certified")
+        self.finish_steps += steps
+        elapsed = sol.solve_time + time.perf_counter() - t0
+        if not certified:
+            return _QPSolution(sol.ok, sol.status, sol.control_points, sol.iterations, elapsed,
+                               sol.x, feasible=sol.feasible)
+        self._active = active
+        self._last = (xf.copy(), yf.copy(), self._last[2])
+        self._pending = None
+        return _QPSolution(True, "solved (KKT certified)", self._unflat(xf + self.rvec),
+                           sol.iterations, elapsed, xf, certified=True, feasible=True)
 
 
 class _KKT:
     """The equality-constrained KKT matrix ``[[P, A_Eᵀ], [A_E, 0]]``, factored once (sparse LU
-    of the regularised quasi-definite matrix, two steps of iterative refinement on the exact
+    of the regularised quasi-definite matrix, one step of iterative refinement on the exact
     one).  Inequality rows of a working set enter through a dense Schur complement."""
 
     def __init__(self, Pf, a_eq, b_eq: np.ndarray, q: np.ndarray):
@@ -901,33 +953,183 @@ class _KKT:
         self.exact = sparse.bmat([[Pf, a_eq.T], [a_eq, None]], format="csc")
         self.lu = splu(reg)
         self.n = n
-        self.z0 = self.solve(np.concatenate([-q, b_eq]))
+        self.z0 = self.solve(np.concatenate([-q, b_eq]), refine=2)
 
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
+    def solve(self, rhs: np.ndarray, refine: int = 1) -> np.ndarray:
         z = self.lu.solve(rhs)
-        for _ in range(2):
+        for _ in range(refine):
             z = z + self.lu.solve(rhs - self.exact @ z)
         return z
 
 
-def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 300):
+class _WorkingSet:
+    """Inequality rows held at a bound, with ``W = K_E⁻¹ [A_Wᵀ; 0]`` and the Cholesky factor
+    ``L`` of the Schur complement ``S = A_W W[:n]`` (symmetric positive semi-definite) plus a
+    dual regularisation ``1e-8 S_ii`` on its diagonal, both updated a row at a time: adding a
+    row costs one sparse solve and one triangular solve, removing one a rank-one update.  (No
+    dense factorisation: multithreaded BLAS-3 calls on small matrices can be slower than these
+    updates by orders of magnitude on a busy machine.)"""
+
+    def __init__(self, kkt: _KKT, A):
+        self.kkt, self.A, self.n = kkt, A, kkt.n
+        self.rows: list[int] = []
+        self.cols = np.zeros((len(kkt.z0), 16))
+        self.L = np.zeros((16, 16))
+        self.az0: list[float] = []
+        self._cache: dict[int, np.ndarray] = {}
+        self._floor = 0.0
+
+    def _column(self, i: int) -> np.ndarray:
+        w = self._cache.get(i)
+        if w is None:
+            rhs = np.zeros(len(self.kkt.z0))
+            a = self.A.getrow(i)
+            rhs[a.indices] = a.data
+            w = self._cache[i] = self.kkt.solve(rhs)
+        return w
+
+    def add(self, i: int) -> None:
+        from scipy.linalg import solve_triangular
+
+        k = len(self.rows)
+        if k == self.cols.shape[1]:
+            self.cols = np.concatenate([self.cols, np.zeros_like(self.cols)], axis=1)
+            grown = np.zeros((2 * k, 2 * k))
+            grown[:k, :k] = self.L[:k, :k]
+            self.L = grown
+        w = self._column(i)
+        a = self.A.getrow(i)
+        self.cols[:, k] = w
+        s_new = a.data @ self.cols[a.indices, :k + 1]
+        d = float(s_new[k])
+        self._floor = max(self._floor, 1e-14 * abs(d))
+        reg = _DUAL_REG * abs(d)
+        if k:
+            lk = solve_triangular(self.L[:k, :k], s_new[:k], lower=True, check_finite=False)
+            self.L[k, :k] = lk
+            piv = d + reg - float(lk @ lk)
+        else:
+            piv = d + reg
+        # a (numerically) dependent row keeps at least the regularisation as its pivot
+        self.L[k, k] = math.sqrt(max(piv, reg, self._floor, 1e-300))
+        self.rows.append(i)
+        self.az0.append(float(a.data @ self.kkt.z0[a.indices]))
+
+    def remove(self, i: int) -> None:
+        k = self.rows.index(i)
+        last = len(self.rows) - 1
+        L = self.L
+        x = L[k + 1:last + 1, k].copy()
+        # drop row and column k, then fold the column back in: L22 L22ᵀ + x xᵀ
+        L[k:last, :k] = L[k + 1:last + 1, :k]
+        L[k:last, k:last] = L[k + 1:last + 1, k + 1:last + 1]
+        L[last, :] = 0.0
+        L[:, last] = 0.0
+        for j in range(len(x)):
+            jj = k + j
+            r = math.hypot(L[jj, jj], x[j])
+            c, s = r / L[jj, jj], x[j] / L[jj, jj]
+            L[jj, jj] = r
+            if j + 1 < len(x):
+                col = L[jj + 1:last, jj]
+                col += s * x[j + 1:]
+                col /= c
+                x[j + 1:] = c * x[j + 1:] - s * col
+        self.cols[:, k:last] = self.cols[:, k + 1:last + 1]
+        del self.rows[k]
+        del self.az0[k]
+
+    def solve(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Optimum ``z`` (n + ne,) on the working set with bounds ``b`` and multipliers."""
+        from scipy.linalg import solve_triangular
+
+        k = len(self.rows)
+        if k == 0:
+            return self.kkt.z0, np.zeros(0)
+        L = self.L[:k, :k]
+        rhs = np.asarray(self.az0) - b
+        mu = solve_triangular(L, rhs, lower=True, check_finite=False)
+        mu = solve_triangular(L.T, mu, lower=False, check_finite=False)
+        return self.kkt.z0 - self.cols[:, :k] @ mu, mu
+
+
+def _certify(Pf, q, A, lo, hi, eq, up, low, x_reg, lam, scale_u, scale_l):
+    """Certify the active-set solution with a duality-gap bound.
+
+    ``x_reg, lam`` solve the working-set problem with the dual regularisation: an exact KKT
+    pair (stationary, multipliers correctly signed, the other rows feasible) of the QP whose
+    held rows are moved to ``b' = A_W x_reg``.  The value function ``v(b)`` is convex with
+    subgradient ``-lam``, so ``v(b) >= f(x_reg) - lam · (b - b')``: a lower bound on the true
+    optimum.  ``x``: the held rows at their true bounds, by a direct sparse KKT solve
+    (regularised LU plus iterative refinement on the exact matrix), checked feasible to 1e-9
+    (relative).  Certified when ``f(x) - bound <= 1e-6`` of the objective's scale ``|½xᵀPx| +
+    |qᵀx|``: the regularised pair is stationary only to the accuracy of the ill-conditioned
+    solves, which puts about that much noise on the bound (the gap comes out within ±1e-6 of
+    zero on 90-piece problems, and the optimum agrees with CLARABEL's to about 1e-8).  Returns
+    ``x`` or None.
+    """
+    from scipy import sparse
+    from scipy.sparse.linalg import splu
+
+    n = Pf.shape[0]
+    rows = np.flatnonzero(eq | up | low)
+    aw = A[rows]
+    b = np.where(eq[rows] | up[rows], hi[rows], lo[rows])
+    delta = 1e-12
+    kk = sparse.bmat([[Pf + delta * sparse.identity(n), aw.T],
+                      [aw, -delta * sparse.identity(len(rows))]], format="csc")
+    k0 = sparse.bmat([[Pf, aw.T], [aw, None]], format="csc")
+    rhs = np.concatenate([-q, b])
+    try:
+        lu = splu(kk)
+    except RuntimeError:
+        return None
+    z = lu.solve(rhs)
+    for _ in range(3):
+        z = z + lu.solve(rhs - k0 @ z)
+    x = z[:n]
+    if not np.all(np.isfinite(z)):
+        return None
+    ax = A @ x
+    fin_u, fin_l = np.isfinite(hi), np.isfinite(lo)
+    over = np.where(fin_u, (ax - hi) / scale_u, 0.0)
+    under = np.where(fin_l, (lo - ax) / scale_l, 0.0)
+    if max(float(over.max()), float(under.max())) > 1e-9:
+        return None
+
+    def f(v: np.ndarray) -> tuple[float, float]:
+        quad = 0.5 * float(v @ (Pf @ v))
+        lin = float(q @ v)
+        return quad + lin, abs(quad) + abs(lin)
+
+    f_x, size = f(x)
+    f_reg, _ = f(x_reg)
+    bound = f_reg - float(lam[rows] @ (b - aw @ x_reg))
+    if f_x - bound > 1e-6 * size + 1e-300:
+        return None
+    return x
+
+
+def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None = None):
     """Exact optimum of ``min ½xᵀPx + qᵀx`` s.t. ``lo <= Ax <= hi`` from an ADMM point.
 
     A primal active-set method (``P`` upper triangular; equality rows ``lo == hi`` always
-    active), range-space form: the equality KKT matrix is factored once (:class:`_KKT`) and
-    each working set of inequality rows is solved through its Schur complement, so a step
-    costs one sparse solve for a row entering the set plus a small dense solve.  The start
-    ``x`` is OSQP's solution of the QP with its inequality bounds tightened, so it is feasible;
-    the working set starts as the rows with a non-negligible OSQP multiplier.  Each step moves
-    towards the optimum on the working set as far as the other rows allow (ratio test; the
-    blocking row joins the set); at a full step the row with the most wrongly signed multiplier
-    leaves, or, if none, the point is the certified optimum (KKT conditions: feasibility to
-    1e-9, multiplier signs).  The min-snap QP is very ill-conditioned in the long-wavelength
-    directions (the condition number of its reduced Hessian grows like ``m⁸``), so ADMM stops
-    with small residuals far from the minimiser; this step gives the exact optimum.
+    active) in range-space form: the equality KKT matrix is factored once (:class:`_KKT`) and
+    the working set of inequality rows enters through its Schur complement, updated a row at a
+    time (:class:`_WorkingSet`), so a step costs a sparse solve for an entering row plus a
+    small dense Cholesky solve.  The start ``x`` is OSQP's solution of the QP with its
+    inequality bounds tightened, so it is feasible; the working set starts as the rows with a
+    non-negligible OSQP multiplier (and ``guess``, e.g. the previous solve's active set).  Each
+    step moves towards the optimum on the working set as far as the other rows allow (ratio
+    test; the blocking row joins the set); at a full step the row with the most wrongly
+    signed multiplier leaves, or, if none, the point is the certified optimum (KKT conditions:
+    feasibility to 1e-9, multiplier signs).  The min-snap QP is very ill-conditioned in the
+    long-wavelength directions (the condition number of its reduced Hessian grows like
+    ``m⁸``), so ADMM stops with small residuals far from the minimiser; this step gives the
+    exact optimum.
 
-    Returns ``(x, y, certified, steps)``, ``y`` in OSQP's sign convention (upper bound active:
-    ``y > 0``).
+    Returns ``(x, y, certified, steps, (up, low))``, ``y`` in OSQP's sign convention (upper
+    bound active: ``y > 0``) and the final working set.
     """
     from scipy import sparse
 
@@ -939,51 +1141,30 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 300):
     try:
         kkt = _KKT(Pf, A[eq_rows], hi[eq_rows], q)
     except RuntimeError:
-        return x, y, False, 0
+        return x, y, False, 0, None
     fin_u = np.isfinite(hi)
     fin_l = np.isfinite(lo)
     y = np.asarray(y, dtype=float)
     ymax = float(np.max(np.abs(y))) if len(y) else 0.0
     up = ~eq & fin_u & (y > 1e-9 * ymax)
     low = ~eq & fin_l & (y < -1e-9 * ymax) & ~up
+    if guess is not None and len(guess[0]) == len(lo):
+        up |= guess[0] & ~eq & fin_u & ~low
+        low |= guess[1] & ~eq & fin_l & ~up
     x = np.asarray(x, dtype=float).copy()
     scale_u = 1.0 + np.abs(np.where(fin_u, hi, 0.0))
     scale_l = 1.0 + np.abs(np.where(fin_l, lo, 0.0))
-    cache: dict[int, np.ndarray] = {}
-    ne = len(eq_rows)
-
-    def column(i: int) -> np.ndarray:
-        w = cache.get(i)
-        if w is None:
-            rhs = np.zeros(n + ne)
-            row = A.getrow(i)
-            rhs[row.indices] = row.data
-            w = cache[i] = kkt.solve(rhs)
-        return w
-
+    ws = _WorkingSet(kkt, A)
+    for i in np.flatnonzero(up | low):
+        ws.add(int(i))
     lam = np.zeros(len(lo))
     for step in range(1, max_steps + 1):
-        rows = np.flatnonzero(up | low)
-        if len(rows):
-            wmat = np.column_stack([column(int(i)) for i in rows])
-            a_w = A[rows]
-            s_mat = np.asarray(a_w @ wmat[:n])
-            # dual regularisation: nearly dependent rows share their multiplier
-            s_mat = s_mat + 1e-10 * max(float(np.max(np.abs(np.diag(s_mat)))), 1e-300) * \
-                np.eye(len(rows))
-            b = np.where(up[rows], hi[rows], lo[rows])
-            rhs = a_w @ kkt.z0[:n] - b
-            try:
-                mu = np.linalg.solve(s_mat, rhs)
-            except np.linalg.LinAlgError:
-                mu = np.linalg.lstsq(s_mat, rhs, rcond=None)[0]
-            z = kkt.z0 - wmat @ mu
-        else:
-            mu = np.zeros(0)
-            z = kkt.z0
+        rows = np.asarray(ws.rows, dtype=np.int64)
+        b = np.where(up[rows], hi[rows], lo[rows])
+        z, mu = ws.solve(b)
         xs = z[:n]
         if not np.all(np.isfinite(xs)):
-            return x, lam, False, step
+            return x, lam, False, step, None
         lam = np.zeros(len(lo))
         lam[eq_rows] = z[n:]
         lam[rows] = mu
@@ -1001,8 +1182,10 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 300):
         if alpha < 1.0:
             if ratio[iu] <= ratio_l[il]:
                 up[iu] = True
+                ws.add(iu)
             else:
                 low[il] = True
+                ws.add(il)
             continue
         axx = A @ x
         over = np.where(fin_u & ~up & ~eq, (axx - hi) / scale_u, -np.inf)
@@ -1011,17 +1194,24 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 300):
         if max(over[k_o], under[k_u]) > 1e-9:      # a row violated from the start
             if over[k_o] >= under[k_u]:
                 up[k_o] = True
+                ws.add(k_o)
             else:
                 low[k_u] = True
+                ws.add(k_u)
             continue
         tol_d = 1e-9 * max(1.0, float(np.max(np.abs(mu))) if len(mu) else 1.0)
         wrong = np.where(up, -lam, 0.0) + np.where(low, lam, 0.0)
         k = int(np.argmax(wrong))
         if wrong[k] <= tol_d:
-            return x, lam, True, step
+            # certify on the exact solution of the final working set (direct KKT solve)
+            xc = _certify(Pf, q, A, lo, hi, eq, up, low, xs, lam, scale_u, scale_l)
+            if xc is not None:
+                return xc, lam, True, step, (up.copy(), low.copy())
+            return x, lam, False, step, None
         up[k] = False
         low[k] = False
-    return x, lam, False, max_steps
+        ws.remove(k)
+    return x, lam, False, max_steps, None
 
 
 def _same_face(nrm: np.ndarray, off: float, prev: _Seg) -> bool:
@@ -1033,6 +1223,76 @@ def _same_face(nrm: np.ndarray, off: float, prev: _Seg) -> bool:
         if k2 == 0 and abs(o2 - off) <= tol and float(np.max(np.abs(n2 - nrm))) <= 1e-12:
             return True
     return False
+
+
+class _RowBuilder:
+    """Rows of the constraint matrix, added in vectorised blocks.
+
+    Each row's bounds are ``c0 + c1 * T[j] ** p`` (``lo`` and ``hi``); each entry's value is
+    ``base * (Tbar_row / T[piece]) ** power`` (``piece = -1``: constant), ``Tbar_row`` the mean
+    duration of the pair ``(tbar, tbar + 1)`` for continuity rows."""
+
+    def __init__(self) -> None:
+        self.n = 0
+        self._e: list[tuple] = []
+        self._b: list[tuple] = []
+        self._t: list[tuple] = []
+        self._tb: list[np.ndarray] = []
+
+    def add(self, loc, col, val, *, piece=None, power=None, n_rows: int = 1, bounds,
+            tighten=(0.0, 0.0), tbar=None) -> None:
+        loc = np.asarray(loc, dtype=np.int64)
+        k = len(loc)
+        piece = np.full(k, -1, dtype=np.int64) if piece is None else np.asarray(piece)
+        power = np.zeros(k) if power is None else np.asarray(power, dtype=float)
+        self._e.append((loc + self.n, np.asarray(col, dtype=np.int64),
+                        np.asarray(val, dtype=float), piece, power))
+        out = []
+        for c0, c1, j, p in bounds:
+            out.append(tuple(np.broadcast_to(np.asarray(v, dtype=dt), (n_rows,)).copy()
+                             for v, dt in ((c0, float), (c1, float), (j, np.int64),
+                                           (p, float))))
+        self._b.append(out)
+        self._t.append((np.full(n_rows, tighten[0]), np.full(n_rows, tighten[1])))
+        self._tb.append(np.full(n_rows, -1, dtype=np.int64) if tbar is None else
+                        np.asarray(tbar, dtype=np.int64))
+        self.n += n_rows
+
+    def entries(self):
+        return tuple(np.concatenate([e[i] for e in self._e]) for i in range(5))
+
+    def bounds(self):
+        lo = [np.concatenate([b[0][i] for b in self._b]) for i in range(4)]
+        hi = [np.concatenate([b[1][i] for b in self._b]) for i in range(4)]
+        return (*lo, *hi)
+
+    def tightening(self):
+        return (np.concatenate([t[0] for t in self._t]),
+                np.concatenate([t[1] for t in self._t]))
+
+    def tbar_pairs(self) -> np.ndarray:
+        tb = np.concatenate(self._tb)
+        return np.column_stack([tb, np.where(tb >= 0, tb + 1, -1)])
+
+
+def _polygon_faces(vertices: np.ndarray) -> np.ndarray:
+    """(angle of the normal, distance) (F, 2) of the faces of the polygon whose vertices lie
+    on the unit circle at ``vertices`` (rad, increasing)."""
+    out = []
+    for f in range(len(vertices)):
+        b0, b1 = vertices[f], vertices[(f + 1) % len(vertices)]
+        if b1 < b0:
+            b1 += 2 * math.pi
+        out.append((0.5 * (b0 + b1), math.cos(0.5 * (b1 - b0))))
+    return np.array(out)
+
+
+def _speed_faces() -> np.ndarray:
+    return _polygon_faces(_VEL_VERTICES)
+
+
+def _accel_faces() -> np.ndarray:
+    return _polygon_faces(2 * math.pi * np.arange(_ACC_SIDES) / _ACC_SIDES)
 
 
 def _velocity_polygon_ratio(v: np.ndarray, heading: float) -> float:
@@ -1150,7 +1410,7 @@ def _objective_value(cps: np.ndarray, dur: np.ndarray, order: int) -> float:
     return float(np.sum(per * dur ** (1 - 2 * order)))
 
 
-def _constraint_check(qp: _QP, corridor: Corridor, cps: np.ndarray, dur: np.ndarray,
+def _constraint_check(corridor: Corridor, cps: np.ndarray, dur: np.ndarray,
                       v_max: float | None, a_max: float | None) -> tuple[float, float, float]:
     """Exact checks on the control points: corridor excess (m), speed and acceleration ratios."""
     corr = float(corridor.violation(cps, tube_only=True).max())
@@ -1205,6 +1465,17 @@ class SmoothResult:
         What happened, in words.
     report : FeasibilityReport or None
         With ``verify=True``, the :func:`~riskopt.trajectory.verify` report.
+    certified : bool
+        The final QP's optimum was certified (KKT conditions checked after the active-set
+        finisher), not only OSQP's tolerance.
+    v_max, a_max : float or None
+        The speed and acceleration bounds the QP imposed (m/s, m/s²), None for none.
+    regularization : float
+        Weight ``eps`` (s^-2k) of the tie-breaker: the QP minimises ``objective + eps ∫|p -
+        r|² dt``, ``r`` the Bézier curve of ``corridor.reference``.  It is tiny (``1e-9`` of the
+        largest snap-Hessian entry in normalised time) and makes the minimiser unique to
+        working precision: without it the long-wavelength directions are flat to 1e-13.
+    objective_kind : SmoothObjective
 
     Examples
     --------
@@ -1229,6 +1500,11 @@ class SmoothResult:
     limit_ratios: dict = field(default_factory=dict)
     message: str = ""
     report: Any = None
+    certified: bool = False
+    v_max: float | None = None
+    a_max: float | None = None
+    regularization: float = 0.0
+    objective_kind: SmoothObjective = SmoothObjective.SNAP
 
     @property
     def duration(self) -> float:
@@ -1427,34 +1703,43 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     local_left = max(1, iters // 3)
     while it < iters and not infeasible_boundary:
         it += 1
-        sol = qp.solve(dur)
+        sol = qp.solve(dur, finish=False)
         qp_iters += sol.iterations
+        if not sol.ok:
+            sol = qp.finish(sol)        # ADMM ran out of iterations: try to finish its point
         if not sol.ok:
             n_infeasible += 1
             logger.debug("smooth: iteration %d: QP %s; stretching all durations", it,
                          sol.status)
             dur = dur * 1.5
             continue
-        cps = sol.control_points
         if not scaled:
             scaled = True
-            jv = _objective_value(cps, dur, obj.order)
+            sol = qp.finish(sol)
+            jv = _objective_value(sol.control_points, dur, obj.order)
             k2 = 2 * obj.order
             lam = ((k2 - 1) * jv / (rho * dur.sum())) ** (1.0 / k2) if rho > 0 else 10.0
             # keep the QP's speed / acceleration bounds feasible for the scaled curve
-            _, vr, ar = _constraint_check(qp, corridor_obj, cps, dur, v_bar, amax)
+            _, vr, ar = _constraint_check(corridor_obj, sol.control_points, dur, v_bar, amax)
             lam_min = max(vr, math.sqrt(ar), 1e-3)
             lam = float(min(max(lam, lam_min), 10.0))
             logger.debug("smooth: time weight %g: global time scale %.4g", rho, lam)
             if abs(lam - 1.0) > 1e-3:
                 dur = dur * lam
                 continue
-        worst, stretch, summary = _limit_ratios(model, cps, dur, alt, psi)
+        worst, stretch, summary = _limit_ratios(model, sol.control_points, dur, alt, psi)
+        if not sol.certified and float(worst.max()) <= _FINISH_BELOW:
+            # close to the limits: the exact optimum decides
+            sol = qp.finish(sol)
+            if sol.certified:
+                worst, stretch, summary = _limit_ratios(model, sol.control_points, dur, alt,
+                                                        psi)
+        cps = sol.control_points
         w = float(worst.max())
         if best is None or w < best[0] - 1e-12 or (w <= 1.0 and best[0] <= 1.0):
-            best = (w, dur.copy(), cps.copy(), summary, sol.status)
-        logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g", it,
-                     dur.sum(), w)
+            best = (w, dur.copy(), cps.copy(), summary, sol.certified, sol.feasible)
+        logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g%s", it,
+                     dur.sum(), w, "" if sol.certified else " (ADMM solution)")
         if w <= 1.0:
             status = SmoothStatus.OPTIMAL
             break
@@ -1479,14 +1764,28 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                                                      c)
         qp_iters += extra
         worst, _, summary = _limit_ratios(model, cps_r, dur_r, alt, psi)
-        best = (float(worst.max()), dur_r, cps_r, summary, "relaxed")
+        best = (float(worst.max()), dur_r, cps_r, summary, False, True)
         status = SmoothStatus.INFEASIBLE
         why = ("the boundary velocity exceeds the speed bound" if infeasible_boundary else
                f"the QP was infeasible for {n_infeasible} allocation(s)")
         message = (f"no curve meets the corridor, bounds and boundary conditions ({why}); "
                    f"returned {relaxed_note}")
-    w, dur, cps, summary, _ = best
-    corr_ex, v_ratio, a_ratio = _constraint_check(qp, corridor_obj, cps, dur, v_bar, amax)
+    w, dur, cps, summary, certified, feasible = best
+    if status is not SmoothStatus.INFEASIBLE and not certified:
+        # the final QP again: the exact finisher, else OSQP tightly (feasible within the
+        # tightening), else its projection onto the equality constraints
+        qp.finish_budget = 1000
+        sol = qp.solve(dur, eps=1e-6, max_iter=20000, polish=True)
+        qp_iters += sol.iterations
+        if sol.certified or (sol.feasible and not feasible):
+            cps, certified, feasible = sol.control_points, sol.certified, True
+        elif not feasible and sol.x is not None:
+            cps, feasible = qp.project_equalities(dur, sol.x), True
+        worst, _, summary = _limit_ratios(model, cps, dur, alt, psi)
+        w = float(worst.max())
+        if w > 1.0 and status is SmoothStatus.OPTIMAL:
+            status = None
+    corr_ex, v_ratio, a_ratio = _constraint_check(corridor_obj, cps, dur, v_bar, amax)
     if status is SmoothStatus.INFEASIBLE:
         pass
     elif corr_ex > 0.5 * margin + 1e-9 or v_ratio > 1 + 1e-6 or a_ratio > 1 + 1e-6:
@@ -1500,7 +1799,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                    f"(worst: {worst_name} at {summary[worst_name]:.4g} of its limit "
                    f"with a {_LIMIT_MARGIN:.0%} margin); returned the least violating result")
     else:
-        message = f"solved in {it} iteration(s); duration {dur.sum():.4g} s"
+        message = (f"solved in {it} iteration(s); duration {dur.sum():.4g} s" +
+                   ("" if certified else "; QP optimum to OSQP's tolerance (not certified)"))
 
     poly = _polynomial(cps, dur, alt, psi)
     traj = _trajectory(model, poly, cps, dur, alt, psi, spacing)
@@ -1516,7 +1816,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         solve_time=time.perf_counter() - t_start, polynomial=poly, control_points=cps,
         corridor=corridor_obj, objective=_objective_value(cps, dur, obj.order),
         qp_iterations=qp_iters, limit_ratio=w, limit_ratios=summary, message=message,
-        report=report)
+        report=report, certified=bool(certified), v_max=v_bar, a_max=amax,
+        regularization=qp.regularization_weight(dur), objective_kind=obj)
     logger.info("smooth: %s (%s)", status.value, message)
     return result
 
@@ -1534,9 +1835,11 @@ def _corridor_of(segs: list[_Seg], c: float, margin: float) -> Corridor:
         offsets[j, :k] = s.offsets
         kinds[j, :k] = s.kinds
         counts[j] = k
-    for arr in (normals, offsets, kinds, counts):
+    ref = np.stack([s.ref for s in segs])
+    head = np.array([s.heading for s in segs])
+    for arr in (normals, offsets, kinds, counts, ref, head):
         arr.setflags(write=False)
-    return Corridor(c, margin, normals, offsets, counts, kinds)
+    return Corridor(c, margin, normals, offsets, counts, kinds, ref, head)
 
 
 def _relaxed(segs, order, start, end, vs, ve, dur, width):

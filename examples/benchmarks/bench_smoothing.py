@@ -1,0 +1,252 @@
+"""Benchmark: OSQP smoothing of an Algorithm 2-like path (about 20 arcs) for the rpg-quad.
+
+Targets (issue 6): the whole :func:`riskopt.trajopt.smoothing.smooth` call (segmentation, the
+time-allocation loop of QP solves, flatness, the trajectory) in <= 0.5 s.  Baseline, in the same
+run: the same QP written in cvxpy (:func:`cvxpy_qp`, from the documented math, not from the
+module's matrices) and solved by CLARABEL, once per QP solve the smoother did.
+
+Run ``python examples/benchmarks/bench_smoothing.py [--quick]``; ``run(quick)`` returns the rows.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path as FsPath
+
+import numpy as np
+
+sys.path.insert(0, str(FsPath(__file__).resolve().parent))
+
+from _common import format_table, median_time, row
+
+from riskopt.geometry import Arc, Path, Straight
+from riskopt.zones import ZoneSet
+
+# ----------------------------------------------------------------------------- the path
+
+
+def algorithm2_path(n_zones: int = 20, *, clearance: float = 2.0, seed: int = 0,
+                    spacing: float = 40.0) -> tuple[Path, ZoneSet]:
+    """Algorithm 2 on ``n_zones`` disjoint zones strung along ST, followed at ``r + clearance``.
+
+    Zone ``i`` is centred at ``(spacing (i + 1/2), y_i)`` with ``y_i`` alternating in sign (so the
+    detours weave), radius in [8, 14] m; ST runs along ``y = 0`` from ``(0, 0)`` to
+    ``(spacing n, 0)``.  Each detour leaves ST where it enters the inflated circle (a corner) and
+    follows the shorter arc to where ST leaves it: ``n_zones`` arcs, ``n_zones + 1`` straights.
+    The path keeps the clearance from every zone, so its exposure is 0.
+
+    Examples
+    --------
+    >>> path, zones = algorithm2_path(3, seed=1)
+    >>> len(path.arcs), len(zones)
+    (3, 3)
+    """
+    rng = np.random.default_rng(seed)
+    radii = rng.uniform(8.0, 14.0, n_zones)
+    centers = np.zeros((n_zones, 2))
+    pieces: list = []
+    x = 0.0
+    for i in range(n_zones):
+        big = radii[i] + clearance
+        y = (-1) ** i * rng.uniform(0.2, 0.7) * big
+        cx = spacing * (i + 0.5)
+        centers[i] = (cx, y)
+        half = math.sqrt(big ** 2 - y ** 2)
+        a, b = np.array([cx - half, 0.0]), np.array([cx + half, 0.0])
+        pieces.append(Straight([x, 0.0], a))
+        ta, tb = math.atan2(-y, -half), math.atan2(-y, half)
+        sweep = (tb - ta + math.pi) % (2 * math.pi) - math.pi
+        pieces.append(Arc([cx, y], big, ta, sweep))
+        x = float(b[0])
+    pieces.append(Straight([x, 0.0], [spacing * n_zones, 0.0]))
+    return Path(pieces), ZoneSet.from_circles(centers, radii)
+
+
+# ----------------------------------------------------------------------------- cvxpy oracle
+
+
+def _bernstein(n: int, tau: np.ndarray) -> np.ndarray:
+    t = np.asarray(tau, dtype=float)[:, None]
+    i = np.arange(n + 1)[None, :]
+    return np.array([math.comb(n, k) for k in range(n + 1)])[None, :] * t ** i * (1 - t) ** (n - i)
+
+
+def _diff(n: int, r: int) -> np.ndarray:
+    """Control points (n+1) -> those of the r-th derivative in tau: n!/(n-r)! Δ^r."""
+    d = np.eye(n + 1)
+    for _ in range(r):
+        d = d[1:] - d[:-1]
+    return math.perm(n, r) * d
+
+
+def _polygon_faces(vertex_angles: np.ndarray) -> list[tuple[float, float]]:
+    """(normal angle, distance) of the faces of the polygon with unit-circle vertices."""
+    out = []
+    k = len(vertex_angles)
+    for f in range(k):
+        a, b = vertex_angles[f], vertex_angles[(f + 1) % k]
+        if b < a:
+            b += 2 * math.pi
+        out.append((0.5 * (a + b), math.cos(0.5 * (b - a))))
+    return out
+
+
+#: speed polygon vertices, degrees from the piece's heading (riskopt.trajopt.smoothing docs)
+SPEED_POLYGON = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
+
+
+def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0, 0.0)):
+    """The smoothing QP of ``result``'s final durations, written in cvxpy.
+
+    Decision variables: the Bézier control points of x and y per piece.  Objective:
+    ``∫|p⁽ᵏ⁾|² dt + eps ∫|p - r|² dt`` by Gauss-Legendre quadrature (exact for these degrees);
+    constraints: continuity of derivatives 0..5 at the joints, derivatives 0..4 at the ends
+    (position, the given velocity, zero acceleration, jerk and snap), every control point of
+    piece ``j`` in its corridor polygon, the speed control points ``7 ΔP / T`` in the 8-face
+    polygon about the piece's heading scaled to ``v_max``, and, with ``a_max``, the acceleration
+    control points ``42 Δ²P / T²`` in the regular octagon scaled to ``a_max``.  The objective
+    is divided by ``result``'s value so that the solver sees numbers near 1.
+
+    Returns ``(problem, X, Y, scale)``: ``problem.value * scale`` is the optimum.
+    """
+    import cvxpy as cp
+    from scipy import sparse
+
+    n = 7
+    order = result.objective_kind.order
+    dur = np.asarray(result.polynomial.durations, dtype=float)
+    m = len(dur)
+    cor = result.corridor
+    X = cp.Variable((m, n + 1))
+    Y = cp.Variable((m, n + 1))
+    cons = []
+    for r in range(6):
+        d = _diff(n, r)
+        for j in range(m - 1):
+            for V in (X, Y):
+                cons.append(d[-1] @ V[j] / dur[j] ** r == d[0] @ V[j + 1] / dur[j + 1] ** r)
+    for r in range(5):
+        d = _diff(n, r)
+        for V, k in ((X, 0), (Y, 1)):
+            v0 = start[k] if r == 0 else (start_velocity[k] if r == 1 else 0.0)
+            v1 = end[k] if r == 0 else (end_velocity[k] if r == 1 else 0.0)
+            cons.append(d[0] @ V[0] / dur[0] ** r == v0)
+            cons.append(d[-1] @ V[m - 1] / dur[m - 1] ** r == v1)
+    # corridor polygons
+    for j in range(m):
+        f = cor.kinds[j] >= 0
+        nx, ny, off = cor.normals[j, f, 0], cor.normals[j, f, 1], cor.offsets[j, f]
+        normals = np.column_stack([nx, ny])
+        cons.append(normals @ cp.vstack([X[j], Y[j]]) <= np.outer(off, np.ones(n + 1)))
+    d1 = _diff(n, 1)
+    if result.v_max is not None:
+        for j in range(m):
+            for ang, dist in _polygon_faces(SPEED_POLYGON):
+                a = cor.headings[j] + ang
+                cons.append(math.cos(a) * (d1 @ X[j]) + math.sin(a) * (d1 @ Y[j])
+                            <= result.v_max * dist * dur[j])
+    if result.a_max is not None:
+        d2 = _diff(n, 2)
+        octagon = 2 * math.pi * np.arange(8) / 8
+        for j in range(m):
+            for ang, dist in _polygon_faces(octagon):
+                cons.append(math.cos(ang) * (d2 @ X[j]) + math.sin(ang) * (d2 @ Y[j])
+                            <= result.a_max * dist * dur[j] ** 2)
+    # objective by Gauss-Legendre quadrature, assembled as sparse linear maps of the variables
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    tau, wq = 0.5 * (xg + 1), 0.5 * wg
+    e_k = _bernstein(n - order, tau) @ _diff(n, order)          # (8, 8)
+    e_0 = _bernstein(n, tau)
+    blocks_k = [np.sqrt(wq * dur[j])[:, None] * e_k / dur[j] ** order for j in range(m)]
+    blocks_0 = [np.sqrt(wq * dur[j])[:, None] * e_0 for j in range(m)]
+    mk = sparse.block_diag(blocks_k, format="csr")
+    m0 = sparse.block_diag(blocks_0, format="csr")
+    ref = np.asarray(cor.reference)
+    eps = float(result.regularization)
+    scale = max(float(result.objective), 1e-300)
+    xv, yv = cp.vec(X.T, order="F"), cp.vec(Y.T, order="F")
+    obj = cp.sum_squares(mk @ xv) + cp.sum_squares(mk @ yv)
+    if eps > 0:
+        obj = obj + eps * (cp.sum_squares(m0 @ (xv - ref[:, :, 0].ravel()))
+                           + cp.sum_squares(m0 @ (yv - ref[:, :, 1].ravel())))
+    problem = cp.Problem(cp.Minimize(obj / scale), cons)
+    return problem, X, Y, scale
+
+
+def solve_cvxpy(result, start, end, **kw) -> tuple[float, float, np.ndarray, str]:
+    """Build and solve :func:`cvxpy_qp` with CLARABEL.
+
+    Returns (its optimum, the same objective at ``result``'s control points, its control points
+    (m, 8, 2), its status)."""
+    problem, X, Y, scale = cvxpy_qp(result, start, end, **kw)
+    problem.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12,
+                  max_iter=500)
+    value = float(problem.value) * scale
+    cps = np.stack([X.value, Y.value], axis=-1) if X.value is not None else None
+    X.value = np.asarray(result.control_points[:, :, 0])
+    Y.value = np.asarray(result.control_points[:, :, 1])
+    ours = float(problem.objective.value) * scale
+    return value, ours, cps, problem.status
+
+
+# ----------------------------------------------------------------------------- benchmark
+
+
+def run(quick: bool = False) -> list[dict]:
+    """Benchmark rows (see ``_common.row``)."""
+    from riskopt.trajopt import smoothing as sm
+
+    repeats = 3 if quick else 7
+    clearance = 2.0
+    path, _zones = algorithm2_path(20, clearance=clearance)
+    rows = []
+    med, res = median_time(lambda: sm.smooth(path, "rpg-quad", corridor=clearance),
+                           repeats=repeats)
+    start, end = path.start, path.end
+    # the same final QP through cvxpy, once per QP solve the smoother did
+    t0 = time.perf_counter()
+    value, ours, _, status = solve_cvxpy(res, start, end)
+    t_cvx = time.perf_counter() - t0
+    rows.append(row("smooth: 20-arc Algorithm 2 path, rpg-quad",
+                    f"{res.polynomial.n_pieces} pieces", med, t_cvx * res.iterations, 0.5,
+                    iterations=res.iterations, status=res.status.value,
+                    duration_s=round(res.duration, 2)))
+
+    # one QP (the final allocation): OSQP + exact finisher, cold, vs cvxpy + CLARABEL
+    def one_qp():
+        prims = sm._primitives(path)
+        corner = [sm._turn_angle(prims[k].tangent(prims[k].length), prims[k + 1].tangent(0.0))
+                  for k in range(len(prims) - 1)]
+        veh = res.trajectory.model.vehicle
+        g = veh.gravity
+        a_cap = min(g * math.tan(min(veh.max_tilt, 1.4)),
+                    math.sqrt(veh.thrust_accel_max ** 2 - g ** 2))
+        lim = sm._Limits(0.9 * res.v_max, 0.5 * a_cap, res.v_max, None)
+        segs, _ = sm._segment(prims, corner, clearance, lim, 0.0, 0.0, res.corridor.margin)
+        qp = sm._QP(segs, 4, start, end, np.zeros(2), np.zeros(2), res.v_max, None,
+                    width=clearance, regularization=sm._REGULARIZATION)
+        return qp.solve(np.asarray(res.durations))
+
+    t_ours, sol = median_time(one_qp, repeats=repeats)
+    t_base = [t_cvx]
+    for _ in range(0 if quick else 2):
+        t0 = time.perf_counter()
+        solve_cvxpy(res, start, end)
+        t_base.append(time.perf_counter() - t0)
+    rows.append(row("one QP: OSQP + active-set finisher vs cvxpy/CLARABEL",
+                    f"{res.polynomial.n_pieces} pieces", t_ours, float(np.median(t_base)), None,
+                    certified=sol.certified, cvxpy_status=status,
+                    objective_rel_diff=f"{(ours - value) / abs(value):.1e}"))
+    return rows
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    rows = run(quick)
+    print(format_table(rows))
+
+
+if __name__ == "__main__":
+    main()
