@@ -484,10 +484,14 @@ def _straight_batch(a: np.ndarray, b: np.ndarray, zones: ZoneSet, metric: Metric
     return np.concatenate(out_s), np.concatenate(out_z), np.concatenate(out_v)
 
 
+_GL15 = np.polynomial.legendre.leggauss(15)
+_GL30 = np.polynomial.legendre.leggauss(30)
+
+
 def _adaptive_gl(f, lo: float, hi: float, rtol: float = 1e-13) -> float:
     """Adaptive Gauss-Legendre (15 vs 30 points) of a scalar function on [lo, hi]."""
-    x15, w15 = np.polynomial.legendre.leggauss(15)
-    x30, w30 = np.polynomial.legendre.leggauss(30)
+    x15, w15 = _GL15
+    x30, w30 = _GL30
 
     def rule(a: float, b: float, x: np.ndarray, w: np.ndarray) -> float:
         m, hw = 0.5 * (a + b), 0.5 * (b - a)
@@ -577,7 +581,8 @@ def _arc_zone_value(arc: Arc, center: np.ndarray, r: float, w: float, code: int)
         cuts.sort()
         for a_, b_ in zip(cuts[:-1], cuts[1:]):
             total += _adaptive_gl(f, a_, b_)
-    return w * total
+    # the density is >= 0 inside: rounding near a grazing arc must not make it negative
+    return w * max(total, 0.0)
 
 
 def _arc_polygon_length(arc: Arc, poly) -> float:
