@@ -37,6 +37,18 @@ from .exposure import (
     segment_area,
 )
 from .geometry import Arc, Path, Rectangle, Straight
+from .planners import (
+    CurvilinearResult,
+    CurvilinearStatus,
+    RectilinearResult,
+    RectilinearStatus,
+    best_crossing,
+    best_offset,
+    best_ray,
+    bug_path,
+    safest_path,
+    safest_tradeoff,
+)
 from .problem import FreeSide, Objective, Origin, Problem, load_problem
 from .trajectory import (
     FeasibilityReport,
@@ -75,6 +87,9 @@ __all__ = [
     "quadratic_integral", "path_exposure",
     # problems
     "Problem", "FreeSide", "Objective", "Origin", "load_problem",
+    # planners
+    "best_offset", "best_crossing", "best_ray", "RectilinearResult", "RectilinearStatus",
+    "bug_path", "safest_path", "safest_tradeoff", "CurvilinearResult", "CurvilinearStatus",
     # vehicles, models, trajectories
     "Vehicle", "vehicle", "preset_names", "Quadrotor", "PointMass", "make_model", "Battery",
     "FlatState", "flat_state", "flat_trajectory", "Trajectory", "Interpolation", "verify",
