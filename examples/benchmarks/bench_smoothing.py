@@ -122,18 +122,21 @@ def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0
     X = cp.Variable((m, n + 1))
     Y = cp.Variable((m, n + 1))
     cons = []
+    # (rows scaled by T^r / perm(7, r) so that their coefficients are of order 1)
     for r in range(6):
-        d = _diff(n, r)
+        d = _diff(n, r) / math.perm(n, r)
         for j in range(m - 1):
+            tb = 0.5 * (dur[j] + dur[j + 1])
             for V in (X, Y):
-                cons.append(d[-1] @ V[j] / dur[j] ** r == d[0] @ V[j + 1] / dur[j + 1] ** r)
+                cons.append((tb / dur[j]) ** r * (d[-1] @ V[j])
+                            == (tb / dur[j + 1]) ** r * (d[0] @ V[j + 1]))
     for r in range(5):
-        d = _diff(n, r)
+        d = _diff(n, r) / math.perm(n, r)
         for V, k in ((X, 0), (Y, 1)):
             v0 = start[k] if r == 0 else (start_velocity[k] if r == 1 else 0.0)
             v1 = end[k] if r == 0 else (end_velocity[k] if r == 1 else 0.0)
-            cons.append(d[0] @ V[0] / dur[0] ** r == v0)
-            cons.append(d[-1] @ V[m - 1] / dur[m - 1] ** r == v1)
+            cons.append(d[0] @ V[0] == v0 * dur[0] ** r / math.perm(n, r))
+            cons.append(d[-1] @ V[m - 1] == v1 * dur[m - 1] ** r / math.perm(n, r))
     # corridor polygons
     for j in range(m):
         f = cor.kinds[j] >= 0

@@ -127,6 +127,7 @@ _LIMIT_MARGIN = 0.03     # flat inputs are kept 3 % inside the vehicle limits
 _SAMPLES_PER_PIECE = 16
 _DEVIATION_SAMPLES = 32
 _MIN_PIECES = 4
+_MIN_NODES = 16          # trajectory nodes per piece, at least
 _MAX_PIECES = 600
 # velocity polygon: vertices on the unit circle (degrees from the piece's direction)
 _VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
@@ -714,6 +715,14 @@ class _QP:
         self._p_gram = np.concatenate(pr_gram)[perm]
         self._q_full = q
 
+    def state(self) -> tuple:
+        """The warm-start state (last OSQP solution and active set)."""
+        return (self._last, self._active)
+
+    def restore(self, state: tuple | None) -> None:
+        if state is not None:
+            self._last, self._active = state
+
     def project_equalities(self, dur: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Control points (m, 8, 2) of the nearest point to ``x`` meeting the equality rows
         (continuity and boundary conditions) exactly."""
@@ -1295,6 +1304,34 @@ def _accel_faces() -> np.ndarray:
     return _polygon_faces(2 * math.pi * np.arange(_ACC_SIDES) / _ACC_SIDES)
 
 
+def _end_caps(segs: list[_Seg], vs: np.ndarray, ve: np.ndarray) -> tuple[float, float]:
+    """Longest durations (s) of the first and last pieces for which the control points fixed
+    by a nonzero boundary velocity (``P_i = P_0 + i v T / 7``, ``i <= 4``, and likewise at the
+    end) stay inside the piece's polygon, with 10 % to spare; ``inf`` for hover."""
+    caps = []
+    for sg, v, first in ((segs[0], vs, True), (segs[-1], ve, False)):
+        if not np.any(v):
+            caps.append(math.inf)
+            continue
+        p0 = sg.ref[0] if first else sg.ref[-1]
+        step = (1.0 if first else -1.0) * v * _BC_ORDER / DEGREE   # P_4 - P_0 per second
+        cap = math.inf
+        for nrm, off in zip(sg.normals, sg.offsets, strict=True):
+            rate = float(nrm @ step)
+            room = float(off - nrm @ p0)
+            if rate > 1e-15:
+                cap = min(cap, 0.9 * max(room, 0.0) / rate)
+        caps.append(cap)
+    return caps[0], caps[1]
+
+
+def _capped(dur: np.ndarray, caps: tuple[float, float]) -> np.ndarray:
+    out = dur.copy()
+    out[0] = min(out[0], caps[0])
+    out[-1] = min(out[-1], caps[1])
+    return out
+
+
 def _velocity_polygon_ratio(v: np.ndarray, heading: float) -> float:
     """Smallest v_bar for which the velocity ``v`` lies in the piece's velocity polygon, m/s."""
     verts = _VEL_VERTICES
@@ -1597,7 +1634,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         Constant heading, rad (the rpg-quad's 0.3 rad/s yaw-rate limit makes following the
         path's heading impractical).
     node_spacing : float, keyword-only
-        Mean time between the trajectory's nodes, s (each piece gets at least 8, clustered
+        Mean time between the trajectory's nodes, s (each piece gets at least 16, clustered
         towards its ends); 0.03 s re-simulates within :func:`~riskopt.trajectory.verify`'s
         default tolerances.
     verify : bool, keyword-only
@@ -1685,6 +1722,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     corridor_obj = _corridor_of(segs, c, margin)
     start = prims[0].point(0.0)
     end = prims[-1].point(prims[-1].length)
+    caps = _end_caps(segs, vs, ve)
+    dur = _capped(dur, caps)
     qp = _QP(segs, obj.order, start, end, vs, ve, v_bar, amax, width=c,
              regularization=_REGULARIZATION)
     logger.debug("smooth: %d primitives, %d pieces, %d variables, %d rows", len(prims),
@@ -1711,7 +1750,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             n_infeasible += 1
             logger.debug("smooth: iteration %d: QP %s; stretching all durations", it,
                          sol.status)
-            dur = dur * 1.5
+            dur = _capped(dur * 1.5, caps)
             continue
         if not scaled:
             scaled = True
@@ -1725,7 +1764,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             lam = float(min(max(lam, lam_min), 10.0))
             logger.debug("smooth: time weight %g: global time scale %.4g", rho, lam)
             if abs(lam - 1.0) > 1e-3:
-                dur = dur * lam
+                dur = _capped(dur * lam, caps)
                 continue
         worst, stretch, summary = _limit_ratios(model, sol.control_points, dur, alt, psi)
         if not sol.certified and float(worst.max()) <= _FINISH_BELOW:
@@ -1737,7 +1776,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         cps = sol.control_points
         w = float(worst.max())
         if best is None or w < best[0] - 1e-12 or (w <= 1.0 and best[0] <= 1.0):
-            best = (w, dur.copy(), cps.copy(), summary, sol.certified, sol.feasible)
+            best = (w, dur.copy(), cps.copy(), summary, sol.certified, sol.feasible,
+                    qp.state())
         logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g%s", it,
                      dur.sum(), w, "" if sol.certified else " (ADMM solution)")
         if w <= 1.0:
@@ -1752,11 +1792,11 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             for k, wgt in ((1, 0.6), (2, 0.3)):
                 spread = np.maximum(spread, wgt * np.r_[np.zeros(k), lf[:-k]])
                 spread = np.maximum(spread, wgt * np.r_[lf[k:], np.zeros(k)])
-            dur = dur * np.exp(spread)
+            dur = _capped(dur * np.exp(spread), caps)
         else:
             # uniform stretch: every limit ratio decays at least like 1/lambda, so this meets
             # them unless the re-solved QP moves the curve
-            dur = dur * (w * 1.01)
+            dur = _capped(dur * (w * 1.01), caps)
     relaxed_note = ""
     if best is None:
         # no QP solve succeeded: relax the speed/acceleration bounds, then the corridor
@@ -1764,23 +1804,30 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                                                      c)
         qp_iters += extra
         worst, _, summary = _limit_ratios(model, cps_r, dur_r, alt, psi)
-        best = (float(worst.max()), dur_r, cps_r, summary, False, True)
+        best = (float(worst.max()), dur_r, cps_r, summary, False, True, None)
         status = SmoothStatus.INFEASIBLE
         why = ("the boundary velocity exceeds the speed bound" if infeasible_boundary else
                f"the QP was infeasible for {n_infeasible} allocation(s)")
         message = (f"no curve meets the corridor, bounds and boundary conditions ({why}); "
                    f"returned {relaxed_note}")
-    w, dur, cps, summary, certified, feasible = best
+    w, dur, cps, summary, certified, feasible, state = best
     if status is not SmoothStatus.INFEASIBLE and not certified:
-        # the final QP again: the exact finisher, else OSQP tightly (feasible within the
-        # tightening), else its projection onto the equality constraints
+        # the best allocation's QP again, warm from its own solution: the exact finisher;
+        # else OSQP tightly (feasible within the tightening), else its projection onto the
+        # equality constraints
         qp.finish_budget = 1000
-        sol = qp.solve(dur, eps=1e-6, max_iter=20000, polish=True)
-        qp_iters += sol.iterations
-        if sol.certified or (sol.feasible and not feasible):
-            cps, certified, feasible = sol.control_points, sol.certified, True
-        elif not feasible and sol.x is not None:
-            cps, feasible = qp.project_equalities(dur, sol.x), True
+        for eps_, iters_, polish_ in ((1e-3, 4000, False), (1e-6, 20000, True)):
+            qp.restore(state)
+            sol = qp.solve(dur, eps=eps_, max_iter=iters_, polish=polish_)
+            qp_iters += sol.iterations
+            if sol.certified or (sol.feasible and not feasible):
+                cps, certified, feasible = sol.control_points, sol.certified, True
+            if certified:
+                break
+        if not feasible and sol.x is not None:
+            cps_p = qp.project_equalities(dur, sol.x)
+            if _constraint_check(corridor_obj, cps_p, dur, v_bar, amax)[0] <= 0.5 * margin:
+                cps, feasible = cps_p, True
         worst, _, summary = _limit_ratios(model, cps, dur, alt, psi)
         w = float(worst.max())
         if w > 1.0 and status is SmoothStatus.OPTIMAL:
@@ -1860,9 +1907,9 @@ def _trajectory(model: Model, poly: PiecewisePolynomial, cps: np.ndarray, dur: n
                 altitude: float, yaw: float, spacing: float):
     from .flatness import flat_trajectory
 
-    # nodes per piece: at least 8, spacing <= node_spacing on average, half uniform and half
+    # nodes per piece: at least _MIN_NODES, spacing <= node_spacing on average, half uniform and half
     # Chebyshev-clustered towards the knots (where the thrust's second derivative jumps)
-    per = np.maximum(8, np.ceil(dur / spacing).astype(int))
+    per = np.maximum(_MIN_NODES, np.ceil(dur / spacing).astype(int))
     taus = []
     for k in per:
         u = np.arange(k) / k

@@ -1,0 +1,485 @@
+"""Tests of riskopt.trajopt.smoothing: geometric paths to smooth, dynamically feasible trajectories.
+
+Independent oracles:
+- exact exposure (``path_exposure``) of a polyline provably within ``delta`` of the smoothed
+  curve (sample spacing from the acceleration bound given by the convex hull of the
+  acceleration control points: chord sag <= h² max|p''| / 8);
+- exact distances from dense curve samples to the input path's pieces (written here);
+- de Casteljau evaluation of the control points (written here) against the polynomial pieces;
+- re-simulation of the flat inputs (``Trajectory.verify``);
+- the same QP in cvxpy, solved by CLARABEL (``examples/benchmarks/bench_smoothing.py``, written
+  from the documented math, not from the module's matrices).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from pathlib import Path as FsPath
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from riskopt.errors import GeometryError, RiskoptTypeError, UnknownNameError, ValidationError
+from riskopt.exposure import path_exposure
+from riskopt.geometry import Arc, Path, Straight
+from riskopt.problem import load_problem
+from riskopt.scenarios import random_disks
+from riskopt.trajopt.bezier import PiecewisePolynomial
+from riskopt.trajopt.models import PointMass, Quadrotor
+from riskopt.trajopt.smoothing import SmoothObjective, SmoothStatus, smooth
+from riskopt.trajopt.vehicles import vehicle
+
+ROOT = FsPath(__file__).resolve().parents[1]
+CLEARANCE = 3.0
+
+
+def _bench():
+    path = ROOT / "examples" / "benchmarks" / "bench_smoothing.py"
+    spec = importlib.util.spec_from_file_location("bench_smoothing", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("bench_smoothing", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+BENCH = _bench()
+
+
+# ----------------------------------------------------------------------------- oracles
+
+
+def _de_casteljau(cps: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Points (len(tau), 2) of the Bézier curve with control points cps (k, 2)."""
+    out = []
+    for t in tau:
+        p = cps.copy()
+        while len(p) > 1:
+            p = (1 - t) * p[:-1] + t * p[1:]
+        out.append(p[0])
+    return np.array(out)
+
+
+def _distance_to_path(path: Path, pts: np.ndarray) -> np.ndarray:
+    """Exact distance (n,) from points (n, 2) to a path of straights and arcs."""
+    best = np.full(len(pts), np.inf)
+    for pc in path.pieces:
+        if isinstance(pc, Straight):
+            d = pc.b - pc.a
+            ll = float(d @ d)
+            s = np.clip(((pts - pc.a) @ d) / ll, 0, 1) if ll > 0 else np.zeros(len(pts))
+            dist = np.linalg.norm(pts - (pc.a + s[:, None] * d), axis=1)
+        else:
+            rel = pts - pc.center
+            ang = np.arctan2(rel[:, 1], rel[:, 0])
+            on = pc.contains_angle(ang)
+            ends = np.minimum(np.linalg.norm(pts - pc.start, axis=1),
+                              np.linalg.norm(pts - pc.end, axis=1))
+            dist = np.where(on, np.abs(np.linalg.norm(rel, axis=1) - pc.radius), ends)
+        best = np.minimum(best, dist)
+    return best
+
+
+def _safe_polyline(res, delta: float) -> np.ndarray:
+    """A polyline (n, 2) of curve samples within ``delta`` m of the continuous curve."""
+    cps = res.control_points
+    dur = res.polynomial.durations
+    acc = 42.0 * np.diff(cps, n=2, axis=1) / dur[:, None, None] ** 2
+    amax = np.linalg.norm(acc, axis=2).max(axis=1)            # hull bound on |p''| per piece
+    b = res.polynomial.breakpoints
+    ts = []
+    for j in range(len(dur)):
+        h = math.sqrt(8 * delta / max(amax[j], 1e-12))
+        k = max(2, math.ceil(dur[j] / h))
+        ts.append(b[j] + dur[j] * np.arange(k) / k)
+    ts.append(b[-1:])
+    return res.polynomial.evaluate(np.concatenate(ts))[:, :2]
+
+
+def _dense(res, per_piece: int = 40) -> tuple[np.ndarray, np.ndarray]:
+    b = res.polynomial.breakpoints
+    t = np.concatenate([np.linspace(b[j], b[j + 1], per_piece) for j in range(len(b) - 1)])
+    return t, res.polynomial
+
+
+# ----------------------------------------------------------------------------- fixtures
+
+
+def _zero_risk_path(zones, start, goal, planner: str) -> Path:
+    from riskopt.planners import bug_path, safest_path
+
+    if planner == "bug":
+        r = bug_path(zones, start, goal, mode="boundary", clearance=CLEARANCE)
+    else:
+        r = safest_path(zones, start, goal, clearance=CLEARANCE)
+    return r.path
+
+
+PAPER = [("paper-fig8-detour", "bug"), ("paper-fig10-sparse", "bug"),
+         ("paper-fig10-overlap", "bug"), ("paper-fig10-overlap", "safest")]
+
+
+@pytest.fixture(scope="module")
+def paper_runs():
+    out = {}
+    for name, planner in PAPER:
+        pb = load_problem(ROOT / "problems" / f"{name}.yaml")
+        path = _zero_risk_path(pb.zones, pb.start, pb.goal, planner)
+        for veh in ("rpg-quad", "crazyflie"):
+            res = smooth(path, veh, corridor=CLEARANCE, altitude=pb.altitude)
+            out[(name, planner, veh)] = (pb, path, res)
+    return out
+
+
+# ----------------------------------------------------------------------------- zero risk
+
+
+@pytest.mark.parametrize("veh", ["rpg-quad", "crazyflie"])
+@pytest.mark.parametrize("name,planner", PAPER)
+def test_zero_risk_paper_problems(paper_runs, name, planner, veh):
+    pb, path, res = paper_runs[(name, planner, veh)]
+    assert path_exposure(path, pb.zones).total == 0.0       # the input keeps the clearance
+    assert res.status is SmoothStatus.OPTIMAL, res.message
+    assert res.certified
+    poly = _safe_polyline(res, res.corridor.margin / 4)
+    assert path_exposure(poly, pb.zones).total == 0.0
+    gaps = np.linalg.norm(poly[:, None] - pb.zones.centers[None], axis=2) - pb.zones.radii
+    assert gaps.min() > 0.0
+    # hover at both ends, at the problem's altitude
+    tr = res.trajectory
+    model = tr.model
+    np.testing.assert_allclose(tr.x[0], model.hover_state([*pb.start, pb.altitude]),
+                               atol=1e-7)
+    np.testing.assert_allclose(tr.x[-1], model.hover_state([*pb.goal, pb.altitude]),
+                               atol=1e-7)
+
+
+@pytest.mark.parametrize("veh", ["rpg-quad", "crazyflie"])
+@pytest.mark.parametrize("name,planner", PAPER[:3])
+def test_paper_trajectories_pass_verify(paper_runs, name, planner, veh):
+    _, _, res = paper_runs[(name, planner, veh)]
+    # per-interval re-simulation: the open-loop quadrotor is unstable, so over a minute any
+    # integration difference grows like g t² times the attitude error (Trajectory.verify docs)
+    report = res.trajectory.verify(reset=True)
+    assert report.ok, str(report)
+    assert report.state_errors["body_rate"] < 1e-4
+    assert res.limit_ratio <= 1.0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_zero_risk_random_family(seed):
+    from riskopt.planners import safest_path
+
+    zones = random_disks(8, box=(20, -40, 180, 40), radius_range=(6.0, 12.0), overlap=False,
+                         seed=seed)
+    start, goal = np.array([0.0, 0.0]), np.array([200.0, 0.0])
+    r = safest_path(zones, start, goal, clearance=CLEARANCE)
+    assert r.status.value == "zero-risk"
+    veh = ("rpg-quad", "crazyflie", "rpg-quad")[seed]
+    res = smooth(r.path, veh, corridor=CLEARANCE, altitude=20.0)
+    assert res.status is SmoothStatus.OPTIMAL, res.message
+    poly = _safe_polyline(res, res.corridor.margin / 4)
+    assert path_exposure(poly, zones).total == 0.0
+    assert _distance_to_path(r.path, poly).max() <= CLEARANCE
+    if seed == 0:
+        assert res.trajectory.verify(reset=True).ok
+
+
+def test_algorithm2_path_smoothed():
+    path, zones = BENCH.algorithm2_path(6, clearance=2.0, seed=3)
+    assert path_exposure(path, zones).total == 0.0
+    res = smooth(path, "rpg-quad", corridor=2.0)
+    assert res.status is SmoothStatus.OPTIMAL, res.message
+    assert path_exposure(_safe_polyline(res, res.corridor.margin / 4), zones).total == 0.0
+
+
+# ----------------------------------------------------------------------------- guarantees
+
+
+@pytest.fixture(scope="module")
+def bounded():
+    pb = load_problem(ROOT / "problems" / "paper-fig8-detour.yaml")
+    path = _zero_risk_path(pb.zones, pb.start, pb.goal, "bug")
+    res = smooth(path, "rpg-quad", corridor=1.5, v_max=6.0, a_max=2.5, altitude=pb.altitude)
+    return path, res
+
+
+def test_continuous_curve_within_corridor_and_bounds(bounded):
+    path, res = bounded
+    assert res.status is SmoothStatus.OPTIMAL, res.message
+    assert (res.v_max, res.a_max) == (6.0, 2.5)
+    pp = res.polynomial
+    b = pp.breakpoints
+    t = np.concatenate([np.linspace(b[j], b[j + 1], 200) for j in range(pp.n_pieces)])
+    pos = pp.evaluate(t)[:, :2]
+    assert _distance_to_path(path, pos).max() <= 1.5
+    assert np.linalg.norm(pp.evaluate(t, 1)[:, :2], axis=1).max() <= 6.0
+    assert np.linalg.norm(pp.evaluate(t, 2)[:, :2], axis=1).max() <= 2.5
+    # the hull argument itself: every control point is in its polygon, every derivative
+    # control point within the bound
+    # (faces pulled in by the margin: within it of them is inside the true tube)
+    assert res.corridor.violation(res.control_points, tube_only=True).max() <= 1e-12
+    assert _distance_to_path(path, res.control_points.reshape(-1, 2)).max() <= 1.5
+    dur = pp.durations[:, None, None]
+    assert np.linalg.norm(7 * np.diff(res.control_points, axis=1) / dur, axis=2).max() <= 6.0
+    assert np.linalg.norm(42 * np.diff(res.control_points, n=2, axis=1) / dur ** 2,
+                          axis=2).max() <= 2.5
+    assert res.max_deviation <= 1.5
+    assert res.max_deviation == pytest.approx(_distance_to_path(path, pos).max(), abs=0.05)
+
+
+def test_default_speed_bound_is_the_vehicles(paper_runs):
+    _, _, res = paper_runs[("paper-fig8-detour", "bug", "crazyflie")]
+    vmax = vehicle("crazyflie").max_speed
+    assert res.v_max < vmax
+    pp = res.polynomial
+    t = np.linspace(0, pp.duration, 20001)
+    assert np.linalg.norm(pp.evaluate(t, 1), axis=1).max() <= res.v_max
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.lists(st.tuples(st.floats(-30, 30), st.floats(-30, 30)), min_size=2, max_size=5),
+       st.floats(0.3, 3.0))
+def test_random_polylines_stay_in_corridor(points, corridor):
+    pts = np.array([[0.0, 0.0]] + [list(p) for p in points])
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    pts = pts[np.r_[True, seg > 0.5]]
+    if len(pts) < 2:
+        return
+    res = smooth(pts, "crazyflie", corridor=corridor, altitude=2.0, max_iterations=12)
+    assert res.status in (SmoothStatus.OPTIMAL, SmoothStatus.LIMITS_VIOLATED), res.message
+    t = np.linspace(0, res.duration, 4000)
+    dist = _distance_to_path(Path.from_polyline(pts), res.polynomial.evaluate(t)[:, :2])
+    assert dist.max() <= corridor
+    np.testing.assert_allclose(res.polynomial.evaluate(0.0)[:2], pts[0], atol=1e-7)
+    np.testing.assert_allclose(res.polynomial.evaluate(res.duration)[:2], pts[-1], atol=1e-7)
+
+
+# ----------------------------------------------------------------------------- the QP
+
+
+CASES = {
+    "straight": dict(path=[[0, 0], [12, 0]], vehicle="crazyflie", corridor=0.5),
+    "corner": dict(path=[[0, 0], [8, 0], [8, 6]], vehicle="crazyflie", corridor=0.4),
+    "arc": dict(path=Path([Straight([0, 0], [4, 0]), Arc([4, 3], 3.0, -math.pi / 2, math.pi),
+                           Straight([4, 6], [0, 6])]), vehicle="rpg-quad", corridor=0.6),
+    "arc-a_max": dict(path=Path([Straight([0, 0], [4, 0]),
+                                 Arc([4, 3], 3.0, -math.pi / 2, math.pi / 2)]),
+                      vehicle="rpg-quad", corridor=0.6, a_max=1.0, v_max=3.0),
+    "jerk": dict(path=[[0, 0], [6, 0], [6, 6], [12, 6]], vehicle="crazyflie", corridor=0.3,
+                 objective="jerk"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_qp_optimum_matches_cvxpy(case):
+    kw = dict(CASES[case])
+    path = kw.pop("path")
+    res = smooth(path, altitude=1.0, **kw)
+    assert res.status is SmoothStatus.OPTIMAL, res.message
+    assert res.certified
+    geo = path if isinstance(path, Path) else Path.from_polyline(path)
+    value, ours, cps, status = BENCH.solve_cvxpy(res, geo.start, geo.end)
+    assert status in ("optimal", "optimal_inaccurate")
+    assert ours == pytest.approx(value, rel=1e-6)
+    # the snap (or jerk) integral alone, by quadrature of the polynomial pieces
+    k = SmoothObjective(kw.get("objective", "snap")).order
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    b = res.polynomial.breakpoints
+    total = 0.0
+    for j in range(res.polynomial.n_pieces):
+        t = b[j] + 0.5 * (xg + 1) * (b[j + 1] - b[j])
+        d = res.polynomial.evaluate(t, k)[:, :2]
+        total += 0.5 * (b[j + 1] - b[j]) * float(wg @ np.sum(d * d, axis=1))
+    assert res.objective == pytest.approx(total, rel=1e-9)
+
+
+def test_polynomial_pieces_match_control_points_and_are_c5():
+    res = smooth([[0, 0], [10, 0], [10, 10]], "crazyflie", corridor=0.5, altitude=1.5,
+                 yaw=0.3)
+    pp = res.polynomial
+    assert isinstance(pp, PiecewisePolynomial)
+    assert pp.coefficients.shape == (pp.n_pieces, 8, 4) and pp.degree <= 7
+    assert pp.names == ("x", "y", "z", "yaw")
+    b = pp.breakpoints
+    tau = np.linspace(0, 1, 7)
+    for j in range(pp.n_pieces):
+        want = _de_casteljau(res.control_points[j], tau)
+        got = pp.evaluate(b[j] + tau * pp.durations[j] * (1 - 1e-12))[:, :2]
+        np.testing.assert_allclose(got, want, atol=1e-9)
+    assert np.all(pp.coefficients[:, 0, 2] == 1.5) and np.all(pp.coefficients[:, 1:, 2] == 0)
+    assert np.all(pp.coefficients[:, 0, 3] == 0.3)
+    # continuity to the crackle at every joint (from the raw coefficients)
+    for r in range(6):
+        for j in range(pp.n_pieces - 1):
+            c = pp.coefficients[j, :, :2]
+            end = sum(math.perm(p, r) * c[p] * pp.durations[j] ** (p - r) for p in range(r, 8))
+            start = math.factorial(r) * pp.coefficients[j + 1, r, :2]
+            scale = max(1.0, float(np.abs(end).max()))
+            assert np.abs(end - start).max() <= 1e-7 * scale, (r, j)
+    np.testing.assert_allclose(pp.to_ppoly()(b[1] + 0.1), pp.evaluate(b[1] + 0.1), atol=1e-12)
+    # the trajectory is the flat map of these pieces
+    tr = res.trajectory
+    assert tr.duration == pytest.approx(pp.duration)
+    np.testing.assert_allclose(tr.positions, pp.evaluate(tr.t)[:, :3], atol=1e-9)
+    np.testing.assert_allclose(tr.velocities, pp.evaluate(tr.t, 1)[:, :3], atol=1e-9)
+
+
+def test_crazyflie_export_copies_the_pieces(tmp_path):
+    exports = pytest.importorskip("riskopt.exports")
+    res = smooth([[0, 0], [4, 0], [4, 3]], "crazyflie", corridor=0.3, altitude=1.0)
+    assert res.polynomial.n_pieces <= exports.CRAZYFLIE_MAX_PIECES
+    report = exports.export(res, tmp_path / "t.crazyflie.csv", format="crazyflie")
+    dur, coef = exports.read_crazyflie(tmp_path / "t.crazyflie.csv")
+    np.testing.assert_allclose(dur, res.polynomial.durations, rtol=1e-12)
+    np.testing.assert_allclose(coef[:, :, :3], res.polynomial.coefficients[:, :, :3],
+                               rtol=1e-12, atol=1e-12)
+    assert report.items == res.polynomial.n_pieces
+
+
+# ----------------------------------------------------------------------------- time weight
+
+
+def test_time_weight_trades_smoothness_for_time():
+    path = [[0, 0], [15, 0], [15, 10]]
+    kw = dict(corridor=0.5, altitude=5.0)
+    # the nominal allocation and its smoothness cost (first iteration only)
+    nominal = smooth(path, "rpg-quad", max_iterations=1, **kw)
+    j0, t0 = nominal.objective, nominal.duration
+    # rho for which the best global scale is 2 (slow enough that no limit binds):
+    # d/dlam (J0 lam^-7 + rho T0 lam) = 0 at lam = 2
+    rho = 7 * j0 / (t0 * 2.0 ** 8)
+    res = smooth(path, "rpg-quad", time_weight=rho, **kw)
+    assert res.status is SmoothStatus.OPTIMAL and res.certified
+    assert res.duration == pytest.approx(2.0 * t0, rel=1e-3)
+    # stationarity at the result: 7 J = rho T
+    assert 7 * res.objective == pytest.approx(rho * res.duration, rel=1e-3)
+    faster = smooth(path, "rpg-quad", time_weight=rho * 30, **kw)
+    assert faster.duration < res.duration
+    assert faster.objective > res.objective
+
+
+# ----------------------------------------------------------------------------- degenerate
+
+
+def test_single_straight_stays_on_its_line():
+    res = smooth(Straight([0, 0], [30, 0]), "rpg-quad", corridor=1.0, altitude=10.0)
+    assert res.status is SmoothStatus.OPTIMAL
+    assert res.polynomial.n_pieces >= 4
+    assert np.abs(res.control_points[:, :, 1]).max() <= 1e-7
+    t = np.linspace(0, res.duration, 2001)
+    v = res.polynomial.evaluate(t, 1)[:, 0]
+    assert v.min() >= -1e-9                                    # never backs up
+    assert res.trajectory.verify().ok                          # open loop, a few seconds
+
+
+def test_u_turn_polyline():
+    pts = [[0, 0], [10, 0], [0, 0.0]]
+    res = smooth(pts, "crazyflie", corridor=0.5, altitude=1.0)
+    assert res.status is SmoothStatus.OPTIMAL, res.message
+    t = np.linspace(0, res.duration, 5000)
+    pos = res.polynomial.evaluate(t)[:, :2]
+    assert _distance_to_path(Path.from_polyline(pts), pos).max() <= 0.5
+    # it turns round inside the corridor (the corner's two polygons coincide, so it may turn
+    # before the far end: every point of the way out is on the path)
+    speed = np.linalg.norm(res.polynomial.evaluate(t, 1)[:, :2], axis=1)
+    assert speed[len(t) // 4: 3 * len(t) // 4].min() < 0.2
+    assert res.trajectory.verify(reset=True).ok
+
+
+def test_very_short_path():
+    res = smooth([[1.0, 1.0], [1.03, 1.0]], "crazyflie", corridor=0.01, altitude=1.0)
+    assert res.status is SmoothStatus.OPTIMAL
+    assert 0.0 < res.duration < 5.0
+    assert res.max_deviation <= 0.01
+    assert res.trajectory.verify().ok
+
+
+def test_corridor_zero_is_an_error():
+    with pytest.raises(ValidationError, match="corridor must be > 0 m .* got 0.0"):
+        smooth([[0, 0], [1, 0]], corridor=0.0)
+    with pytest.raises(ValidationError, match="corridor.*got -1.0"):
+        smooth([[0, 0], [1, 0]], corridor=-1.0)
+
+
+def test_zero_length_path_is_an_error():
+    with pytest.raises(GeometryError, match="path must have a positive length"):
+        smooth([[1, 1], [1, 1]])
+
+
+def test_unreachable_boundary_speed_gives_a_status():
+    res = smooth([[0, 0], [50, 0]], "rpg-quad", corridor=1.0, start_velocity=[40.0, 0.0])
+    assert res.status is SmoothStatus.INFEASIBLE
+    assert "boundary velocity exceeds the speed bound" in res.message
+    assert res.trajectory is not None and res.polynomial.n_pieces >= 4
+    np.testing.assert_allclose(res.polynomial.evaluate(0.0, 1)[:2], [40.0, 0.0], atol=1e-6)
+
+
+def test_limits_no_allocation_meets_give_a_status():
+    # steady flight at 2 m/s against linear drag needs atan(c_d v / g) = 3.5° of tilt: a
+    # vehicle allowed 0.5° cannot start like that however slowly it then flies
+    stiff = vehicle({"preset": "rpg-quad", "max_tilt": math.radians(0.5)})
+    res = smooth([[0, 0], [40, 0]], stiff, corridor=1.0, start_velocity=[2.0, 0.0],
+                 max_iterations=5)
+    assert res.status is SmoothStatus.LIMITS_VIOLATED
+    assert res.iterations == 5
+    assert res.limit_ratio > 1.0 and res.limit_ratios["tilt"] > 1.0
+    assert "max_iterations=5" in res.message and "tilt" in res.message
+    assert res.trajectory is not None
+
+
+def test_iteration_budget_exhausted_returns_best(paper_runs):
+    pb, path, _ = paper_runs[("paper-fig8-detour", "bug", "rpg-quad")]
+    res = smooth(path, "rpg-quad", corridor=CLEARANCE, max_iterations=1)
+    assert res.status is SmoothStatus.LIMITS_VIOLATED
+    assert res.iterations == 1 and res.limit_ratio > 1.0
+    # the QP guarantees still hold
+    poly = _safe_polyline(res, res.corridor.margin / 4)
+    assert path_exposure(poly, pb.zones).total == 0.0
+
+
+# ----------------------------------------------------------------------------- options
+
+
+def test_point_mass_model_and_vehicle_objects():
+    m = PointMass(vehicle("swarmlab-quad"))
+    res = smooth([[0, 0], [10, 0], [10, 10]], m, corridor=0.5, altitude=3.0)
+    assert res.status is SmoothStatus.OPTIMAL
+    assert res.trajectory.model == m
+    assert res.trajectory.verify().ok
+    res2 = smooth([[0, 0], [10, 0]], vehicle("swarmlab-quad"), corridor=0.5)
+    assert res2.trajectory.model == Quadrotor("swarmlab-quad")
+
+
+def test_verify_option_attaches_the_report():
+    res = smooth([[0, 0], [6, 0], [6, 4]], "crazyflie", corridor=0.3, altitude=1.0,
+                 verify=True)
+    assert res.report is not None and res.report.ok
+    assert res.status is SmoothStatus.OPTIMAL
+
+
+@pytest.mark.parametrize("kwargs,error,pattern", [
+    (dict(objective="crackle"), UnknownNameError, "objective must be one of 'jerk', 'snap'"),
+    (dict(time_weight=-1.0), ValidationError, "time_weight must be >= 0"),
+    (dict(v_max=0.0), ValidationError, "v_max must be > 0"),
+    (dict(a_max=-2.0), ValidationError, "a_max must be > 0"),
+    (dict(start_velocity=[1.0, 0.0, 0.5]), ValidationError, r"start_velocity\[2\] must be 0"),
+    (dict(end_velocity="fast"), RiskoptTypeError, "end_velocity"),
+    (dict(max_iterations=0), ValidationError, "max_iterations must be an integer >= 1"),
+    (dict(altitude=-5.0), ValidationError, "altitude must be > 0"),
+])
+def test_bad_options(kwargs, error, pattern):
+    with pytest.raises(error, match=pattern):
+        smooth([[0, 0], [5, 0]], "crazyflie", **kwargs)
+
+
+def test_bad_path_and_vehicle():
+    with pytest.raises(ValidationError, match=r"path must be a polyline of shape \(n, 2\)"):
+        smooth(np.zeros((4, 3)))
+    with pytest.raises(RiskoptTypeError, match="path must be a Path"):
+        smooth("S to T")
+    with pytest.raises(UnknownNameError, match="did you mean 'crazyflie'"):
+        smooth([[0, 0], [5, 0]], "crazyfly")
