@@ -70,6 +70,7 @@ from .trajopt import (
     preset_names,
     vehicle,
 )
+from .trajopt.smoothing import PiecewisePolynomial, SmoothResult, SmoothStatus, smooth
 from .zones import CircleZone, PolygonZone, Profile, ZoneSet
 
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())
@@ -94,6 +95,8 @@ __all__ = [
     "Vehicle", "vehicle", "preset_names", "Quadrotor", "PointMass", "make_model", "Battery",
     "FlatState", "flat_state", "flat_trajectory", "Trajectory", "Interpolation", "verify",
     "simulate", "FeasibilityReport", "Violation",
+    # smoothing
+    "smooth", "SmoothResult", "SmoothStatus", "PiecewisePolynomial",
     # exports
     "export", "ExportFormat", "ExportReport",
 ]

@@ -1,0 +1,75 @@
+"""Run every benchmark and write one Markdown table (``examples/benchmarks/RESULTS.md``).
+
+Each benchmark times riskopt against a baseline run in the same process (medians of repeats),
+so the ratios are meaningful on a noisy machine; the absolute seconds are this machine's.
+Nothing here is a timed test.
+
+Run: ``python examples/benchmarks/run_all.py [--quick] [--out FILE]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from _common import format_table  # noqa: E402
+
+BENCHMARKS = ("bench_exposure", "bench_rectilinear", "bench_curvilinear", "bench_smoothing",
+              "bench_nlp")
+
+
+def machine() -> str:
+    import numpy as np
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+            f"numpy {np.__version__}, {platform.system()} {platform.release()}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
+    ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
+    ap.add_argument("--only", nargs="*", default=None, help="benchmark module names")
+    args = ap.parse_args(argv)
+    rows = []
+    t0 = time.perf_counter()
+    for name in args.only or BENCHMARKS:
+        try:
+            mod = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            print(f"skipping {name}: {exc}", file=sys.stderr)
+            rows.append({"benchmark": name, "size": "-", "median_s": float("nan"),
+                         "baseline_s": None, "ratio": None, "target_s": None, "met": None,
+                         "note": f"not available: {exc}"})
+            continue
+        print(f"running {name} ...", file=sys.stderr)
+        rows.extend(mod.run(quick=args.quick))
+    table = format_table(rows)
+    text = (f"# Benchmarks\n\nMachine: {machine()}.\n\n"
+            f"Command: `python examples/benchmarks/run_all.py{' --quick' if args.quick else ''}`"
+            f" ({time.perf_counter() - t0:.0f} s). Seconds are medians; ratio = baseline / "
+            f"riskopt, both measured in the same run.\n\n{table}\n")
+    args.out.write_text(text)
+    print(text)
+    missed = [r for r in rows if r.get("met") is False]
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,35 @@
+"""The example scripts run (small settings) and say what they claim."""
+
+from __future__ import annotations
+
+import runpy
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _load(name: str) -> dict:
+    return runpy.run_path(str(EXAMPLES / name), run_name="example")
+
+
+def test_quickstart(tmp_path):
+    out = _load("quickstart.py")["main"](tmp_path)
+    assert out["area"] > out["linear"] > 0        # Lemma 1's area exceeds the line integral
+    assert out["safest_risk"] == 0.0 and out["verified"]
+    assert all(Path(f).exists() for f in out["files"])
+
+
+def test_export_qgc(tmp_path):
+    out = _load("export_qgc.py")["main"](tmp_path)
+    assert out["risk"] == 0.0
+    assert out["plan_items"] >= 3 and out["wpl_items"] >= 3
+
+
+@pytest.mark.parametrize("name", ["pareto_sweep.py", "dask_sweep.py"])
+def test_sweep_examples(tmp_path, name):
+    if not (EXAMPLES / name).exists():
+        pytest.fail(f"examples/{name} is missing")
+    out = _load(name)["main"](tmp_path, quick=True)
+    assert out["points"] >= 2
