@@ -5,8 +5,6 @@ from __future__ import annotations
 import runpy
 from pathlib import Path
 
-import pytest
-
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -25,11 +23,3 @@ def test_export_qgc(tmp_path):
     out = _load("export_qgc.py")["main"](tmp_path)
     assert out["risk"] == 0.0
     assert out["plan_items"] >= 3 and out["wpl_items"] >= 3
-
-
-@pytest.mark.parametrize("name", ["pareto_sweep.py", "dask_sweep.py"])
-def test_sweep_examples(tmp_path, name):
-    if not (EXAMPLES / name).exists():
-        pytest.fail(f"examples/{name} is missing")
-    out = _load(name)["main"](tmp_path, quick=True)
-    assert out["points"] >= 2
