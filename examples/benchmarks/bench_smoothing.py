@@ -226,7 +226,7 @@ def run(quick: bool = False) -> list[dict]:
         g = veh.gravity
         a_cap = min(g * math.tan(min(veh.max_tilt, 1.4)),
                     math.sqrt(veh.thrust_accel_max ** 2 - g ** 2))
-        lim = sm._Limits(0.9 * res.v_max, 0.5 * a_cap, res.v_max, None)
+        lim = sm._Limits(0.9 * res.v_max, 0.5 * a_cap)
         segs, _ = sm._segment(prims, corner, clearance, lim, 0.0, 0.0, res.corridor.margin)
         qp = sm._QP(segs, 4, start, end, np.zeros(2), np.zeros(2), res.v_max, None,
                     width=clearance, regularization=sm._REGULARIZATION)

@@ -6,74 +6,111 @@ metres of the path *for all times*, so a path with clearance ``c`` from the zone
 ``corridor <= c`` keeps zero exposure.
 
 **Representation.**  ``m`` Bézier pieces of degree 7 in ``x, y`` (``z`` is held at
-``altitude``, yaw at ``yaw``), continuous to the snap (C⁴) at every joint so that the flat
-inputs (rotor thrusts) are continuous.  The objective is ``∫ |p⁽ᵏ⁾|² dt`` (``k = 4`` snap or
-``3`` jerk) computed exactly from the Bernstein Gram matrices
-(:mod:`riskopt.trajopt.bezier`).  The pieces are also returned in ascending powers of local time
+``altitude``, yaw at ``yaw``), continuous to the crackle (C⁵) at every joint, so the flat
+inputs are C¹: rotor thrusts have no kinks at the joints, which the cubic-spline inputs of the
+trajectory could not follow (with C⁴ joints re-simulated body rates drift by ~1e-3 rad/s there).
+The pieces are also returned in ascending powers of local time
 (:class:`~riskopt.trajopt.bezier.PiecewisePolynomial`, degree 7, dims ``x, y, z, yaw``: the
-Crazyflie ``Poly4D`` layout).
+Crazyflie ``Poly4D`` layout the exporter copies).
 
-**Corridor** (:class:`Corridor`).  The path is cut into sub-pieces, one per Bézier piece, and each
+**Objective.**  ``∫ |p⁽ᵏ⁾|² dt`` (``k = 4`` snap or ``3`` jerk), exact from the Bernstein Gram
+matrices (:mod:`riskopt.trajopt.bezier`), plus a tie-breaker ``eps ∫|p - r|² dt`` (``r``: the
+reference curve on the path; ``eps`` is ``1e-9`` of the largest snap-Hessian entry in
+normalised time, reported as :attr:`SmoothResult.regularization`).  Without it the minimiser is
+numerically undetermined: the snap cost of a deformation spread over the whole path is smaller
+than that of a one-piece deformation by about ``m⁸`` (1e13 at 45 pieces), so two solutions with
+residuals of 1e-12 differ by centimetres.  The tie-breaker raises ``∫|p⁽ᵏ⁾|²`` by 1e-6 (20-arc
+benchmark path) to 3e-4 (Fig. 10 with a 3 m corridor) relative to the QP without it; weaker
+ones (1e-10) leave the active-set solves too ill-conditioned to certify their optimum.
+
+**Corridor** (:class:`Corridor`).  The path is cut into pieces, one per Bézier piece, and each
 gets a convex polygon ``K_j`` lying inside the tube of radius ``corridor`` about the path; all
 eight control points of piece ``j`` are constrained to ``K_j``, so by the convex-hull property
 the whole continuous piece is in ``K_j``:
 
-- around a straight sub-piece: the rectangle of half-width ``corridor`` between the
+- around a stretch of straight: the rectangle of half-width ``corridor`` between the
   perpendiculars ("gates") at its two ends;
 - around a sub-arc of radius ``R`` and sweep ``phi`` (at most 90°, and small enough that
   ``R cos(phi/2) >= R - corridor/2``): the annular sector ``R - corridor <= rho <= R +
   corridor`` between the radial gates, made convex by the tangent half-plane of the inner
-  circle at mid-angle (every point beyond it is at distance ``>= R - corridor`` from the centre)
-  and inscribed chords of the outer circle (every point inside is within ``R + corridor``);
-  when ``corridor >= R`` the inner face is dropped (the whole sector is within ``corridor``).
+  circle at mid-angle (every point beyond it is at distance ``>= R - corridor`` from the
+  centre) and inscribed chords of the outer circle (every point inside is within ``R +
+  corridor``); when ``corridor >= R`` the inner face is dropped;
+- around a stretch spanning several tangent-continuous pieces (a very short piece is merged into
+  a neighbour: a piece much shorter in time than its neighbours, with C⁵ joints and pinned
+  gates, can make the QP infeasible): the rectangle about the chord of half-width ``corridor -
+  delta``, ``delta <= corridor / 2`` the path's exact largest distance from the chord line (a
+  point at chord coordinate ``s`` and offset ``l`` is within ``|l| + delta`` of the path point
+  with the same chord coordinate).
 
-Consecutive polygons meet at the shared gate (the knot lies on it; across a corner the two gates
-differ and the knot lies in the polygons' intersection, on the inside of the turn).  Faces that
-bound the tube are pulled in by ``1e-6 corridor`` so that the solver tolerance never pushes a
-control point out.
+Consecutive polygons meet at a gate (the knot lies on it: one equality row when the gates
+coincide; across a corner the two gates differ and the knot lies in the polygons'
+intersection, on the inside of the turn).  Faces that bound the tube are pulled in by
+``1e-6 corridor`` (:attr:`Corridor.margin`), so the curve keeps at least that distance from
+zones the path clears by ``corridor``.
 
 **Speed and acceleration.**  The velocity of a piece is a Bézier curve of degree 6 with control
 points ``7 (P_{i+1} - P_i) / T``; constraining them to a polygon inscribed in the disc of
-radius ``v_max`` (8 faces, aligned with the piece's direction: at least ``0.978 v_max`` along
-it, ``0.866 v_max`` backwards) bounds the speed of the continuous curve.  ``a_max`` bounds the
-kinematic acceleration ``p''`` the same way (a regular octagon, ``>= 0.924 a_max`` in every
-direction).
+radius ``v_max`` (8 faces, vertices at ±12°, ±45°, ±90°, ±150° from the piece's heading: at
+least ``0.978 v_max`` along it, ``0.866 v_max`` backwards) bounds the speed of the continuous
+curve.  ``a_max`` bounds the kinematic acceleration ``p''`` the same way (a regular octagon,
+``>= 0.924 a_max`` in every direction).
 
-**QP.**  Variables are the control points' offsets from reference points on the path (so every
-row is well scaled), OSQP is called directly on sparse matrices (upper-triangular ``P``, CSC
-``A``) and, when the durations change, updated in place (``Px``, ``Ax``, ``l``, ``u``) and warm
-started.
+**QP solver.**  Variables are the control points' offsets from reference points on the path
+(so every row is well scaled); OSQP is called directly on sparse matrices (upper-triangular
+``P``, CSC ``A``), with its inequality bounds tightened by 1e-4 of each row's scale, and, when
+the durations change, updated in place (``Px``, ``Ax``, ``l``, ``u``) and warm started.  ADMM
+alone stops far from the minimiser of such an ill-conditioned objective (its residuals are
+small while the objective is off by 1e-3), so the final QP is finished by an exact primal
+active-set method (:func:`_finish`: equality KKT matrix factored once, the working set through
+an incrementally updated Cholesky factor of its Schur complement, the final working set
+re-solved exactly) and certified by a duality-gap bound (value-function subgradient of the
+dually regularised solve) within 1e-4 of the objective's scale --
+:attr:`SmoothResult.certified` says whether that succeeded; the bound's own resolution is
+about 1e-5 here, while the optimum agrees with CLARABEL's (through cvxpy, in the tests and the
+benchmark) to about 1e-9 relative.
 
 **Time allocation** (the outer loop).  Initial durations come from a speed profile along the
 path (nominal speed ``0.9 v_max`` on straights, ``sqrt(a R)`` on arcs, a corner speed from the
 turn angle and the corridor, forward-backward passes with half the vehicle's acceleration
-capability).  With ``time_weight = rho`` the global time scale is then chosen to minimise
-``∫|p⁽ᵏ⁾|² + rho · duration``: scaling every duration by ``lambda`` scales the smoothness
-cost by ``lambda^{1-2k}``, so ``lambda* = ((2k - 1) J / (rho T))^{1/(2k)}`` in closed form.
-Then, until the flat inputs (:func:`~riskopt.trajopt.flatness.flat_state`, on 16 samples per
-piece) meet the vehicle's limits with a 3 % margin -- rotor thrusts (or the point mass's thrust
-magnitude), tilt, body rates and speed -- each offending piece is stretched by the ratio of
-value to limit raised to ``1/p`` (``p = 1`` for speed, ``2`` for the others: time scaling
-divides accelerations by ``lambda²``), its neighbours by the square root of that, and the QP
-is solved again (warm).  Slower always helps: with the ends at rest a uniformly stretched
-solution stays feasible for the QP and its inputs tend to hover, so the loop converges for any
-vehicle that can hover, but it may need more than ``max_iterations`` iterations, in which case
-the status says so and the least-violating result is returned.
+capability ``min(g tan(max_tilt), sqrt(f_max² - g²))``).  With ``time_weight = rho`` the global
+time scale is then chosen to minimise ``∫|p⁽ᵏ⁾|² + rho · duration``: scaling every duration by
+``lambda`` scales the smoothness cost by ``lambda^{1-2k}``, so ``lambda* = ((2k - 1) J / (rho
+T))^{1/(2k)}`` in closed form (clipped to [the speed bound's minimum, 10]).  Then, until the
+flat inputs (:func:`~riskopt.trajopt.flatness.flat_state`, on 16 samples per piece) meet the
+vehicle's limits with a 3 % margin -- rotor thrusts (or the point mass's thrust magnitude),
+tilt, body rates and speed -- each offending piece is stretched by the ratio of value to limit
+raised to ``1/p`` (``p = 1`` for speed, ``2`` for the others: time scaling divides
+accelerations by ``lambda²``), its two neighbours on each side by powers 0.6 and 0.3 of that,
+and the QP is solved again (warm); after a third of ``max_iterations`` the whole allocation is
+stretched uniformly by the worst ratio (every ratio decays at least like ``1/lambda``).  The
+exact finisher runs once the ADMM curve is within 15 % of the limits.  Slower always helps
+(with the ends at rest a uniformly stretched solution stays feasible and its inputs tend to
+hover), so the loop converges for any vehicle that can hover, but it may need more than
+``max_iterations`` iterations: then the status says so and the least-violating result is
+returned.  With a nonzero boundary velocity the end pieces are not stretched beyond the
+duration that keeps their fixed control points inside their polygon.
 
-**Statuses** (:class:`SmoothStatus`): ``optimal`` (the QP for the final durations is solved, the
-corridor, speed and acceleration constraints check exactly on the control points, and the
-sampled flat inputs meet the vehicle limits), ``limits-violated`` (iteration budget spent, the
-QP guarantees hold, the vehicle limits do not), ``infeasible`` (no curve meets the corridor,
-bounds and boundary conditions for any tried allocation: the result is the same QP without the
-speed/acceleration bounds, or without the corridor too, and says so), ``inaccurate`` (OSQP did
-not converge tightly enough for the exact check of the constraints).
+**Statuses** (:class:`SmoothStatus`): ``optimal`` (the QP for the final durations is solved --
+certified, or to OSQP's tolerance if the message says so --, its corridor, speed and
+acceleration constraints check exactly on the control points, and the sampled flat inputs meet
+the vehicle limits), ``limits-violated`` (iteration budget spent, or ``verify=True`` failed:
+the QP guarantees hold, the vehicle limits do not), ``infeasible`` (no curve meets the
+corridor, bounds and boundary conditions for any tried allocation, e.g. a boundary velocity
+above ``v_max``: the result is the same QP without the speed/acceleration bounds, or without
+the corridor too, and says so), ``inaccurate`` (the returned curve misses its constraints by
+more than the margin: the message gives the amounts).
 
 **Degenerate inputs.**  A single straight is cut into at least four pieces; a 180° turn is a
-corner whose two polygons coincide (the curve turns round inside the corridor, slowing down); a
-very short path gets short durations (the QP works in normalised time, so durations of
-milliseconds and minutes are both well conditioned); ``corridor <= 0`` raises
-:class:`~riskopt.errors.ValidationError`: piecewise polynomials cannot follow an arc or a corner
-exactly, so there is no "exact interpolation" mode.
+corner whose two polygons coincide (the curve turns round inside the corridor, possibly before
+the far end, slowing down); a very short path gets short durations (the QP works in normalised
+time, so durations of milliseconds and minutes are both well conditioned); ``corridor <= 0``
+raises :class:`~riskopt.errors.ValidationError`: piecewise polynomials cannot follow an arc or
+a corner exactly, so there is no "exact interpolation" mode.
+
+**Yaw.**  Held constant (the rpg-quad's 0.3 rad/s yaw-rate limit makes following the heading
+impractical).  With this flatness construction a constant yaw still has ``omega_z != 0`` when
+the thrust axis tilts and turns, and the loop keeps it within the limit.
 
 Examples
 --------
@@ -133,8 +170,9 @@ _MAX_PIECES = 600
 _VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
 _ACC_SIDES = 8
 _FINISH_BELOW = 1.15     # finish the QP exactly once the ADMM curve is this close to the limits
-_REGULARIZATION = 1e-9
-_DUAL_REG = 1e-8         # relative dual regularisation of the active-set Schur complement   # tie-breaker eps ∫|p - r|² dt, relative to the largest snap entry
+_REGULARIZATION = 1e-9   # tie-breaker eps ∫|p - r|² dt, relative to the largest snap entry
+_DUAL_REG = 1e-8         # relative dual regularisation of the active-set Schur complement
+_CERTIFY_GAP = 1e-4      # duality-gap bound (relative to the objective's scale) to certify
 
 
 class SmoothStatus(Choice):
@@ -375,10 +413,8 @@ def _faces(pr: _Prim, s0: float, s1: float, c: float, margin: float
 
 @dataclass(frozen=True)
 class _Limits:
-    v_nom: float
-    a_nom: float
-    v_bar: float | None
-    a_bar: float | None
+    v_nom: float                 # nominal speed on straights, m/s
+    a_nom: float                 # nominal acceleration (and lateral acceleration on arcs), m/s²
 
 
 def _speed_profile(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Limits,
@@ -395,7 +431,7 @@ def _speed_profile(prims: list[_Prim], corner_angles: list[float], c: float, lim
         start = 0 if k == 0 else 1
         prim_of.extend([k] * (n + 1 - start))
         s_loc.extend(s[start:].tolist())
-        vv = np.full(n + 1 - start, v)
+        vv = np.full(n + 1 - start, float(v))
         vlim.append(vv)
         if k > 0:
             # junction node: the last node of the previous prim
@@ -415,8 +451,8 @@ def _speed_profile(prims: list[_Prim], corner_angles: list[float], c: float, lim
     sg = cum[prim_arr] + s_arr
     sg[-1] = total
     ds = np.diff(sg)
-    v = vl.copy()
-    v[0] = min(v[0], v_start)
+    v = vl.astype(float)
+    v[0] = min(v[0], float(v_start))
     v[-1] = min(v[-1], v_end)
     a = lim.a_nom
     for i in range(len(ds)):
@@ -615,9 +651,6 @@ class _QP:
         self.nv = 2 * _NC * m
         self.ref = np.stack([s.ref for s in segs])          # (m, 8, 2)
         self.rvec = self._flat(self.ref)
-        self.start, self.end = start, end
-        self.v_start, self.v_end = v_start, v_end
-        self.v_bar, self.a_bar = v_bar, a_bar
         self._solver = None
         rb = _RowBuilder()
         idx = self.index
@@ -686,6 +719,7 @@ class _QP:
         self._pending: tuple | None = None
         self._active: tuple | None = None
         self.finish_budget = 400
+        self.last_gap = math.nan
         self._ineq = (self._lo0 != self._hi0) | (self._lo1 != self._hi1)
         self.finish_steps = 0
 
@@ -713,7 +747,6 @@ class _QP:
         self._p_base = np.concatenate(pr_val)[perm]
         self._p_blk = np.concatenate(pr_blk)[perm]
         self._p_gram = np.concatenate(pr_gram)[perm]
-        self._q_full = q
 
     def state(self) -> tuple:
         """The warm-start state (last OSQP solution and active set)."""
@@ -936,14 +969,17 @@ class _QP:
                      sol.iterations, steps, "certified" if certified else "NOT certified")
         self.finish_steps += steps
         elapsed = sol.solve_time + time.perf_counter() - t0
-        if not certified:
+        if active is None:
             return _QPSolution(sol.ok, sol.status, sol.control_points, sol.iterations, elapsed,
                                sol.x, feasible=sol.feasible)
-        self._active = active
+        self._active = active[:2]
         self._last = (xf.copy(), yf.copy(), self._last[2])
         self._pending = None
-        return _QPSolution(True, "solved (KKT certified)", self._unflat(xf + self.rvec),
-                           sol.iterations, elapsed, xf, certified=True, feasible=True)
+        self.last_gap = active[2]
+        status = "solved (KKT certified)" if certified else \
+            f"solved (active set; duality-gap bound {active[2]:.1e}, not certified)"
+        return _QPSolution(True, status, self._unflat(xf + self.rvec), sol.iterations, elapsed,
+                           xf, certified=certified, feasible=True)
 
 
 class _KKT:
@@ -1065,17 +1101,21 @@ class _WorkingSet:
 def _certify(Pf, q, A, lo, hi, eq, up, low, x_reg, lam, scale_u, scale_l):
     """Certify the active-set solution with a duality-gap bound.
 
-    ``x_reg, lam`` solve the working-set problem with the dual regularisation: an exact KKT
-    pair (stationary, multipliers correctly signed, the other rows feasible) of the QP whose
-    held rows are moved to ``b' = A_W x_reg``.  The value function ``v(b)`` is convex with
+    ``x_reg, lam`` solve the working-set problem with the dual regularisation: a KKT pair
+    (stationary, multipliers correctly signed, the other rows feasible) of the QP whose held
+    rows are moved to ``b' = A_W x_reg``.  The value function ``v(b)`` is convex with
     subgradient ``-lam``, so ``v(b) >= f(x_reg) - lam · (b - b')``: a lower bound on the true
-    optimum.  ``x``: the held rows at their true bounds, by a direct sparse KKT solve
+    optimum, as exact as the pair's stationarity.  (Multipliers recomputed at ``x``, or the
+    Lagrangian dual ``-½ wᵀP⁻¹w - lam · b``, are no better: at the exact solution the
+    stationarity residual cannot be pushed below about 1e-3 relative in double precision
+    when the tie-breaker is weaker than 1e-9.)
+    ``x``: the held rows at their true bounds, by a direct sparse KKT solve
     (regularised LU plus iterative refinement on the exact matrix), checked feasible to 1e-9
-    (relative).  Certified when ``f(x) - bound <= 1e-6`` of the objective's scale ``|½xᵀPx| +
-    |qᵀx|``: the regularised pair is stationary only to the accuracy of the ill-conditioned
-    solves, which puts about that much noise on the bound (the gap comes out within ±1e-6 of
-    zero on 90-piece problems, and the optimum agrees with CLARABEL's to about 1e-8).  Returns
-    ``x`` or None.
+    (relative), else the rows it crosses are returned (``("cross", upper rows, lower rows)``:
+    the working set was incomplete).  Returns ``("ok", x, gap)`` with ``gap = |f(x) - bound|``
+    relative to the objective's scale ``|½xᵀPx| + |qᵀx|`` (two-sided: the regularised pair is
+    stationary only to the accuracy of the ill-conditioned solves, which puts some noise on
+    the bound; :data:`_CERTIFY_GAP` decides), or None if the KKT matrix is singular.
     """
     from scipy import sparse
     from scipy.sparse.linalg import splu
@@ -1101,10 +1141,11 @@ def _certify(Pf, q, A, lo, hi, eq, up, low, x_reg, lam, scale_u, scale_l):
         return None
     ax = A @ x
     fin_u, fin_l = np.isfinite(hi), np.isfinite(lo)
-    over = np.where(fin_u, (ax - hi) / scale_u, 0.0)
-    under = np.where(fin_l, (lo - ax) / scale_l, 0.0)
+    over = np.where(fin_u & ~up, (ax - hi) / scale_u, 0.0)
+    under = np.where(fin_l & ~low, (lo - ax) / scale_l, 0.0)
     if max(float(over.max()), float(under.max())) > 1e-9:
-        return None
+        # the working set is incomplete: its exact solution crosses these rows
+        return "cross", np.flatnonzero(over > 1e-9), np.flatnonzero(under > 1e-9)
 
     def f(v: np.ndarray) -> tuple[float, float]:
         quad = 0.5 * float(v @ (Pf @ v))
@@ -1114,9 +1155,7 @@ def _certify(Pf, q, A, lo, hi, eq, up, low, x_reg, lam, scale_u, scale_l):
     f_x, size = f(x)
     f_reg, _ = f(x_reg)
     bound = f_reg - float(lam[rows] @ (b - aw @ x_reg))
-    if f_x - bound > 1e-6 * size + 1e-300:
-        return None
-    return x
+    return "ok", x, abs(f_x - bound) / max(size, 1e-300)
 
 
 def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None = None):
@@ -1213,10 +1252,21 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
         k = int(np.argmax(wrong))
         if wrong[k] <= tol_d:
             # certify on the exact solution of the final working set (direct KKT solve)
-            xc = _certify(Pf, q, A, lo, hi, eq, up, low, xs, lam, scale_u, scale_l)
-            if xc is not None:
-                return xc, lam, True, step, (up.copy(), low.copy())
-            return x, lam, False, step, None
+            out = _certify(Pf, q, A, lo, hi, eq, up, low, xs, lam, scale_u, scale_l)
+            if out is None:
+                return x, lam, False, step, None
+            if out[0] == "cross":              # add the rows the exact solution crosses
+                for i in out[1][:8]:
+                    up[i] = True
+                    ws.add(int(i))
+                for i in out[2][:8]:
+                    if not up[i]:
+                        low[i] = True
+                        ws.add(int(i))
+                continue
+            # the exact, feasible solution of the working set; certified by the gap bound
+            return out[1], lam, bool(out[2] <= _CERTIFY_GAP), step, (up.copy(), low.copy(),
+                                                                     out[2])
         up[k] = False
         low[k] = False
         ws.remove(k)
@@ -1420,7 +1470,7 @@ def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: floa
     return worst, stretch, summary
 
 
-def _max_deviation(prims: list[_Prim], cps: np.ndarray, dur: np.ndarray) -> float:
+def _max_deviation(prims: list[_Prim], cps: np.ndarray) -> float:
     tau = np.linspace(0.0, 1.0, _DEVIATION_SAMPLES)
     pts = np.einsum("ti,mid->mtd", bernstein(DEGREE, tau), cps).reshape(-1, 2)
     dist = np.full(len(pts), np.inf)
@@ -1503,8 +1553,10 @@ class SmoothResult:
     report : FeasibilityReport or None
         With ``verify=True``, the :func:`~riskopt.trajectory.verify` report.
     certified : bool
-        The final QP's optimum was certified (KKT conditions checked after the active-set
-        finisher), not only OSQP's tolerance.
+        The final QP's optimum was certified: the active-set finisher's exact solution is
+        feasible to 1e-9 and its duality-gap bound is within 1e-4 of the objective's scale
+        (otherwise the message says what was returned: the exact active-set solution with its
+        gap bound, or OSQP's solution to its tolerance).
     v_max, a_max : float or None
         The speed and acceleration bounds the QP imposed (m/s, m/s²), None for none.
     regularization : float
@@ -1714,7 +1766,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     if amax is not None:
         a_cap = min(a_cap, amax)
     v_cap = min(vmax, veh.max_speed)
-    lim = _Limits(v_nom=0.9 * v_cap, a_nom=0.5 * a_cap, v_bar=v_bar, a_bar=amax)
+    lim = _Limits(v_nom=0.9 * v_cap, a_nom=0.5 * a_cap)
     margin = 1e-6 * c
     v0n, v1n = float(np.hypot(*vs)), float(np.hypot(*ve))
     segs, dur = _segment(prims, corner, c, lim, max(v0n, 1e-9) if v0n else 0.0,
@@ -1777,7 +1829,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         w = float(worst.max())
         if best is None or w < best[0] - 1e-12 or (w <= 1.0 and best[0] <= 1.0):
             best = (w, dur.copy(), cps.copy(), summary, sol.certified, sol.feasible,
-                    qp.state())
+                    qp.state(), sol.status)
         logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g%s", it,
                      dur.sum(), w, "" if sol.certified else " (ADMM solution)")
         if w <= 1.0:
@@ -1804,13 +1856,13 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                                                      c)
         qp_iters += extra
         worst, _, summary = _limit_ratios(model, cps_r, dur_r, alt, psi)
-        best = (float(worst.max()), dur_r, cps_r, summary, False, True, None)
+        best = (float(worst.max()), dur_r, cps_r, summary, False, True, None, "relaxed")
         status = SmoothStatus.INFEASIBLE
         why = ("the boundary velocity exceeds the speed bound" if infeasible_boundary else
                f"the QP was infeasible for {n_infeasible} allocation(s)")
         message = (f"no curve meets the corridor, bounds and boundary conditions ({why}); "
                    f"returned {relaxed_note}")
-    w, dur, cps, summary, certified, feasible, state = best
+    w, dur, cps, summary, certified, feasible, state, qp_status = best
     if status is not SmoothStatus.INFEASIBLE and not certified:
         # the best allocation's QP again, warm from its own solution: the exact finisher;
         # else OSQP tightly (feasible within the tightening), else its projection onto the
@@ -1820,8 +1872,10 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             qp.restore(state)
             sol = qp.solve(dur, eps=eps_, max_iter=iters_, polish=polish_)
             qp_iters += sol.iterations
-            if sol.certified or (sol.feasible and not feasible):
+            if sol.certified or (sol.feasible and not feasible) or \
+                    (sol.feasible and sol.status.startswith("solved (active set")):
                 cps, certified, feasible = sol.control_points, sol.certified, True
+                qp_status = sol.status
             if certified:
                 break
         if not feasible and sol.x is not None:
@@ -1846,18 +1900,29 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                    f"(worst: {worst_name} at {summary[worst_name]:.4g} of its limit "
                    f"with a {_LIMIT_MARGIN:.0%} margin); returned the least violating result")
     else:
-        message = (f"solved in {it} iteration(s); duration {dur.sum():.4g} s" +
-                   ("" if certified else "; QP optimum to OSQP's tolerance (not certified)"))
+        note = ""
+        if not certified:
+            note = ("; QP: exact active-set solution, " + qp_status.split("(", 1)[1].rstrip(")")
+                    if qp_status.startswith("solved (active set") else
+                    "; QP optimum to OSQP's tolerance (not certified)")
+        message = f"solved in {it} iteration(s); duration {dur.sum():.4g} s{note}"
 
     poly = _polynomial(cps, dur, alt, psi)
     traj = _trajectory(model, poly, cps, dur, alt, psi, spacing)
     report = None
     if verify:
         report = traj.verify(reset=True)
+        for _ in range(2):
+            # re-simulation errors (not limits) shrink with denser nodes
+            if report.ok or not all(v.limit.startswith("dynamics.") for v in report.violations):
+                break
+            spacing /= 2
+            traj = _trajectory(model, poly, cps, dur, alt, psi, spacing)
+            report = traj.verify(reset=True)
         if not report.ok and status is SmoothStatus.OPTIMAL:
             status = SmoothStatus.LIMITS_VIOLATED
             message = f"verify failed: {report}"
-    dev = _max_deviation(prims, cps, dur)
+    dev = _max_deviation(prims, cps)
     result = SmoothResult(
         trajectory=traj, status=status, max_deviation=dev, iterations=it,
         solve_time=time.perf_counter() - t_start, polynomial=poly, control_points=cps,
