@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+import warnings
 from pathlib import Path as FsPath
 
 import numpy as np
@@ -184,8 +185,11 @@ def solve_cvxpy(result, start, end, **kw) -> tuple[float, float, np.ndarray, str
     Returns (its optimum, the same objective at ``result``'s control points, its control points
     (m, 8, 2), its status)."""
     problem, X, Y, scale = cvxpy_qp(result, start, end, **kw)
-    problem.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12,
-                  max_iter=500)
+    with warnings.catch_warnings():
+        # asked for 1e-12, CLARABEL may stop near 1e-10 and say "optimal_inaccurate"
+        warnings.simplefilter("ignore", UserWarning)
+        problem.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12,
+                      max_iter=500)
     value = float(problem.value) * scale
     cps = np.stack([X.value, Y.value], axis=-1) if X.value is not None else None
     X.value = np.asarray(result.control_points[:, :, 0])
