@@ -28,9 +28,12 @@ class Choice(str, enum.Enum):
         if isinstance(value, cls):
             return value
         if isinstance(value, str):
-            key = value.strip().lower().replace("_", "-")
+            def norm(text: str) -> str:  # 'point-mass', 'point_mass', 'pointmass' are one name
+                return text.strip().lower().replace("_", "").replace("-", "").replace(" ", "")
+
+            key = norm(value)
             for member in cls:  # type: ignore[attr-defined]
-                if key in (member.value, member.name.lower().replace("_", "-")):
+                if key in (norm(member.value), norm(member.name)):
                     return member
         raise UnknownNameError(field or cls.__name__.lower(), value, [m.value for m in cls])
 
