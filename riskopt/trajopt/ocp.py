@@ -573,6 +573,10 @@ class _NLP:
     # -- solvers -------------------------------------------------------------------------
     def warm_solver(self):
         """IPOPT with ``warm_start_init_point`` (primal-dual warm start), sharing derivatives."""
+        with _CASADI_LOCK:
+            return self._make_warm()
+
+    def _make_warm(self):
         if self._warm_solver is None:
             ca = _casadi()
             t0 = _time.perf_counter()
@@ -704,8 +708,9 @@ class _NLP:
             args["lam_g0"] = lam_g
         t0 = _time.perf_counter()
         try:
-            sol = solver(**args)
-            st = solver.stats()
+            with _CASADI_LOCK:
+                sol = solver(**args)
+                st = solver.stats()
             w = np.array(sol["x"], dtype=float).ravel()
             lx = np.array(sol["lam_x"], dtype=float).ravel()
             lg = np.array(sol["lam_g"], dtype=float).ravel()
@@ -722,7 +727,8 @@ class _NLP:
 
     def estimate(self, w: np.ndarray, p: np.ndarray) -> tuple[float, float, float]:
         """(R smoothed, E, T) at a solution."""
-        R, E, T = self.parts(w, p)
+        with _CASADI_LOCK:
+            R, E, T = self.parts(w, p)
         return float(R), float(E), float(T)
 
 
@@ -742,6 +748,10 @@ class _Bounds:
 
 
 _thread_cache = threading.local()
+# CasADi's symbolic core (SX reference counts) and the sequential MUMPS in IPOPT are not
+# thread-safe: builds and solves take this lock, so a thread pool is safe (it overlaps the
+# Python work of the tasks); a process pool runs the solves in parallel.
+_CASADI_LOCK = threading.RLock()
 
 
 def _solver_options(user: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -776,7 +786,8 @@ def _get_nlp(spec: _Spec, options: Mapping[str, Any], cache: dict | None = None)
             cache = _thread_cache.nlps = {}
     nlp = cache.get(key)
     if nlp is None:
-        nlp = _NLP(spec, options)
+        with _CASADI_LOCK:
+            nlp = _NLP(spec, options)
         cache[key] = nlp
         nlp._fresh = True  # type: ignore[attr-defined]
     return nlp

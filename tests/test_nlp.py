@@ -1,0 +1,273 @@
+"""The CasADi NLP planner (riskopt.trajopt.ocp / riskopt.plan) against independent oracles.
+
+Oracles: the analytic bang-bang minimum time, the exact safest path (tangent graph,
+riskopt.planners.curvilinear), brute-force quadrature of the risk density along the flown
+track, and re-simulation of every returned trajectory (riskopt.trajectory.verify).  Grids are
+small (N <= 40) so the module runs in well under two minutes.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from riskopt.errors import InfeasibleProblemError, RiskoptTypeError, UnknownNameError
+from riskopt.exposure import Per
+from riskopt.geometry import Rectangle
+from riskopt.plan import Planner, PlanStatus, minimum_time_bound, plan, way_round
+from riskopt.planners.curvilinear import safest_path
+from riskopt.problem import Problem
+from riskopt.scenarios import builtin_problems
+from riskopt.trajectory import verify
+from riskopt.zones import CircleZone
+
+pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
+
+NO_DRAG = {"preset": "rpg-quad", "drag_coefficient": 0.0}
+
+
+def check_feasible(res, planner):
+    """Independent re-simulation of a returned trajectory with the problem's limits."""
+    tr = res.trajectory
+    report = verify(tr, terrain=planner.problem.terrain, altitude=planner.altitude_band,
+                    reset=tr.model.kind.value == "quadrotor")
+    assert report.ok, str(report)
+    assert res.report.ok
+    # the reported risk is the exact risk of the returned trajectory
+    exact = tr.exposure(planner.problem.zones, "profile", res.weights.per).total
+    assert res.risk == pytest.approx(exact, rel=1e-12, abs=1e-12)
+    assert res.time == pytest.approx(tr.duration, rel=1e-12)
+
+
+def quadrature_risk(tr, zones, n=200_000):
+    """Brute-force oracle: midpoint sum of the density along a fine sampling of the track."""
+    t = np.linspace(tr.t[0], tr.t[-1], n)
+    p = tr.sample(t)[:, :2]
+    mid = 0.5 * (p[1:] + p[:-1])
+    ds = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    return float(np.sum(zones.density(mid) * ds))
+
+
+# ---------------------------------------------------------------- zero zones: bang-bang
+
+
+@pytest.fixture(scope="module")
+def bang_bang():
+    """Rest-to-rest 10 m hop without drag, altitude held in a 2 mm band.
+
+    Configuration (point mass, rpg-quad thrust, drag 0): with the altitude held, ``f_z = g``;
+    the tilt cone gives ``|f_h| <= g tan(max_tilt)`` and the magnitude ``g / cos(max_tilt)``
+    is below ``f_max``, so the tilt binds and the horizontal acceleration is at most
+    ``a = g tan(max_tilt)`` (17.07 m/s²).  The peak speed ``sqrt(a L) = 13.1 m/s`` stays below
+    ``v_max = 15 m/s``, so the minimum time is the bang-bang ``T = 2 sqrt(L / a)`` (1.532 s).
+    """
+    p = Problem("bang", [], start=[0, 0], goal=[10, 0], vehicle=NO_DRAG, altitude=10.0)
+    band = (10.0 - 1e-3, 10.0 + 1e-3)
+    w = {"risk": 0.0, "time": 1.0, "energy": 0.0}
+    pm = Planner(p, model="point-mass", nodes=20, altitude_band=band)
+    quad = Planner(p, model="quadrotor", nodes=30, altitude_band=band)
+    return p, pm, pm.solve(w, seeds="straight"), quad, quad.solve(w, seeds="straight")
+
+
+def test_point_mass_minimum_time_is_bang_bang(bang_bang):
+    p, planner, res, _, _ = bang_bang
+    v = planner.vehicle
+    assert v.thrust_accel_max * math.cos(v.max_tilt) >= v.gravity       # the tilt binds
+    a = v.gravity * math.tan(v.max_tilt)
+    L = 10.0
+    assert math.sqrt(a * L) < v.max_speed                               # the speed does not
+    t_exact = 2.0 * math.sqrt(L / a)
+    assert res.time == pytest.approx(t_exact, rel=0.01)
+    assert res.time >= minimum_time_bound(p, v)
+    check_feasible(res, planner)
+
+
+def test_quadrotor_no_faster_than_point_mass(bang_bang):
+    _, pm, res_pm, quad, res_q = bang_bang
+    assert res_q.status in (PlanStatus.OPTIMAL, PlanStatus.LOCALLY_OPTIMAL)
+    assert res_q.time >= res_pm.time * (1 - 1e-3)
+    check_feasible(res_q, quad)
+
+
+# ---------------------------------------------------------------- one symmetric zone
+
+
+@pytest.fixture(scope="module")
+def symmetric():
+    p = Problem("sym", [CircleZone([50, 0], 10.0)], start=[0, 0], goal=[100, 0],
+                terrain=Rectangle(0, 100, -40, 40), altitude=10.0)
+    return p, Planner(p, model="point-mass", nodes=30)
+
+
+def test_both_ways_round_give_the_same_objective(symmetric):
+    _, planner = symmetric
+    cw = planner.solve({"risk": 10.0}, seeds=["bug-paper-cw"])
+    ccw = planner.solve({"risk": 10.0}, seeds=["bug-paper-ccw"])
+    assert cw.way_round != ccw.way_round                  # two homotopy classes
+    assert cw.objective == pytest.approx(ccw.objective, rel=2e-3)
+    assert cw.risk == pytest.approx(0.0, abs=1e-3 * 100.0)
+    for r in (cw, ccw):
+        check_feasible(r, planner)
+
+
+def test_large_risk_weight_matches_the_safest_path(symmetric):
+    p, planner = symmetric
+    safe = planner.solve({"risk": 1e3, "time": 1.0})
+    fast = planner.solve({"risk": 0.0, "time": 1.0})
+    oracle = safest_path(p.zones, p.start, p.goal, terrain=p.terrain)
+    assert oracle.exposure == 0.0                         # zero risk is possible here ...
+    # ... so "within 1 %" is an absolute tolerance: 1e-3 of a central crossing (w r² = 100)
+    assert safe.risk <= oracle.exposure + 1e-3 * 100.0
+    assert safe.time > fast.time                          # the detour costs time
+    assert fast.risk > 1.0                                # the fast plan crosses the zone
+    for r in (safe, fast):
+        check_feasible(r, planner)
+
+
+def test_zero_risk_weight_no_slower_than_the_straight_line(symmetric):
+    p, planner = symmetric
+    res = planner.solve({"risk": 0.0, "time": 1.0})
+    straight = [c for c in res.candidates if c.seed == "straight" and c.stage == "seed"]
+    assert straight, "the straight-line seed is always generated"
+    assert res.time <= straight[0].time + 1e-9            # the smoothed straight line
+    assert res.time >= minimum_time_bound(p, planner.vehicle)
+    # the exact risk agrees with brute-force quadrature along the flown track
+    assert res.risk == pytest.approx(quadrature_risk(res.trajectory, p.zones), rel=2e-3)
+
+
+# ---------------------------------------------------------------- trade-off on a paper problem
+
+
+def test_monotone_risk_time_tradeoff():
+    prob = builtin_problems()["paper-fig1-single"]
+    planner = Planner(prob, model="point-mass", nodes=30)
+    weights = [0.0, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
+    results = []
+    prev = None
+    for wr in weights:
+        res = planner.solve({"risk": wr, "time": 1.0}, warm_start=prev)
+        check_feasible(res, planner)
+        results.append(res)
+        prev = res
+    risks = np.array([r.risk for r in results])
+    times = np.array([r.time for r in results])
+    tol_r = 1e-3 * max(risks[0], 1.0)
+    tol_t = 1e-4 * times[0]
+    assert np.all(np.diff(risks) <= tol_r), risks
+    assert np.all(np.diff(times) >= -tol_t), times
+    assert risks[-1] < 0.1 * risks[0]                     # the sweep does trade something
+    assert times[-1] > times[0]
+
+
+def test_risk_budget_epsilon_constraint():
+    prob = builtin_problems()["paper-fig1-single"]
+    planner = Planner(prob, model="point-mass", nodes=30)
+    fast = planner.solve({"risk": 0.0, "time": 1.0})
+    budget = 0.5 * fast.risk
+    res = planner.solve({"time": 1.0}, risk_budget=budget, warm_start=fast)
+    check_feasible(res, planner)
+    assert res.budget_met is True
+    assert res.risk <= budget * (1 + 1e-6)
+    assert res.status is not PlanStatus.BUDGET_EXCEEDED
+    assert res.objective == pytest.approx(res.time)      # the risk weight is ignored
+    assert res.time >= fast.time * (1 - 1e-4)
+
+
+def test_per_time_risk():
+    prob = builtin_problems()["paper-fig1-single"]
+    planner = Planner(prob, model="point-mass", nodes=30)
+    res = planner.solve({"risk": 1e-3}, per="time", seeds=["straight", "safest"])
+    assert res.weights.per is Per.TIME
+    check_feasible(res, planner)
+
+
+# ---------------------------------------------------------------- seeds, fallback, executor
+
+
+def test_fallback_returns_the_best_seed_when_ipopt_fails():
+    prob = builtin_problems()["paper-fig8-detour"]
+    planner = Planner(prob, model="point-mass", nodes=20, solver_options={"max_iter": 1})
+    res = planner.solve()
+    assert res.status is PlanStatus.FALLBACK
+    seeds = [c for c in res.candidates if c.stage == "seed"]
+    assert res.objective <= min(c.objective for c in seeds) + 1e-9
+    assert res.seed in {c.seed for c in seeds}
+    check_feasible(res, planner)
+
+
+def test_plan_never_worse_than_its_seeds_and_dedups_classes():
+    prob = builtin_problems()["paper-fig8-detour"]
+    res = plan(prob, model="point-mass", nodes=30)
+    seeds = [c for c in res.candidates if c.stage == "seed"]
+    assert len(seeds) >= 4
+    assert res.objective <= min(c.objective for c in seeds)
+    explored = [c for c in res.candidates if c.stage == "explore"]
+    assert len(explored) == len({c.way_round for c in seeds})     # one solve per class
+    assert res.way_round == way_round(res.trajectory.positions, prob)
+    assert res.stats.iterations > 0 and res.stats.solve_time > 0
+
+
+def test_executor_gives_the_serial_answer():
+    prob = builtin_problems()["paper-fig8-detour"]
+    serial = Planner(prob, model="point-mass", nodes=20).solve()
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        parallel = Planner(prob, model="point-mass", nodes=20).solve(executor=pool)
+    assert parallel.objective == pytest.approx(serial.objective, rel=1e-6)
+    assert parallel.seed == serial.seed
+
+
+def test_warm_start_from_a_trajectory(symmetric):
+    _, planner = symmetric
+    first = planner.solve({"risk": 10.0}, seeds=["safest"])
+    again = planner.solve({"risk": 10.0}, warm_start=first.trajectory)
+    assert again.objective <= first.objective + 1e-9       # never worse than the warm start
+    assert again.stats.build_time == 0.0                   # the NLP was not rebuilt
+    check_feasible(again, planner)
+
+
+def test_quadrotor_goes_round_a_zone():
+    p = Problem("quad-zone", [CircleZone([15, 0.5], 4.0)], start=[0, 0], goal=[30, 0],
+                terrain=Rectangle(0, 30, -15, 15), altitude=5.0)
+    planner = Planner(p, model="quadrotor", nodes=30)
+    res = planner.solve({"risk": 10.0}, seeds=["straight", "safest"])
+    assert res.status in (PlanStatus.OPTIMAL, PlanStatus.LOCALLY_OPTIMAL, PlanStatus.FALLBACK)
+    assert res.risk <= 1e-3 * 16.0
+    check_feasible(res, planner)
+
+
+# ---------------------------------------------------------------- bad input
+
+
+def test_infeasible_problems_raise_before_solving():
+    p = Problem("hop", [], start=[0, 0], goal=[10, 0])
+    with pytest.raises(InfeasibleProblemError, match="max_time"):
+        Planner(p, max_time=0.5)
+    weak = p.replace(vehicle={"preset": "rpg-quad", "thrust_max": 1.0})
+    with pytest.raises(InfeasibleProblemError, match="thrust_max"):
+        Planner(weak)
+    with pytest.raises(InfeasibleProblemError, match="altitude_band"):
+        Planner(p, altitude_band=(40.0, 50.0))
+    with pytest.raises(InfeasibleProblemError, match="start_velocity"):
+        Planner(p, start_velocity=[30.0, 0.0])
+    boxed = Problem("box", [], start=[0, 0], goal=[10, 0])
+    object.__setattr__(boxed, "terrain", Rectangle(0, 5, -1, 1))   # bypass Problem's check
+    with pytest.raises(InfeasibleProblemError, match="goal"):
+        Planner(boxed)
+
+
+def test_bad_options_name_the_field():
+    p = Problem("hop", [], start=[0, 0], goal=[10, 0])
+    planner = Planner(p, model="point-mass", nodes=10)
+    with pytest.raises(UnknownNameError, match="risc"):
+        planner.solve({"risc": 1.0})
+    with pytest.raises(RiskoptTypeError, match="weights"):
+        planner.solve(3.0)
+    with pytest.raises(UnknownNameError, match="model"):
+        Planner(p, model="helicopter")
+    with pytest.raises(UnknownNameError, match="seeds"):
+        planner.solve(seeds=["zigzag"])
+    with pytest.raises(ValueError, match="nodes"):
+        Planner(p, nodes=1)
