@@ -37,6 +37,7 @@ from .exposure import (
     segment_area,
 )
 from .geometry import Arc, Path, Rectangle, Straight
+from .plan import Planner, PlanResult, PlanStatus, plan
 from .planners import (
     CurvilinearResult,
     CurvilinearStatus,
@@ -50,6 +51,7 @@ from .planners import (
     safest_tradeoff,
 )
 from .problem import FreeSide, Objective, Origin, Problem, load_problem
+from .sweep import ParetoFront, sweep
 from .trajectory import (
     FeasibilityReport,
     Interpolation,
@@ -95,6 +97,8 @@ __all__ = [
     "Vehicle", "vehicle", "preset_names", "Quadrotor", "PointMass", "make_model", "Battery",
     "FlatState", "flat_state", "flat_trajectory", "Trajectory", "Interpolation", "verify",
     "simulate", "FeasibilityReport", "Violation",
+    # the NLP and sweeps
+    "plan", "Planner", "PlanResult", "PlanStatus", "sweep", "ParetoFront",
     # smoothing
     "smooth", "SmoothResult", "SmoothStatus", "PiecewisePolynomial",
     # exports

@@ -196,24 +196,105 @@ def _make_planner(problem_data: dict, model: str, nodes: Any, planner_options: d
     return Planner(prob, model=model, nodes=nodes, **planner_options)
 
 
+class _Pool:
+    """Distinct local solutions seen so far, one per way round the zones (homotopy class).
+
+    Warm starts from a single previous solution stay in its homotopy class, so a sweep that
+    only followed the previous point would never leave the straight line's class as the risk
+    weight grows.  Each new weight is therefore warm-started from every class in the pool (up
+    to ``max_classes``, the best under the new weights first) and the best solution kept.
+    """
+
+    def __init__(self, max_classes: int):
+        self.max_classes = max_classes
+        self.items: dict[Any, Any] = {}
+
+    def add(self, res: Any) -> None:
+        for cand in getattr(res, "candidates", ()) or ():
+            if getattr(cand, "stage", "") == "final" and cand.success \
+                    and cand.trajectory is not None and cand.feasible is not False:
+                self._put(cand.way_round, cand.trajectory, cand.objective)
+        way = getattr(res, "way", getattr(res, "way_round", None))
+        if way is not None and getattr(res, "trajectory", None) is not None:
+            self._put(tuple(way), res, float(getattr(res, "objective", math.inf)))
+
+    def _put(self, way: Any, start: Any, objective: float) -> None:
+        key = tuple(way) if way is not None else ()
+        self.items[key] = start
+
+    def starts(self, weights: dict[str, float]) -> list[Any]:
+        def score(item: Any) -> float:
+            traj = getattr(item, "trajectory", item)
+            return weights["time"] * traj.duration + weights["risk"] * float(
+                getattr(item, "risk", 0.0) or 0.0)
+
+        return sorted(self.items.values(), key=score)[: self.max_classes]
+
+
+def _best(results: list, budget: float | None) -> Any:
+    ok = [r for r in results if _usable(r)]
+    if not ok:
+        return results[0]
+    if budget is None:
+        return min(ok, key=lambda r: r.objective)
+    met = [r for r in ok if r.risk <= budget * (1 + 1e-9)]
+    return min(met, key=lambda r: r.time) if met else min(ok, key=lambda r: r.risk)
+
+
+def _run(planner: Any, weights: list[float], budgets: list[float], per: Any, warm_start: bool,
+         time_weight: float, energy_weight: float, max_classes: int,
+         progress: Callable[[], None] | None = None) -> list:
+    """Solve weights (then budgets) with one Planner.
+
+    The first and the last solve are cold (multi-start from every seed, which finds the
+    homotopy classes that matter at both ends of the weight range); the others are warm-started
+    from every class seen so far (see :class:`_Pool`).
+    """
+    pool = _Pool(max_classes)
+    out = []
+    jobs = [(w, None) for w in weights] + [(0.0, b) for b in budgets]
+    cold = {0, len(jobs) - 1} if warm_start else set(range(len(jobs)))
+    early: dict[int, Any] = {}
+    if warm_start and len(jobs) > 1:      # the last job's cold solve first, to fill the pool
+        w, b = jobs[-1]
+        early[len(jobs) - 1] = planner.solve(
+            weights={"risk": w, "time": time_weight, "energy": energy_weight}, per=per,
+            risk_budget=b)
+        pool.add(early[len(jobs) - 1])
+    for j, (w, b) in enumerate(jobs):
+        wts = {"risk": w, "time": time_weight, "energy": energy_weight}
+        if j in early:
+            res = early[j]
+            if pool.items:
+                tries = [res] + [planner.solve(weights=wts, per=per, risk_budget=b,
+                                               warm_start=s) for s in pool.starts(wts)]
+                res = _best(tries, b)
+        elif j in cold or not pool.items:
+            res = planner.solve(weights=wts, per=per, risk_budget=b)
+        else:
+            tries = [planner.solve(weights=wts, per=per, risk_budget=b, warm_start=s)
+                     for s in pool.starts(wts)]
+            res = _best(tries, b)
+            for r in tries:
+                pool.add(r)
+        pool.add(res)
+        out.append(res)
+        if progress:
+            progress()
+    return out
+
+
 def _solve_chunk(problem_data: dict, model: str, nodes: Any, weights: list[float],
                  budgets: list[float], per: Any, warm_start: bool, planner_options: dict,
-                 time_weight: float, energy_weight: float) -> list:
-    """Solve a chunk of weights (then budgets) with one Planner, warm-starting along it."""
+                 time_weight: float, energy_weight: float, max_classes: int = 2) -> list:
+    """Solve a chunk of weights (then budgets) with its own Planner (an executor task)."""
+    import dataclasses
+
     planner = _make_planner(problem_data, model, nodes, planner_options)
-    out = []
-    prev = None
-    for w in weights:
-        res = planner.solve(weights={"risk": w, "time": time_weight, "energy": energy_weight},
-                            per=per, warm_start=prev if warm_start else None)
-        out.append(res)
-        prev = res
-    for b in budgets:
-        res = planner.solve(weights={"risk": 0.0, "time": time_weight, "energy": energy_weight},
-                            per=per, risk_budget=b, warm_start=prev if warm_start else None)
-        out.append(res)
-        prev = res
-    return out
+    out = _run(planner, weights, budgets, per, warm_start, time_weight, energy_weight,
+               max_classes)
+    # the primal-dual warm-start data refers to this process's CasADi solver: not shipped back
+    return [dataclasses.replace(r, _warm=None) if hasattr(r, "_warm") else r for r in out]
 
 
 def _chunks(values: Sequence[float], k: int) -> list[list[float]]:
@@ -244,7 +325,8 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
           model: str = "pointmass", nodes: int | None = None, per: Any = None,
           executor: Any = None, workers: int | None = None, warm_start: bool = True,
           progress: Callable[[int, int], None] | None = None, time_weight: float = 1.0,
-          energy_weight: float = 0.0, planner_options: dict | None = None) -> ParetoFront:
+          energy_weight: float = 0.0, planner_options: dict | None = None,
+          max_classes: int = 2) -> ParetoFront:
     """Sweep risk against flight time and return the Pareto front.
 
     Parameters
@@ -273,6 +355,9 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
         The other weights of the objective.
     planner_options : dict, optional
         Passed to :class:`~riskopt.plan.Planner`.
+    max_classes : int
+        Warm starts per point: one from each of the best ``max_classes`` homotopy classes
+        (ways round the zones) found so far, so the sweep can leave a class as weights change.
 
     Returns
     -------
@@ -302,15 +387,14 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
                                 len(risk_budgets or []))
         if executor is None:
             planner = _make_planner(data, model, nodes, opts)
-            prev = None
-            for i, w in enumerate(weights):
-                res = planner.solve(weights={"risk": w, "time": time_weight,
-                                             "energy": energy_weight},
-                                    per=per, warm_start=prev if warm_start else None)
-                results.append(res)
-                prev = res
+            counter = iter(range(1, 10 ** 9))
+
+            def tick() -> None:
                 if progress:
-                    progress(i + 1, total)
+                    progress(next(counter), total)
+
+            results = _run(planner, weights, [], per, warm_start, time_weight, energy_weight,
+                           max_classes, tick)
         else:
             if not hasattr(executor, "submit"):
                 raise RiskoptTypeError("executor must have a submit() method (a "
@@ -318,7 +402,8 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
                                        f"{type(executor).__name__}")
             k = _executor_width(executor)
             futures = [executor.submit(_solve_chunk, data, model, nodes, chunk, [], per,
-                                       warm_start, opts, time_weight, energy_weight)
+                                       warm_start, opts, time_weight, energy_weight,
+                                       max_classes)
                        for chunk in _chunks(weights, k)]
             for fut in futures:
                 results.extend(fut.result())
@@ -333,17 +418,12 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
         budget_results: list = []
         if budgets:
             if executor is None:
-                for j, b in enumerate(budgets):
-                    res = planner.solve(weights={"risk": 0.0, "time": time_weight,
-                                                 "energy": energy_weight}, per=per,
-                                        risk_budget=b, warm_start=_closest(results, b)
-                                        if warm_start else None)
-                    budget_results.append(res)
-                    if progress:
-                        progress(len(weights) + j + 1, total)
+                budget_results = _run(planner, [], budgets, per, warm_start, time_weight,
+                                      energy_weight, max_classes, tick)
             else:
                 futures = [executor.submit(_solve_chunk, data, model, nodes, [], chunk, per,
-                                           warm_start, opts, time_weight, energy_weight)
+                                           warm_start, opts, time_weight, energy_weight,
+                                           max_classes)
                            for chunk in _chunks(budgets, _executor_width(executor))]
                 for fut in futures:
                     budget_results.extend(fut.result())
@@ -366,13 +446,6 @@ def _usable(res: Any) -> bool:
     st = getattr(getattr(res, "status", None), "value", str(getattr(res, "status", "")))
     return res is not None and st.lower() != "failed" and math.isfinite(float(res.risk)) and \
         math.isfinite(float(res.time))
-
-
-def _closest(results: list, budget: float) -> Any:
-    """The weighted-sum solution whose risk is closest to the budget from below."""
-    below = [r for r in results if r.risk <= budget]
-    pool = below or results
-    return min(pool, key=lambda r: abs(r.risk - budget)) if pool else None
 
 
 def _executor_width(executor: Any) -> int:

@@ -23,3 +23,16 @@ def test_export_qgc(tmp_path):
     out = _load("export_qgc.py")["main"](tmp_path)
     assert out["risk"] == 0.0
     assert out["plan_items"] >= 3 and out["wpl_items"] >= 3
+
+
+def test_pareto_sweep(tmp_path):
+    out = _load("pareto_sweep.py")["main"](tmp_path, quick=True)
+    assert out["points"] >= 2
+    assert (tmp_path / "front.png").stat().st_size > 2000
+
+
+def test_dask_sweep(tmp_path):
+    out = _load("dask_sweep.py")["main"](tmp_path, quick=True)
+    assert out["points"] >= 2
+    risks = [r for _, r in out["front"]]
+    assert risks == sorted(risks, reverse=True)
