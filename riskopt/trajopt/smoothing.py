@@ -165,13 +165,29 @@ _SAMPLES_PER_PIECE = 16
 _DEVIATION_SAMPLES = 32
 _MIN_PIECES = 4
 _MIN_NODES = 16          # trajectory nodes per piece, at least
+_NODE_ANGLE = 0.02        # ... and at most this rotation (rad) between nodes
 _MAX_PIECES = 600
 # velocity polygon: vertices on the unit circle (degrees from the piece's direction)
 _VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
 _ACC_SIDES = 8
+_DV_PIECE = 0.25         # a piece changes the profile's speed by at most this (of v_nom)
+_DV_BAND = 0.5
+_GRADE = 2.5             # no piece lasts more than this many times a neighbour
+_FLOOR = 0.1             # no piece lasts less than this (of the target duration)
+_RAMP_MAX = 0.4          # largest mean speed of an end piece in hover (3/7 of the polygon's)
+_CRUISE = 0.94           # nominal cruise speed, relative to the speed bound
+_S_START = 0.5          # the nominal profile: acceleration and steady turns at half the limits
+_COMPRESS_TARGET = 0.97  # compression aims at this limit ratio ...
+_COMPRESS_TARGET_QP = 0.99   # ... and this fill of the QP's speed / acceleration polygons
+_MAX_COMPRESS = 0.7      # smallest time factor of a piece in one compression step
+_STEP_SLOPE = 0.1        # a piece is compressed at most this much (log) beyond a neighbour
+_MIN_BETA = 0.2          # a line search gives up below this step
+_TRIAL_FINISH_STEPS = 150   # finisher steps for a compression trial
+_COMPRESS_GAIN = 0.01    # compression stops when a full step would gain less (relative)
 _FINISH_BELOW = 1.15     # finish the QP exactly once the ADMM curve is this close to the limits
 _REGULARIZATION = 1e-9   # tie-breaker eps ∫|p - r|² dt, relative to the largest snap entry
 _DUAL_REG = 1e-8         # relative dual regularisation of the active-set Schur complement
+_DEGENERATE = 1e-3       # a wrongly signed multiplier this small (relative) may be degenerate
 _CERTIFY_GAP = 1e-4      # duality-gap bound (relative to the objective's scale) to certify
 
 
@@ -417,52 +433,77 @@ class _Limits:
     a_nom: float                 # nominal acceleration (and lateral acceleration on arcs), m/s²
 
 
-def _speed_profile(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Limits,
-                   v_start: float, v_end: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Grid over the path: (prim index per cell (n,), s grid per prim concatenated (n+1,),
-    times (n+1,)).  Forward-backward passes with acceleration a_nom."""
+@dataclass(frozen=True)
+class _Grid:
+    """Arc-length grid of the path for speed profiles (about 2000 cells)."""
+
+    s: np.ndarray                # node arc lengths (n+1,), m
+    radius: np.ndarray           # per node: radius R bounding the speed by sqrt(a R), m (inf)
+    cum: np.ndarray              # arc length at the primitives' ends (k+1,), m
+    turn: np.ndarray | None = None   # per node: steady-turn speed of that radius, m/s (inf)
+
+
+def _grid(prims: list[_Prim], corner_angles: list[float], c: float) -> _Grid:
+    """Nodes along the path, each with the radius that bounds the speed there: an arc's radius
+    on it, at a corner of turn angle ``alpha`` the radius ``c cos(alpha/2) / (1 - cos(alpha/2))``
+    of the circle that turns within the corridor (at least ``c / 4``), else inf."""
     total = sum(p.length for p in prims)
     ds_target = total / 2000.0
-    prim_of, s_loc, vlim = [], [], []
+    cum = np.array([0.0] + list(np.cumsum([p.length for p in prims])))
+    s_parts, r_parts = [], []
     for k, pr in enumerate(prims):
-        n = max(4, min(400, math.ceil(pr.length / ds_target)))
-        v = lim.v_nom if not pr.is_arc else min(lim.v_nom, math.sqrt(lim.a_nom * pr.radius))
-        s = np.linspace(0.0, pr.length, n + 1)
-        start = 0 if k == 0 else 1
-        prim_of.extend([k] * (n + 1 - start))
-        s_loc.extend(s[start:].tolist())
-        vv = np.full(n + 1 - start, float(v))
-        vlim.append(vv)
+        n = max(4, math.ceil(pr.length / ds_target - 1e-9))
+        s = cum[k] + np.linspace(0.0, pr.length, n + 1)
+        r = np.full(n + 1, pr.radius if pr.is_arc else math.inf)
         if k > 0:
-            # junction node: the last node of the previous prim
+            # the junction node is the previous primitive's last node
+            rj = min(float(r_parts[-1][-1]), float(r[0]))
             alpha = corner_angles[k - 1]
-            vj = min(vlim[-2][-1], v)
             if alpha > 1e-6:
                 ch = math.cos(alpha / 2)
                 rho = c * ch / (1 - ch) if ch > 1e-12 else 0.0
-                rho = max(rho, 0.25 * c)
-                vj = min(vj, math.sqrt(lim.a_nom * rho))
-            vlim[-2][-1] = vj
-    vl = np.concatenate(vlim)
-    prim_arr = np.array(prim_of)
-    s_arr = np.array(s_loc)
-    # cumulative arc length
-    cum = np.array([0.0] + list(np.cumsum([p.length for p in prims])))
-    sg = cum[prim_arr] + s_arr
-    sg[-1] = total
-    ds = np.diff(sg)
-    v = vl.astype(float)
-    v[0] = min(v[0], float(v_start))
+                rj = min(rj, max(rho, 0.25 * c))
+            r_parts[-1][-1] = rj
+            s, r = s[1:], r[1:]
+        s_parts.append(s)
+        r_parts.append(r)
+    s = np.concatenate(s_parts)
+    s[-1] = total
+    return _Grid(s, np.concatenate(r_parts), cum)
+
+
+def _profile(grid: _Grid, v_cell: np.ndarray, a_cell: np.ndarray, v_start: float,
+             v_end: float, speeds: bool = False, v_node: np.ndarray | None = None
+             ) -> np.ndarray | tuple:
+    """Times (n+1,) (and with ``speeds`` the speeds (n+1,)) at the grid nodes of the fastest
+    speed profile with speed ``<= v`` and ``<= sqrt(a R)`` and ``|d(v²)/ds| <= 2 a`` (``v``,
+    ``a`` per cell, (n,); ``v_node`` a further bound per node): forward-backward passes."""
+    ds = np.diff(grid.s)
+    vn = np.minimum(np.r_[v_cell[:1], v_cell], np.r_[v_cell, v_cell[-1:]])
+    a_node = np.minimum(np.r_[a_cell[:1], a_cell], np.r_[a_cell, a_cell[-1:]])
+    with np.errstate(invalid="ignore"):
+        v = np.minimum(vn, np.sqrt(a_node * grid.radius))
+    if v_node is not None:
+        v = np.minimum(v, v_node)
+    v[0] = min(v[0], v_start)
     v[-1] = min(v[-1], v_end)
-    a = lim.a_nom
-    for i in range(len(ds)):
-        v[i + 1] = min(v[i + 1], math.sqrt(v[i] ** 2 + 2 * a * ds[i]))
-    for i in range(len(ds) - 1, -1, -1):
-        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + 2 * a * ds[i]))
+    vl = v.tolist()
+    two_a_ds = (2.0 * a_cell * ds).tolist()
+    n = len(two_a_ds)
+    for i in range(n):
+        lim = math.sqrt(vl[i] * vl[i] + two_a_ds[i])
+        if vl[i + 1] > lim:
+            vl[i + 1] = lim
+    for i in range(n - 1, -1, -1):
+        lim = math.sqrt(vl[i + 1] * vl[i + 1] + two_a_ds[i])
+        if vl[i] > lim:
+            vl[i] = lim
+    v = np.array(vl)
     vs = v[:-1] + v[1:]
     dt = np.where(vs > 0, 2 * ds / np.where(vs > 0, vs, 1.0), 0.0)
-    t = np.concatenate([[0.0], np.cumsum(dt)])
-    return sg, t, cum
+    if speeds:
+        return np.concatenate([[0.0], np.cumsum(dt)]), v
+    return np.concatenate([[0.0], np.cumsum(dt)])
 
 
 def _parts(prims: list[_Prim], cum: np.ndarray, sa: float, sb: float) -> list[tuple]:
@@ -525,35 +566,62 @@ def _chord_faces(prims: list[_Prim], parts: list[tuple], pa: np.ndarray, pb: np.
 
 
 def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Limits,
-             v_start: float, v_end: float, margin: float) -> tuple[list[_Seg], np.ndarray]:
-    """Bézier pieces with their polygons, and initial durations.
+             v_start: float, v_end: float, margin: float, grid: _Grid | None = None
+             ) -> tuple[list[_Seg], np.ndarray, float]:
+    """Bézier pieces with their polygons, initial durations, and the target piece duration.
 
-    Each primitive is cut into pieces of about ``t_target`` seconds (arcs also by the sweep
-    their polygon allows); a piece much shorter in time than its neighbours is then merged
+    The initial durations come from the speed profile with ``lim`` (:func:`_profile`).  Each
+    primitive is cut uniformly in the measure ``t / t_target + V / (_DV_PIECE v_nom)`` (``t``
+    the profile's time, ``V`` the total variation of its speed), so that a piece lasts at
+    most ``t_target`` and changes speed by at most ``_DV_PIECE v_nom``: the control polygon
+    of a piece that accelerates by ``a`` over ``T`` strays about ``a T`` from the curve's
+    velocity, so acceleration phases need short pieces for the speed bound to leave room
+    (arcs are also cut by the sweep their polygon allows).  A piece much shorter in time than
+    its neighbours that is short in that measure too (a remnant at a junction) is then merged
     into one across a tangent junction when the chord rectangle of the union fits
     (:func:`_chord_faces`), since a very short piece among long ones, with C⁵ joints and
-    pinned gates, can make the QP infeasible."""
-    sg, tg, cum = _speed_profile(prims, corner_angles, c, lim, v_start, v_end)
+    pinned gates, can make the QP infeasible; finally any piece more than ``_GRADE`` times
+    as long as a neighbour is halved, so durations change gradually."""
+    grid = _grid(prims, corner_angles, c) if grid is None else grid
+    sg, cum = grid.s, grid.cum
+    cells = len(sg) - 1
+    tg, vg = _profile(grid, np.full(cells, lim.v_nom), np.full(cells, lim.a_nom), v_start,
+                      v_end, speeds=True, v_node=grid.turn)
     total_t = float(tg[-1])
     t_target = max(total_t / 40.0, min(1.0, total_t / _MIN_PIECES))
+    # speed changes count near the cruise speed (where the speed bound leaves little room)
+    # and from and to hover (where the end pieces have only three free velocity points)
+    vc = 0.5 * (vg[1:] + vg[:-1]) / max(lim.v_nom, 1e-12)
+    band = np.clip((vc - _DV_BAND) / (1.0 - _DV_BAND), 0.0, 1.0)
+    fast = np.flatnonzero(vc >= _DV_BAND)
+    if len(fast):
+        band[:fast[0]] = 1.0 if v_start == 0.0 else band[:fast[0]]
+        band[fast[-1] + 1:] = 1.0 if v_end == 0.0 else band[fast[-1] + 1:]
+    measure = tg / t_target + np.r_[0.0, np.cumsum(band * np.abs(np.diff(vg)))] / (
+        _DV_PIECE * max(lim.v_nom, 1e-12))
 
     def t_at(x: float) -> float:
         return float(np.interp(x, sg, tg))
 
+    def u_at(x: float) -> float:
+        return float(np.interp(x, sg, measure))
+
     pieces: list[list[float]] = []
     for k, pr in enumerate(prims):
-        t0, t1 = t_at(cum[k]), t_at(cum[k + 1])
-        n_time = max(1, math.ceil((t1 - t0) / t_target - 1e-9))
+        a_k, b_k = float(cum[k]), float(cum[k + 1])
+        u0, u1 = u_at(a_k), u_at(b_k)
+        n = max(1, math.ceil(u1 - u0 - 1e-9))
+        phi_max = math.inf
         if pr.is_arc:
             ratio = _ARC_FILL * c / pr.radius
             phi_max = _MAX_SUB_SWEEP if ratio >= 1 else min(_MAX_SUB_SWEEP,
                                                             2 * math.acos(1 - ratio))
-            n = max(n_time, math.ceil(pr.length / pr.radius / phi_max - 1e-9))
-            s = cum[k] + np.linspace(0.0, pr.length, n + 1)
-        else:
-            s = np.interp(np.linspace(t0, t1, n_time + 1), tg, sg)
-            s[0], s[-1] = cum[k], cum[k + 1]
-            s = np.maximum.accumulate(s)
+            n = max(n, math.ceil(pr.length / pr.radius / phi_max - 1e-9))
+        s = np.interp(np.linspace(u0, u1, n + 1), measure, sg)
+        s[0], s[-1] = a_k, b_k
+        s = np.maximum.accumulate(s)
+        if pr.is_arc and np.max(np.diff(s)) / pr.radius > phi_max * (1 + 1e-9):
+            s = a_k + np.linspace(0.0, pr.length, n + 1)
         pieces.extend([float(s[i]), float(s[i + 1])] for i in range(len(s) - 1)
                       if s[i + 1] > s[i])
     corner_at = {float(cum[k + 1]) for k, a in enumerate(corner_angles) if a > 1e-6}
@@ -568,6 +636,8 @@ def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Lim
         times = [seg_time(p) for p in pieces]
         for j in np.argsort(times):
             j = int(j)
+            if u_at(pieces[j][1]) - u_at(pieces[j][0]) >= 0.5:
+                continue                # short by design (an acceleration phase)
             nb = [i for i in (j - 1, j + 1) if 0 <= i < len(pieces)]
             nb = [i for i in nb if times[j] < 0.35 * times[i]]
             nb.sort(key=lambda i: times[i])
@@ -585,6 +655,19 @@ def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Lim
                 break
             if changed:
                 break
+    # graded durations: halve (in time) a piece much longer than a neighbour
+    for _ in range(4 * len(pieces)):
+        times = [seg_time(p) for p in pieces]
+        long_ = [j for j in range(len(pieces)) if any(
+            times[j] > _GRADE * times[i] for i in (j - 1, j + 1) if 0 <= i < len(pieces))
+            and len(_parts(prims, cum, *pieces[j])) == 1]
+        if not long_:
+            break
+        for j in sorted(long_, reverse=True):
+            a, b = pieces[j]
+            mid = float(np.interp(0.5 * (t_at(a) + t_at(b)), tg, sg))
+            if a < mid < b:
+                pieces[j:j + 1] = [[a, mid], [mid, b]]
     # at least _MIN_PIECES pieces: split the longest (in time) repeatedly
     while len(pieces) < _MIN_PIECES:
         i = max(range(len(pieces)), key=lambda j: seg_time(pieces[j]))
@@ -610,8 +693,8 @@ def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Lim
                          ref, heading))
         durations.append(seg_time((sa, sb)))
     dur = np.array(durations)
-    # no piece much shorter than a fifth of the target (tiny pieces between corners)
-    dur = np.maximum(dur, 0.2 * min(t_target, float(dur.max())))
+    # no piece much shorter than a tenth of the target (tiny pieces between corners)
+    dur = np.maximum(dur, _FLOOR * min(t_target, float(dur.max())))
     # merge the gates of consecutive pieces that meet tangentially: one face, opposite signs
     for j in range(len(segs) - 1):
         e, s_ = segs[j], segs[j + 1]
@@ -620,7 +703,7 @@ def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Lim
         if _turn_angle(ne, -ns) < 1e-9 and abs(oe + s_.offsets[0]) <= 1e-9 * (1 + abs(oe)):
             s_.normals[0] = -ne
             s_.offsets[0] = -oe
-    return segs, dur
+    return segs, dur, t_target
 
 
 # ----------------------------------------------------------------------------- the QP
@@ -636,6 +719,7 @@ class _QPSolution:
     x: np.ndarray | None = None
     certified: bool = False               # exact optimum, KKT conditions checked
     feasible: bool = False                # meets every constraint to 1e-9
+    exact: bool = False                   # the finisher's exact working-set solution
 
 
 class _QP:
@@ -979,7 +1063,7 @@ class _QP:
         status = "solved (KKT certified)" if certified else \
             f"solved (active set; duality-gap bound {active[2]:.1e}, not certified)"
         return _QPSolution(True, status, self._unflat(xf + self.rvec), sol.iterations, elapsed,
-                           xf, certified=certified, feasible=True)
+                           xf, certified=certified, feasible=True, exact=True)
 
 
 class _KKT:
@@ -1170,7 +1254,9 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
     non-negligible OSQP multiplier (and ``guess``, e.g. the previous solve's active set).  Each
     step moves towards the optimum on the working set as far as the other rows allow (ratio
     test; the blocking row joins the set); at a full step the row with the most wrongly
-    signed multiplier leaves, or, if none, the point is the certified optimum (KKT conditions:
+    signed multiplier leaves (except a row released twice already: degenerate, its multiplier
+    zero to rounding -- without this, releasing it and adding it back when the exact solution
+    crosses it can cycle), or, if none, the point is the certified optimum (KKT conditions:
     feasibility to 1e-9, multiplier signs).  The min-snap QP is very ill-conditioned in the
     long-wavelength directions (the condition number of its reduced Hessian grows like
     ``m⁸``), so ADMM stops with small residuals far from the minimiser; this step gives the
@@ -1206,10 +1292,12 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
     for i in np.flatnonzero(up | low):
         ws.add(int(i))
     lam = np.zeros(len(lo))
+    removed = np.zeros(len(lo), dtype=np.int64)
     for step in range(1, max_steps + 1):
         rows = np.asarray(ws.rows, dtype=np.int64)
         b = np.where(up[rows], hi[rows], lo[rows])
-        z, mu = ws.solve(b)
+        with np.errstate(over="ignore", invalid="ignore"):     # checked just below
+            z, mu = ws.solve(b)
         xs = z[:n]
         if not np.all(np.isfinite(xs)):
             return x, lam, False, step, None
@@ -1249,6 +1337,13 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
             continue
         tol_d = 1e-9 * max(1.0, float(np.max(np.abs(mu))) if len(mu) else 1.0)
         wrong = np.where(up, -lam, 0.0) + np.where(low, lam, 0.0)
+        # anti-cycling: a row released twice already whose multiplier is wrong by little
+        # (relative to the largest) is degenerate -- its multiplier is zero to rounding, and
+        # the optimum without it crosses it --: it stays, with multiplier 0
+        stuck = (removed >= 2) & (wrong <= _DEGENERATE * max(float(np.max(np.abs(mu)))
+                                                             if len(mu) else 0.0, tol_d))
+        wrong[stuck] = 0.0
+        lam[stuck] = 0.0
         k = int(np.argmax(wrong))
         if wrong[k] <= tol_d:
             # certify on the exact solution of the final working set (direct KKT solve)
@@ -1269,6 +1364,7 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
                                                                      out[2])
         up[k] = False
         low[k] = False
+        removed[k] += 1
         ws.remove(k)
     return x, lam, False, max_steps, None
 
@@ -1382,6 +1478,138 @@ def _capped(dur: np.ndarray, caps: tuple[float, float]) -> np.ndarray:
     return out
 
 
+def _nominal(veh: Any, vmax: float, amax: float | None, s: float = 0.5
+             ) -> tuple[_Limits, float]:
+    """The profile of aggressiveness ``s``: cruise at ``_CRUISE`` of the speed bound,
+    accelerate at ``s`` times the vehicle's horizontal capability ``a_cap = min(g
+    tan(max_tilt), sqrt(f_max² - g²))`` (or ``a_max``); and ``a_cap``."""
+    g = veh.gravity
+    a_cap = g * math.tan(min(veh.max_tilt, 1.4))
+    a_cap = min(a_cap, math.sqrt(max(veh.thrust_accel_max ** 2 - g ** 2, 1e-6)))
+    if amax is not None:
+        a_cap = min(a_cap, amax)
+    return _Limits(v_nom=_CRUISE * min(vmax, veh.max_speed), a_nom=s * a_cap), a_cap
+
+
+def _ramp_bounds(segs: list[_Seg], prims: list[_Prim], v_start: float, v_end: float,
+                 v_bar: float | None) -> np.ndarray:
+    """Shortest durations (m,) for which an end piece in hover can cover its length: its first
+    (last) five control points coincide, so only three of its seven velocity control points
+    are free, and they lie in the speed polygon (``T >= L / (_RAMP_MAX v_bar)``, ``L`` the
+    length along its heading); 0 elsewhere."""
+    lower = np.zeros(len(segs))
+    if v_bar is None:
+        return lower
+    for j, hover in ((0, v_start == 0.0), (len(segs) - 1, v_end == 0.0)):
+        sg = segs[j]
+        chord = float(np.hypot(*(sg.ref[-1] - sg.ref[0])))
+        # along the heading: the chord on a straight, less where the gates can tilt
+        along = chord if sg.prim >= 0 and not prims[sg.prim].is_arc else 0.8 * chord
+        if hover:
+            lower[j] = along / (_RAMP_MAX * v_bar)
+    return lower
+
+
+def _spread(lf: np.ndarray) -> np.ndarray:
+    """Log stretch factors (m,) spilled over to two neighbours on each side (powers 0.6, 0.3
+    of the positive ones)."""
+    spread = lf.copy()
+    for k, wgt in ((1, 0.6), (2, 0.3)):
+        spread = np.maximum(spread, wgt * np.r_[np.zeros(k), lf[:-k]])
+        spread = np.maximum(spread, wgt * np.r_[lf[k:], np.zeros(k)])
+    return spread
+
+
+class _Compression:
+    """Line searches that shorten a feasible allocation.
+
+    From the best allocation so far, each piece gets a log time factor ``d_j <= 0``: the
+    largest over the vehicle limits of ``log(ratio / _COMPRESS_TARGET) / p`` (``p`` at least
+    the power with which the ratio grows as the piece is compressed, :data:`_COMPRESS_POWER`:
+    never too much) and over the QP's speed and acceleration polygons of ``log(fill /
+    _COMPRESS_TARGET_QP)`` (powers 1 and 2), made gradual along the path (no piece is
+    compressed by more than ``_STEP_SLOPE`` beyond a neighbour) and at least ``log
+    _MAX_COMPRESS``.  The trial ``best · exp(beta d)`` starts at ``beta = 1``; a trial that
+    misses the limits (or whose QP is infeasible) halves ``beta``, one that meets them is the
+    new best and the next search starts from it.  Over when ``beta < _MIN_BETA`` or the
+    trial would gain less than ``_COMPRESS_GAIN`` of the duration."""
+
+    def __init__(self, caps: tuple[float, float], lower: np.ndarray, headings: np.ndarray,
+                 v_bar: float | None, a_bar: float | None):
+        self.caps, self.lower, self.headings = caps, lower, headings
+        self.v_bar, self.a_bar = v_bar, a_bar
+        self.direction: np.ndarray | None = None
+        self.beta = self.beta0 = 1.0
+
+    def next(self, improved: bool, best: np.ndarray, cps: np.ndarray,
+             per: dict[str, np.ndarray]) -> np.ndarray | None:
+        """The next trial after the last one met the limits and was the best (``improved``)
+        or not; None when the compression is over."""
+        if self.direction is None or improved:
+            if self.direction is not None:
+                # the next search starts at twice the step that worked
+                self.beta0 = min(1.0, 2.0 * self.beta)
+            self.direction = self._direction(best, cps, per)
+            self.beta = self.beta0
+            if np.sum(best * (1.0 - np.exp(self.direction))) < _COMPRESS_GAIN * best.sum():
+                return None             # nothing left to gain
+        else:
+            self.beta *= 0.5
+            if self.beta < _MIN_BETA:
+                return None
+        trial = _capped(np.maximum(best * np.exp(self.beta * self.direction), self.lower),
+                        self.caps)
+        if trial.sum() >= best.sum() * (1 - 0.5 * _COMPRESS_GAIN):
+            return None
+        return trial
+
+    def _direction(self, dur: np.ndarray, cps: np.ndarray,
+                   per: dict[str, np.ndarray]) -> np.ndarray:
+        lf = np.full(len(dur), -np.inf)
+        for name, r in per.items():
+            lf = np.maximum(lf, np.log(np.maximum(r, 1e-12) / _COMPRESS_TARGET) /
+                            _COMPRESS_POWER[name])
+        qv, qa = _polygon_ratios(cps, dur, self.headings, self.v_bar, self.a_bar)
+        lf = np.maximum(lf, np.log(np.maximum(qv, 1e-12) / _COMPRESS_TARGET_QP))
+        lf = np.maximum(lf, 0.5 * np.log(np.maximum(qa, 1e-12) / _COMPRESS_TARGET_QP))
+        lf = np.clip(lf, math.log(_MAX_COMPRESS), 0.0)
+        for _ in range(2):
+            for j in range(1, len(lf)):
+                lf[j] = max(lf[j], lf[j - 1] - _STEP_SLOPE)
+            for j in range(len(lf) - 2, -1, -1):
+                lf[j] = max(lf[j], lf[j + 1] - _STEP_SLOPE)
+        return lf
+
+
+def _polygon_ratios(cps: np.ndarray, dur: np.ndarray, headings: np.ndarray,
+                    v_bar: float | None, a_bar: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Per piece (m,): the largest ratio of a speed (acceleration) control point's projection
+    on a face normal of the QP's polygon to that face's distance (1 on the polygon; 0 without
+    the bound)."""
+    m = len(dur)
+    out = []
+    for r, bound, faces, rel in ((1, v_bar, _speed_faces(), True),
+                                 (2, a_bar, _accel_faces(), False)):
+        if bound is None:
+            out.append(np.zeros(m))
+            continue
+        d = math.perm(DEGREE, r) * np.diff(cps, n=r, axis=1) / dur[:, None, None] ** r
+        ang = (headings[:, None] if rel else np.zeros((m, 1))) + faces[None, :, 0]   # (m, F)
+        proj = (np.cos(ang)[:, :, None] * d[:, None, :, 0] +
+                np.sin(ang)[:, :, None] * d[:, None, :, 1])                            # (m, F, k)
+        out.append(np.max(proj / (bound * faces[None, :, 1, None]), axis=(1, 2)))
+    return out[0], out[1]
+
+
+#: powers ``p`` of the time scaling of each limit ratio (``ratio ~ lambda^-p``) used to
+#: stretch an offending piece (at most the true power: enough stretch)
+_STRETCH_POWER = {"speed": 1.0, "thrust_max": 2.0, "thrust_min": 2.0, "tilt": 2.0,
+                  "body_rate_xy": 2.5, "body_rate_z": 3.0}
+#: ... and to compress a piece (at least the true power: not too much)
+_COMPRESS_POWER = {"speed": 1.0, "thrust_max": 4.0, "thrust_min": 4.0, "tilt": 2.0,
+                   "body_rate_xy": 3.0, "body_rate_z": 5.0}
+
+
 def _velocity_polygon_ratio(v: np.ndarray, heading: float) -> float:
     """Smallest v_bar for which the velocity ``v`` lies in the piece's velocity polygon, m/s."""
     verts = _VEL_VERTICES
@@ -1416,36 +1644,26 @@ def _flat_derivs(d2: np.ndarray, altitude: float) -> np.ndarray:
     return out
 
 
-def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: float,
-                  yaw: float) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
-    """Per piece: worst ratio value/limit (m,), stretch factor (m,), and worst ratio per limit."""
+def _flat_ratios(model: Model, flat: np.ndarray, yaw: float) -> dict[str, np.ndarray]:
+    """Ratio value / limit (with the 3 % margin) of each vehicle limit at each sample of the
+    flat output ``flat`` (5, n, 3): ``speed``, ``thrust_max``, ``thrust_min``, ``tilt`` and, for
+    the quadrotor, ``body_rate_xy``, ``body_rate_z`` ((n,) each, or (n, 4) for rotor thrusts)."""
     from .flatness import flat_state
 
-    tau = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE)
-    m = len(dur)
-    d = _derivatives(cps, dur, tau, 4)                          # (5, m, nt, 2)
-    flat = _flat_derivs(d.reshape(5, -1, 2), altitude)
     veh = model.vehicle
     mu = 1.0 - _LIMIT_MARGIN
     fs = flat_state(model, flat, yaw=yaw)
     ratios: dict[str, np.ndarray] = {}
-    powers: dict[str, float] = {}
-    speed = np.linalg.norm(flat[1], axis=1)
-    ratios["speed"] = speed / (veh.max_speed * mu)
-    powers["speed"] = 1.0
+    ratios["speed"] = np.linalg.norm(flat[1], axis=1) / (veh.max_speed * mu)
     if model.kind is ModelKind.QUADROTOR:
         th = fs.u
         hover = veh.hover_thrust
-        up = (veh.thrust_max - hover) * mu
-        down = (hover - veh.thrust_min) * mu
-        ratios["thrust_max"] = np.max(th - hover, axis=1) / up
-        ratios["thrust_min"] = np.max(hover - th, axis=1) / down
-        cos_tilt = np.clip(fs.rotation[:, 2, 2], -1.0, 1.0)
-        tilt = np.arccos(cos_tilt)
+        ratios["thrust_max"] = np.max(th - hover, axis=1) / ((veh.thrust_max - hover) * mu)
+        ratios["thrust_min"] = np.max(hover - th, axis=1) / ((hover - veh.thrust_min) * mu)
+        tilt = np.arccos(np.clip(fs.rotation[:, 2, 2], -1.0, 1.0))
         ratios["body_rate_xy"] = np.max(np.abs(fs.body_rates[:, :2]), axis=1) / (
             veh.max_body_rate_xy * mu)
         ratios["body_rate_z"] = np.abs(fs.body_rates[:, 2]) / (veh.max_body_rate_z * mu)
-        powers.update(thrust_max=2.0, thrust_min=2.0, body_rate_xy=2.0, body_rate_z=2.0)
     else:
         f = fs.u
         fmag = np.linalg.norm(f, axis=1)
@@ -1453,21 +1671,103 @@ def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: floa
         ratios["thrust_max"] = (fmag - g) / ((veh.thrust_accel_max - g) * mu)
         ratios["thrust_min"] = (g - fmag) / ((g - veh.thrust_accel_min) * mu)
         tilt = np.arctan2(np.hypot(f[:, 0], f[:, 1]), f[:, 2])
-        powers.update(thrust_max=2.0, thrust_min=2.0)
     max_tilt = veh.max_tilt * mu
     if max_tilt < math.pi / 2:
         ratios["tilt"] = np.tan(np.minimum(tilt, math.pi / 2 - 1e-9)) / math.tan(max_tilt)
-        powers["tilt"] = 2.0
+    return ratios
+
+
+def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: float,
+                  yaw: float) -> tuple[np.ndarray, np.ndarray, dict[str, float],
+                                       dict[str, np.ndarray]]:
+    """Per piece: worst ratio value/limit (m,), stretch factor (m,); worst ratio per limit, and
+    per limit and piece ((m,) each), on ``_SAMPLES_PER_PIECE`` samples per piece."""
+    tau = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE)
+    m = len(dur)
+    d = _derivatives(cps, dur, tau, 4)                          # (5, m, nt, 2)
+    ratios = _flat_ratios(model, _flat_derivs(d.reshape(5, -1, 2), altitude), yaw)
     worst = np.zeros(m)
     stretch = np.ones(m)
     summary = {}
+    pieces = {}
     for name, r in ratios.items():
-        rr = r.reshape(m, len(tau))
-        per = np.max(rr, axis=1)
+        per = np.max(r.reshape(m, len(tau)), axis=1)
+        pieces[name] = per
         summary[name] = float(per.max())
         worst = np.maximum(worst, per)
-        stretch = np.maximum(stretch, np.maximum(per, 1.0) ** (1.0 / powers[name]))
-    return worst, stretch, summary
+        stretch = np.maximum(stretch, np.maximum(per, 1.0) ** (1.0 / _STRETCH_POWER[name]))
+    return worst, stretch, summary, pieces
+
+
+class _Turns:
+    """Limit ratios of steady level turns: for each distinct radius of the grid (corner radii
+    included), the worst ratio over the vehicle limits (:func:`_flat_ratios`), every
+    direction of flight and both senses of turning, on a grid of speeds up to ``v_top``."""
+
+    def __init__(self, model: Model, radii: np.ndarray, v_top: float, altitude: float,
+                 yaw: float):
+        self.fin = np.isfinite(radii) & (radii > 0)
+        self.n = len(radii)
+        self.speeds = v_top * np.geomspace(0.02, 1.0, 64)
+        if not np.any(self.fin):
+            self.worst = np.zeros((0, len(self.speeds)))
+            self.inv = np.zeros(0, dtype=int)
+            return
+        rad, self.inv = np.unique(radii[self.fin], return_inverse=True)
+        az = np.linspace(0.0, 2 * math.pi, 8, endpoint=False)
+        R, V, A, S = np.meshgrid(rad, self.speeds, az, np.array([-1.0, 1.0]), indexing="ij")
+        w = (S * V / R).ravel()                                  # turn rate, rad/s
+        ca, sa = np.cos(A).ravel(), np.sin(A).ravel()
+        R = R.ravel()
+        flat = np.zeros((5, len(R), 3))
+        flat[0, :, 0], flat[0, :, 1], flat[0, :, 2] = R * ca, R * sa, altitude
+        for k in range(1, 5):
+            # d^k/dt^k of R (cos, sin)(a + w t): R w^k times the unit vector turned by k pi/2
+            ck, sk = math.cos(k * math.pi / 2), math.sin(k * math.pi / 2)
+            flat[k, :, 0] = R * w ** k * (ca * ck - sa * sk)
+            flat[k, :, 1] = R * w ** k * (sa * ck + ca * sk)
+        ratios = _flat_ratios(model, flat, yaw)
+        worst = np.max(np.stack([np.asarray(r, dtype=float) for r in ratios.values()]), axis=0)
+        # the worst ratio at this speed or any slower one (so that the lookup is monotone)
+        self.worst = np.maximum.accumulate(worst.reshape(len(rad), len(self.speeds), -1)
+                                           .max(axis=2), axis=1)
+
+    def caps(self, target: float) -> np.ndarray:
+        """Per node (n,): the largest grid speed whose steady turn keeps every limit ratio at
+        most ``target`` (inf on straights; the slowest grid speed if none does), m/s."""
+        out = np.full(self.n, math.inf)
+        if len(self.worst):
+            k = np.sum(self.worst <= target, axis=1)           # monotone: a prefix
+            out[self.fin] = self.speeds[np.maximum(k - 1, 0)][self.inv]
+        return out
+
+
+class _Allocation:
+    """The one-parameter family of time allocations searched by :func:`smooth`.
+
+    For an aggressiveness ``s`` in (0, 1]: the speed profile (:func:`_profile`) that cruises at
+    ``v_nom``, accelerates and brakes at ``s a_cap``, turns no faster than the steady turn whose
+    limit ratios are ``s`` (:class:`_Turns`) and no faster than ``sqrt(s a_cap R)``, timed at
+    the knots; then the floor of :func:`_segment`, the ramp bounds of :func:`_ramp_bounds`
+    and the end caps of :func:`_end_caps`."""
+
+    def __init__(self, grid: _Grid, segs: list[_Seg], turns: _Turns, lim: _Limits,
+                 a_cap: float, v_start: float, v_end: float, t_target: float,
+                 lower: np.ndarray, caps: tuple[float, float]):
+        self.grid, self.turns, self.lim, self.a_cap = grid, turns, lim, a_cap
+        self.v_start, self.v_end, self.t_target = v_start, v_end, t_target
+        self.lower, self.caps = lower, caps
+        self.knots = np.array([segs[0].s0] + [s.s1 for s in segs])
+        self.knots[-1] = grid.s[-1]
+        self.cells = len(grid.s) - 1
+
+    def __call__(self, s: float) -> np.ndarray:
+        t = _profile(self.grid, np.full(self.cells, self.lim.v_nom),
+                     np.full(self.cells, s * self.a_cap), self.v_start, self.v_end,
+                     v_node=self.turns.caps(s))
+        dur = np.diff(np.interp(self.knots, self.grid.s, t))
+        dur = np.maximum(dur, _FLOOR * min(self.t_target, float(dur.max())))
+        return _capped(np.maximum(dur, self.lower), self.caps)
 
 
 def _max_deviation(prims: list[_Prim], cps: np.ndarray) -> float:
@@ -1493,7 +1793,8 @@ def _polynomial(cps: np.ndarray, dur: np.ndarray, altitude: float, yaw: float
 
 def _objective_value(cps: np.ndarray, dur: np.ndarray, order: int) -> float:
     q = cost_matrix(DEGREE, order)
-    per = np.einsum("mid,ij,mjd->m", cps, q, cps)
+    rel = cps - cps[:, :1, :]        # translation-invariant: no cancellation of large positions
+    per = np.einsum("mid,ij,mjd->m", rel, q, rel)
     return float(np.sum(per * dur ** (1 - 2 * order)))
 
 
@@ -1760,32 +2061,36 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     prims = _primitives(geo)
     corner = [_turn_angle(prims[k].tangent(prims[k].length), prims[k + 1].tangent(0.0))
               for k in range(len(prims) - 1)]
-    g = veh.gravity
-    a_cap = g * math.tan(min(veh.max_tilt, 1.4))
-    a_cap = min(a_cap, math.sqrt(max(veh.thrust_accel_max ** 2 - g ** 2, 1e-6)))
-    if amax is not None:
-        a_cap = min(a_cap, amax)
-    v_cap = min(vmax, veh.max_speed)
-    lim = _Limits(v_nom=0.9 * v_cap, a_nom=0.5 * a_cap)
+    lim, a_cap = _nominal(veh, vmax, amax, _S_START)
     margin = 1e-6 * c
     v0n, v1n = float(np.hypot(*vs)), float(np.hypot(*ve))
-    segs, dur = _segment(prims, corner, c, lim, max(v0n, 1e-9) if v0n else 0.0,
-                         max(v1n, 1e-9) if v1n else 0.0, margin)
+    v0n, v1n = (max(v0n, 1e-9) if v0n else 0.0), (max(v1n, 1e-9) if v1n else 0.0)
+    grid = _grid(prims, corner, c)
+    turns = _Turns(model, grid.radius, lim.v_nom, alt, psi)
+    grid = _Grid(grid.s, grid.radius, grid.cum, turns.caps(_S_START))
+    segs, dur0, _ = _segment(prims, corner, c, lim, v0n, v1n, margin, grid)
     corridor_obj = _corridor_of(segs, c, margin)
     start = prims[0].point(0.0)
     end = prims[-1].point(prims[-1].length)
     caps = _end_caps(segs, vs, ve)
-    dur = _capped(dur, caps)
+    lower = _ramp_bounds(segs, prims, v0n, v1n, v_bar)
+    dur = _capped(np.maximum(dur0, lower), caps)
     qp = _QP(segs, obj.order, start, end, vs, ve, v_bar, amax, width=c,
              regularization=_REGULARIZATION)
     logger.debug("smooth: %d primitives, %d pieces, %d variables, %d rows", len(prims),
                  len(segs), qp.nv, qp.n_rows)
 
     qp_iters = 0
-    best: tuple | None = None          # (worst, dur, cps, summary, qp status)
+    best: tuple | None = None          # (worst, dur, cps, summary, certified, feasible, ...)
     status = None
     message = ""
     it = 0
+    # without a time weight, once the limits are met the allocation is compressed by line
+    # searches (_Compression); with one, the scaled nominal allocation is only stretched
+    compress = rho is None
+    comp: _Compression | None = None
+    best_cps = best_per = None
+    first_feasible = math.nan
     scaled = rho is None
     infeasible_boundary = v_bar is not None and max(
         _velocity_polygon_ratio(vs, segs[0].heading),
@@ -1800,9 +2105,14 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             sol = qp.finish(sol)        # ADMM ran out of iterations: try to finish its point
         if not sol.ok:
             n_infeasible += 1
-            logger.debug("smooth: iteration %d: QP %s; stretching all durations", it,
-                         sol.status)
-            dur = _capped(dur * 1.5, caps)
+            logger.debug("smooth: iteration %d: QP %s", it, sol.status)
+            if comp is not None:
+                qp.restore(best[6])
+                dur = comp.next(False, best[1], best_cps, best_per)
+                if dur is None:
+                    break
+            else:
+                dur = _capped(dur * 1.5, caps)
             continue
         if not scaled:
             scaled = True
@@ -1818,44 +2128,61 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             if abs(lam - 1.0) > 1e-3:
                 dur = _capped(dur * lam, caps)
                 continue
-        worst, stretch, summary = _limit_ratios(model, sol.control_points, dur, alt, psi)
-        if not sol.certified and float(worst.max()) <= _FINISH_BELOW:
+        if compress and not sol.certified:
+            # the limit ratios of the ADMM curve can be far off (its higher derivatives are
+            # not converged): the allocation is decided on the exact optimum
+            sol = qp.finish(sol)
+        worst, stretch, summary, per = _limit_ratios(model, sol.control_points, dur, alt, psi)
+        if not sol.certified and not sol.exact and float(worst.max()) <= _FINISH_BELOW:
             # close to the limits: the exact optimum decides
             sol = qp.finish(sol)
-            if sol.certified:
-                worst, stretch, summary = _limit_ratios(model, sol.control_points, dur, alt,
-                                                        psi)
+            if sol.exact:
+                worst, stretch, summary, per = _limit_ratios(model, sol.control_points, dur,
+                                                             alt, psi)
         cps = sol.control_points
         w = float(worst.max())
-        if best is None or w < best[0] - 1e-12 or (w <= 1.0 and best[0] <= 1.0):
-            best = (w, dur.copy(), cps.copy(), summary, sol.certified, sol.feasible,
-                    qp.state(), sol.status)
+        entry = (w, dur.copy(), cps.copy(), summary, sol.certified, sol.feasible, qp.state(),
+                 sol.status)
+        # a compression trial counts only on the exact optimum
+        trusted = comp is None or sol.exact
+        improved = (w <= 1.0 and trusted and (best is None or best[0] > 1.0 or
+                                              dur.sum() < best[1].sum())) or \
+            (w > 1.0 and (best is None or (best[0] > 1.0 and w < best[0] - 1e-12)))
+        if improved:
+            best, best_cps, best_per = entry, cps, per
         logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g%s", it,
-                     dur.sum(), w, "" if sol.certified else " (ADMM solution)")
-        if w <= 1.0:
+                     dur.sum(), w, "" if sol.exact else " (ADMM solution)")
+        if w <= 1.0 and not compress:
             status = SmoothStatus.OPTIMAL
             break
+        if compress and best[0] <= 1.0:
+            if comp is None:
+                first_feasible = float(dur.sum())
+                comp = _Compression(caps, lower, corridor_obj.headings, v_bar, amax)
+                # a trial whose optimum is far from the last one is not worth a long finish
+                qp.finish_budget = _TRIAL_FINISH_STEPS
+            dur = comp.next(improved, best[1], best_cps, best_per)
+            if dur is None:
+                break
+            continue
         if local_left > 0:
             # redistribute: stretch the offending pieces, spill over to two neighbours
             local_left -= 1
             f = np.where(stretch > 1.0, stretch * 1.03, 1.0)
-            lf = np.log(f)
-            spread = lf.copy()
-            for k, wgt in ((1, 0.6), (2, 0.3)):
-                spread = np.maximum(spread, wgt * np.r_[np.zeros(k), lf[:-k]])
-                spread = np.maximum(spread, wgt * np.r_[lf[k:], np.zeros(k)])
-            dur = _capped(dur * np.exp(spread), caps)
+            dur = _capped(dur * np.exp(_spread(np.log(f))), caps)
         else:
             # uniform stretch: every limit ratio decays at least like 1/lambda, so this meets
             # them unless the re-solved QP moves the curve
             dur = _capped(dur * (w * 1.01), caps)
+    if compress and best is not None and best[0] <= 1.0:
+        status = SmoothStatus.OPTIMAL
     relaxed_note = ""
     if best is None:
         # no QP solve succeeded: relax the speed/acceleration bounds, then the corridor
         cps_r, dur_r, relaxed_note, extra = _relaxed(segs, obj.order, start, end, vs, ve, dur,
                                                      c)
         qp_iters += extra
-        worst, _, summary = _limit_ratios(model, cps_r, dur_r, alt, psi)
+        worst, _, summary, _ = _limit_ratios(model, cps_r, dur_r, alt, psi)
         best = (float(worst.max()), dur_r, cps_r, summary, False, True, None, "relaxed")
         status = SmoothStatus.INFEASIBLE
         why = ("the boundary velocity exceeds the speed bound" if infeasible_boundary else
@@ -1882,7 +2209,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             cps_p = qp.project_equalities(dur, sol.x)
             if _constraint_check(corridor_obj, cps_p, dur, v_bar, amax)[0] <= 0.5 * margin:
                 cps, feasible = cps_p, True
-        worst, _, summary = _limit_ratios(model, cps, dur, alt, psi)
+        worst, _, summary, _ = _limit_ratios(model, cps, dur, alt, psi)
         w = float(worst.max())
         if w > 1.0 and status is SmoothStatus.OPTIMAL:
             status = None
@@ -1905,6 +2232,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             note = ("; QP: exact active-set solution, " + qp_status.split("(", 1)[1].rstrip(")")
                     if qp_status.startswith("solved (active set") else
                     "; QP optimum to OSQP's tolerance (not certified)")
+        if comp is not None and first_feasible > dur.sum():
+            note = f" (compressed from {first_feasible:.4g} s)" + note
         message = f"solved in {it} iteration(s); duration {dur.sum():.4g} s{note}"
 
     poly = _polynomial(cps, dur, alt, psi)
@@ -1970,11 +2299,19 @@ def _relaxed(segs, order, start, end, vs, ve, dur, width):
 
 def _trajectory(model: Model, poly: PiecewisePolynomial, cps: np.ndarray, dur: np.ndarray,
                 altitude: float, yaw: float, spacing: float):
-    from .flatness import flat_trajectory
+    from .flatness import flat_state, flat_trajectory
 
-    # nodes per piece: at least _MIN_NODES, spacing <= node_spacing on average, half uniform and half
+    # nodes per piece: at least _MIN_NODES, spacing <= node_spacing on average and, for the
+    # quadrotor, at most _NODE_ANGLE of rotation at the piece's largest body rate (the
+    # re-simulated inputs' interpolation error grows with it); half uniform and half
     # Chebyshev-clustered towards the knots (where the thrust's second derivative jumps)
     per = np.maximum(_MIN_NODES, np.ceil(dur / spacing).astype(int))
+    if model.kind is ModelKind.QUADROTOR:
+        tau = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE)
+        d = _derivatives(cps, dur, tau, 4)
+        fs = flat_state(model, _flat_derivs(d.reshape(5, -1, 2), altitude), yaw=yaw)
+        rate = np.linalg.norm(fs.body_rates, axis=1).reshape(len(dur), -1).max(axis=1)
+        per = np.maximum(per, np.ceil(dur * rate / _NODE_ANGLE).astype(int))
     taus = []
     for k in per:
         u = np.arange(k) / k
