@@ -105,9 +105,27 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
                    help="folder for exports and figures")
     p.add_argument("--export", default="", metavar="FORMATS",
                    help="comma-separated: " + ",".join(EXPORTS))
+    p.add_argument("--origin", default=None, metavar="LAT,LON,ALT",
+                   help="geo-reference of the local frame for plan, wpl and geojson (default: "
+                        "the problem's origin)")
     p.add_argument("--plot", action="store_true", help="write figures (PNG) into --out")
     p.add_argument("--force", action="store_true", help="replace existing output files")
     p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+
+
+def _parse_origin(text: str | None) -> Any:
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) not in (2, 3):
+        raise ValidationError("--origin", "must be LAT,LON or LAT,LON,ALT (degrees, metres)",
+                              text)
+    from .problem import Origin
+
+    return Origin(*vals)
 
 
 @command("solve", "plan one problem with one strategy, print its exact metrics, export and "
@@ -117,6 +135,9 @@ def _solve(args: argparse.Namespace) -> int:
     from .strategies import run_strategy
 
     prob = load_problem(args.problem)
+    origin = _parse_origin(args.origin)
+    if origin is not None:
+        prob = prob.replace(origin=origin)
     formats = [f.strip() for f in args.export.split(",") if f.strip()]
     for f in formats:
         if f not in EXPORTS:

@@ -46,3 +46,56 @@ def test_exposure_bad_input_exit_code(tmp_path):
                            str(tmp_path / "nope.yaml")], capture_output=True, text=True)
     assert proc.returncode == 2
     assert "does not exist" in proc.stderr
+
+
+def test_solve_exports_and_plots(tmp_path, capsys):
+    from riskopt.exports import read_crazyflie, read_plan, read_wpl
+
+    prob = ROOT / "problems" / "paper-fig8-detour.yaml"
+    out = tmp_path / "out"
+    code = main(["solve", str(prob), "--strategy", "safest", "--out", str(out),
+                 "--export", "plan,wpl,crazyflie,csv", "--origin", "47.3769,8.5417,408",
+                 "--plot", "--json"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["risk"] == 0.0 and summary["verified"]
+    plan = read_plan(out / "paper-fig8-detour-safest.plan")
+    assert plan["mission"]["items"][0]["command"] == 22
+    assert all(len(line.split("\t")) == 12 for line in
+               (out / "paper-fig8-detour-safest.waypoints").read_text().splitlines()[1:])
+    assert len(read_wpl(out / "paper-fig8-detour-safest.waypoints")) >= 3
+    dur, coef = read_crazyflie(out / "paper-fig8-detour-safest.crazyflie.csv")
+    assert coef.shape[1:] == (8, 4) and len(dur) <= 31
+    assert (out / "paper-fig8-detour-safest-terrain.png").exists()
+    # outputs are never silently overwritten
+    assert main(["solve", str(prob), "--strategy", "safest", "--out", str(out),
+                 "--export", "plan", "--origin", "47.3769,8.5417"]) == 2
+    assert "--force" in capsys.readouterr().err
+
+
+def test_sweep_command(tmp_path, capsys):
+    from riskopt.problem import Problem
+    from riskopt.zones import CircleZone
+
+    f = Problem("tiny", [CircleZone([10.0, 0.4], 3.0)], start=[0, 0], goal=[20, 0], altitude=5,
+                vehicle="crazyflie").save(tmp_path / "tiny.yaml")
+    out = tmp_path / "front"
+    assert main(["sweep", str(f), "--n", "3", "--budgets", "1", "--nodes", "24", "--out",
+                 str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "points on the front" in text and "knee" in text
+    for name in ("front.csv", "front.json", "front.png"):
+        assert (out / name).stat().st_size > 0
+
+
+def test_help_teaches():
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        try:
+            main(["solve", "--help"])
+        except SystemExit as exc:
+            assert exc.code == 0
+    assert "--strategy" in buf.getvalue() and "Algorithm 2" in buf.getvalue()
