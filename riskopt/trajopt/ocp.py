@@ -23,7 +23,7 @@ altitude band (``z``) on the whole cubic Hermite position curve (:meth:`~riskopt
 Trajectory.sample`) through its Bézier control points ``p_k + h v_k / 3`` and ``p_{k+1} - h
 v_{k+1} / 3`` (the convex hull holds the curve; sampled points would become linearly dependent
 on the node bounds along a side of the box and stall the interior point method).  For the
-quadrotor the attitude may turn at most ``0.4`` rad per interval (``|omega| h <= 0.4``): this
+quadrotor the attitude may turn at most ``0.3`` rad per interval (``|omega| h <= 0.3``): this
 keeps two RK4 sub-steps accurate to the :func:`~riskopt.trajectory.verify` tolerance on any
 grid, at the price of slower attitude changes on coarse grids (more nodes relax it).  Speed, tilt, body-rate and thrust limits are
 backed off by a relative ``1e-3`` (tightened automatically when verification finds an
@@ -54,7 +54,7 @@ smooth for the solver with one continuation parameter ``kappa``: for a zone of r
   (``delta = kappa`` times twice the area over the perimeter).
 
 Every smoothed density converges to the exact one as ``kappa -> 0``.  Continuation solves with
-``kappa = 0.1, 0.025`` (exploration) and ``0.01`` (final), each warm started from the previous;
+``kappa = 0.1, 0.025`` (exploration) and ``0.005`` (final), each warm started from the previous;
 ``per="distance"`` uses ``sqrt(|v|² + (1 cm/s)²)`` for the speed.
 
 **Quadrature that cannot step over a zone.**  ``R`` is the midpoint rule on ``M`` points of the
@@ -63,9 +63,13 @@ quarter of the smallest zone size apart at the vehicle's top speed over the expe
 (``M = ceil(4 v_max T_est / (N r_min))``); after each solve the samples' actual spacing is
 checked against half the smallest size, and the NLP's estimate of ``R`` is compared with the
 exact risk of the trajectory (:meth:`~riskopt.trajectory.Trajectory.exposure`, closed forms on a
-1 cm polyline of the same Hermite curve).  If they differ by more than 2 % (plus an absolute
-``1e-4 w r²`` of the largest zone, for zero-risk paths) ``M`` is doubled and ``kappa`` halved,
-and the NLP re-solved warm.  The reported risk is always the exact one.
+1 cm polyline of the same Hermite curve).  If they differ by more than 2 % (and by more than
+``1e-3 w r²`` of the largest zone -- for zero-risk paths the estimate is the softplus tail --
+and enough to move the objective by 0.1 %, or the budget by 2 %), ``kappa`` is halved and the
+NLP re-solved warm (no rebuild); if the samples' spacing is violated, ``M`` is doubled (a
+rebuild).  A verification failure re-solves with a larger back-off (limits between nodes) or
+twice the RK4 sub-steps (dynamics).  At most three refinements; the reported risk is always the
+exact one.
 
 Seeds and multi-start
 ---------------------
@@ -160,20 +164,24 @@ _P_WR, _P_WT, _P_WE, _P_JS, _P_KAPPA, _P_REG, _P_EPSV, _P_YAW = range(8)
 _NP = 8
 
 _EXPLORE_KAPPAS = (0.1, 0.025)
-_FINAL_KAPPA = 0.01
+_FINAL_KAPPA = 0.005
 _EXPLORE_MAX_NODES = 40
 _YAW_REG = 1e-5          # weight of the mean squared yaw rate (over its limit) in the quadrotor NLP
-_LIFT_REG = 1e-2          # input-rate regulariser of the point-mass exploration of a quadrotor
+_LIFT_REG = 1e-1          # input-rate regulariser of the point-mass exploration of a quadrotor
 _EPS_SPEED = 0.01         # m/s, smoothing of |v| in per-distance risk
-_ROTATION = 0.4           # rad: largest attitude rotation per interval of the quadrotor NLP
+_ROTATION = 0.3           # rad: largest attitude rotation per interval of the quadrotor NLP
 _BACKOFF = 1e-3           # relative back-off of speed, tilt, body-rate and thrust limits
 _BACKOFF_QUAD = 5e-3      # the quadrotor's states move more between nodes
 _MARGIN = 1e-6            # m, margin of the Hermite samples on the terrain and altitude band
 _MISMATCH_REL = 0.02
-_MISMATCH_ABS = 1e-4      # times the largest w r² (zero-risk solutions)
+_MISMATCH_ABS = 1e-3      # times the largest w r² (zero-risk solutions: the softplus tail)
 _MAX_REFINEMENTS = 3
-_KEEP_RATIO = 1.05        # exploration solutions within 5 % of the best are polished
+_KEEP_RATIO = 1.02        # exploration solutions within 2 % of the best are polished
 _KEEP_MAX = 2
+_SEED_PRUNE = 2.5         # automatic seeds estimated worse than this times the best are dropped
+_SEED_KEEP = 3            # ... but the best three are always kept
+_SMOOTH_MAX_LENGTH = 2.0  # paths longer than this times |ST| get the fast flat seed
+_EXPLORE_MAX_M = 8
 
 _CASADI_KEYS = {"expand", "print_time", "jit", "compiler", "jit_options", "error_on_fail",
                 "verbose", "record_time", "bound_consistency", "calc_lam_x", "calc_lam_p",
@@ -417,6 +425,7 @@ class _Raw:
     success: bool
     iterations: int
     time: float
+    build_time: float = 0.0      # of the warm-start solver, when this solve created it
 
 
 def _density(ca, spec: _Spec, px, py, kappa):
@@ -537,7 +546,11 @@ class _NLP:
         dyn = xnext - Xb
         path = f_path.map(N)(Xb, U)
         herm = f_herm.map(N)(Xa, Xb, hh)
-        R = ca.sum2(f_risk.map(N)(Xa, Xb, hh, P))
+        # the risk accumulates in variables C_k (C_0 = 0, C_{k+1} = C_k + r_k): a dense risk
+        # row in the constraints would make every Jacobian column share a row (no colouring)
+        C = ca.MX.sym("C", N + 1)
+        rows = f_risk.map(N)(Xa, Xb, hh, P)
+        R = C[N]
         E = ca.sum2(f_power.map(N)(U)) * hh
         u_scale = np.asarray(model.input_bounds()[1], dtype=float)
         u_scale = np.where(np.abs(u_scale) > 0, np.abs(u_scale), 1.0)
@@ -548,10 +561,10 @@ class _NLP:
         g = [ca.vec(dyn), ca.vec(path), ca.vec(mid), ca.vec(herm)]
         if quad:   # rotation per interval |omega| h (resolution of the grid), nodes 1..N
             g.append(ca.vec(X[10:13, 1:N + 1] * T) / N)
-        g.append(R)
+        g.append(C[1:N + 1] - C[0:N] - rows.T)
         if spec.free_q0 and quad:
             g.append(ca.sumsqr(X[6:10, 0]))
-        wvec = ca.vertcat(ca.vec(X), ca.vec(U), T)
+        wvec = ca.vertcat(ca.vec(X), ca.vec(U), T, C)
         G = ca.vertcat(*g)
         self.n_w = wvec.shape[0]
         self.n_g = G.shape[0]
@@ -560,12 +573,14 @@ class _NLP:
         self.n_mid = self.n_mid_per * N
         self.n_herm = 2 * len(coords) * N
         self.n_rot = 3 * N if quad else 0
-        self.i_risk = self.n_dyn + self.n_path + self.n_mid + self.n_herm + self.n_rot
+        self.i_T = nx * (N + 1) + nu * N
+        self.i_C = self.i_T + 1
         self._nlp = {"x": wvec, "p": P, "f": J, "g": G}
         opts = dict(self.options)
         self.solver = ca.nlpsol("riskopt_nlp", "ipopt", self._nlp, opts)
         self._warm_solver = None
-        self.parts = ca.Function("parts", [wvec, P], [R, E, T]).expand()
+        self.parts = ca.Function("parts", [wvec, P], [ca.sum2(rows), E, T]).expand()
+        self.rows = ca.Function("rows", [wvec, P], [rows]).expand()
         self.build_time = _time.perf_counter() - t0
         logger.debug("built NLP %s (N=%d, steps=%d, M=%d): %d variables, %d constraints, %.2f s",
                      spec.kind, N, spec.steps, M, self.n_w, self.n_g, self.build_time)
@@ -600,14 +615,15 @@ class _NLP:
 
     # -- layout ----------------------------------------------------------------------------
     def pack(self, X: np.ndarray, U: np.ndarray, T: float) -> np.ndarray:
+        """The variable vector (the cumulative risk is filled in by :meth:`solve`)."""
         return np.concatenate([np.asarray(X, float).ravel(), np.asarray(U, float).ravel(),
-                               [float(T)]])
+                               [float(T)], np.zeros(self.N + 1)])
 
     def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         nx, nu, N = self.nx, self.nu, self.N
         X = w[: nx * (N + 1)].reshape(N + 1, nx)
         U = w[nx * (N + 1): nx * (N + 1) + nu * N].reshape(N, nu)
-        return X, U, float(w[-1])
+        return X, U, float(w[self.i_T])
 
     def bounds(self, bc: _Bounds) -> dict[str, np.ndarray]:
         N = self.N
@@ -643,8 +659,13 @@ class _NLP:
             uu = uu - 1e-7 * span
         UL = np.tile(ul, (N, 1))
         UU = np.tile(uu, (N, 1))
-        lbx = np.concatenate([XL.ravel(), UL.ravel(), [bc.t_lower]])
-        ubx = np.concatenate([XU.ravel(), UU.ravel(), [bc.t_upper]])
+        CL = np.full(N + 1, -np.inf)
+        CU = np.full(N + 1, np.inf)
+        CL[0] = CU[0] = 0.0
+        if bc.risk_budget is not None:
+            CU[N] = bc.risk_budget
+        lbx = np.concatenate([XL.ravel(), UL.ravel(), [bc.t_lower], CL])
+        ubx = np.concatenate([XU.ravel(), UU.ravel(), [bc.t_upper], CU])
         # constraints
         pl = self.path_lower.copy()
         pu = self.path_upper.copy()
@@ -656,7 +677,10 @@ class _NLP:
                 pu[i] = (veh.max_speed * (1 - b)) ** 2
                 pl[i] = -np.inf
             elif name == "cos_tilt":
-                pl[i] = math.cos(veh.max_tilt * (1 - b))
+                # the attitude turns up to _ROTATION rad per interval: between the checked
+                # states the tilt can exceed theirs by about (rotation / 2)² / 2
+                margin = veh.max_tilt * b + _ROTATION ** 2 / 8
+                pl[i] = math.cos(max(veh.max_tilt - margin, 0.0))
                 pu[i] = np.inf
             elif name == "thrust_squared":
                 pu[i] = (veh.thrust_accel_max * (1 - b)) ** 2
@@ -688,8 +712,8 @@ class _NLP:
             rot = np.inf if bc.rotation is None else bc.rotation
             lbg.append(np.full(self.n_rot, -rot))
             ubg.append(np.full(self.n_rot, rot))
-        lbg.append([-np.inf])
-        ubg.append([np.inf if bc.risk_budget is None else bc.risk_budget])
+        lbg.append(np.zeros(N))
+        ubg.append(np.zeros(N))
         if self.spec.free_q0 and self.quad:
             lbg.append([1.0])
             ubg.append([1.0])
@@ -700,8 +724,15 @@ class _NLP:
               lam_x: np.ndarray | None = None, lam_g: np.ndarray | None = None) -> _Raw:
         warm = lam_x is not None and lam_g is not None and len(lam_x) == self.n_w \
             and len(lam_g) == self.n_g
+        tb = _time.perf_counter()
+        fresh = warm and self._warm_solver is None
         solver = self.warm_solver() if warm else self.solver
-        w0 = np.clip(np.asarray(w0, dtype=float), bounds["lbx"], bounds["ubx"])
+        built = _time.perf_counter() - tb if fresh else 0.0
+        w0 = np.array(w0, dtype=float)
+        with _CASADI_LOCK:
+            r = np.array(self.rows(w0, p), dtype=float).ravel()
+        w0[self.i_C:] = np.concatenate([[0.0], np.cumsum(r)])
+        w0 = np.clip(w0, bounds["lbx"], bounds["ubx"])
         args = dict(x0=w0, p=p, **bounds)
         if warm:
             args["lam_x0"] = lam_x
@@ -723,7 +754,7 @@ class _NLP:
             status, success, iters = "error", False, 0
         if not np.all(np.isfinite(w)):
             w, success, status = w0, False, status + " (non-finite)"
-        return _Raw(w, lx, lg, status, success, iters, _time.perf_counter() - t0)
+        return _Raw(w, lx, lg, status, success, iters, _time.perf_counter() - t0, built)
 
     def estimate(self, w: np.ndarray, p: np.ndarray) -> tuple[float, float, float]:
         """(R smoothed, E, T) at a solution."""
@@ -1046,13 +1077,22 @@ def _seed_paths(problem: Problem, names: Sequence[str], clearance: float) -> lis
     return out
 
 
-def _smooth_seed(path: Any, model: Model, problem: Problem, corridor: float):
-    """A trajectory of ``model`` along ``path`` (smoothing.smooth, else a flat fallback)."""
+def _smooth_seed(path: Any, model: Model, problem: Problem, corridor: float, *,
+                 max_length: float = math.inf):
+    """A trajectory of ``model`` along ``path``: :func:`~riskopt.trajopt.smoothing.smooth`,
+    or the fast flat seed for paths longer than ``max_length`` (m) or when smoothing fails."""
+    from ..geometry import Path
+
     try:
         from .smoothing import smooth
     except ImportError:  # pragma: no cover - smoothing is part of riskopt
         smooth = None
-    if smooth is not None:
+    if isinstance(path, Path):
+        length = path.length
+    else:
+        pts = np.asarray(path, dtype=float)
+        length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+    if smooth is not None and length <= max_length:
         try:
             res = smooth(path, model, corridor=max(corridor, 1e-3), altitude=problem.altitude,
                          node_spacing=0.1)
@@ -1239,6 +1279,7 @@ class _Attempt:
     solve_time: float = 0.0
     refinements: int = 0
     backoff: float | None = None
+    budget_nlp: float | None = None    # the budget given to the NLP (tightened by refinement)
 
 
 class Planner:
@@ -1364,6 +1405,7 @@ class Planner:
         self.options = _solver_options(solver_options)
         self._cache: dict = {}
         self._seeds: dict = {}
+        self._paths: dict = {}
         self._circles = _circle_data(problem)
         self._polygons = _polygon_data(problem)
         self._terrain = problem.terrain.as_tuple() if problem.terrain is not None else None
@@ -1629,46 +1671,90 @@ class Planner:
         return traj.sample(np.linspace(traj.t[0], traj.t[-1], n))[:, 0:2]
 
     # -- seeds ---------------------------------------------------------------------------------
-    def _make_seeds(self, seeds: Any, stats: dict) -> list[_Seed]:
+    def _geometric_cost(self, path: Any, w: Objective) -> float:
+        """Objective estimate of a geometric path flown at 70 % of top speed (seed pruning)."""
+        from ..exposure import path_exposure
+        from ..geometry import Path
+
+        if isinstance(path, Path):
+            L = path.length
+        else:
+            pts = np.asarray(path, dtype=float)
+            L = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+        v = 0.7 * self.vehicle.max_speed
+        T = L / v
+        R = 0.0
+        if len(self.problem.zones) and w.risk > 0:
+            R = float(path_exposure(path, self.problem.zones, metric="profile").total)
+            if w.per is Per.TIME:
+                R /= v
+        from .energy import hover_power
+
+        return w.risk * R + w.time * T + w.energy * hover_power(self.vehicle) * T
+
+    def _make_seeds(self, seeds: Any, stats: dict, w: Objective | None = None,
+                    budget: bool = False) -> list[_Seed]:
         from ..geometry import Arc, Path, Straight
         from ..trajectory import Trajectory
 
         t0 = _time.perf_counter()
         out: list[_Seed] = []
+        names: list[str] = []
+        user: list[tuple] = []
+        auto = isinstance(seeds, str) and seeds == "auto"
         if isinstance(seeds, str):
-            names = list(SEED_NAMES) if seeds == "auto" else [seeds]
-            if seeds != "auto" and seeds not in SEED_NAMES:
+            if not auto and seeds not in SEED_NAMES:
                 raise UnknownNameError("seeds", seeds, ("auto",) + SEED_NAMES)
-            items: list[tuple] = []
-            for name in names:
-                if name in self._seeds:
-                    out.append(self._seeds[name])
-                else:
-                    items.extend(_seed_paths(self.problem, [name], self.clearance))
+            names = list(SEED_NAMES) if auto else [seeds]
         elif isinstance(seeds, Sequence):
-            items = []
             for i, s in enumerate(seeds):
                 if isinstance(s, str):
                     if s not in SEED_NAMES:
                         raise UnknownNameError(f"seeds[{i}]", s, SEED_NAMES)
-                    if s in self._seeds:
-                        out.append(self._seeds[s])
-                    else:
-                        items.extend(_seed_paths(self.problem, [s], self.clearance))
+                    names.append(s)
                 elif isinstance(s, (Path, Straight, Arc, np.ndarray, list, tuple, Trajectory)):
-                    items.append((f"user-{i}", s))
+                    user.append((f"user-{i}", s))
                 else:
                     raise RiskoptTypeError(f"seeds[{i}] must be a seed name, a Path, a polyline "
                                            f"or a Trajectory, got {type(s).__name__}")
         else:
             raise RiskoptTypeError(f"seeds must be 'auto', a seed name or a sequence, got "
                                    f"{type(seeds).__name__}")
+        paths = []
+        for name in names:
+            if name not in self._paths:
+                self._paths[name] = dict(_seed_paths(self.problem, [name], self.clearance)
+                                         ).get(name)
+            if self._paths[name] is not None:
+                paths.append((name, self._paths[name]))
+        if auto and w is not None and not budget and len(paths) > 1:
+            # drop seeds far worse than the best by a cheap estimate (before smoothing them):
+            # long boundary-following detours are dominated by the safest path
+            costs = [self._geometric_cost(pth, w) for _, pth in paths]
+            best = min(costs)
+            rank = np.argsort(costs)
+            keep = set(rank[:_SEED_KEEP].tolist())
+            kept = [(n, pth) for i, ((n, pth), c) in enumerate(zip(paths, costs))
+                    if c <= _SEED_PRUNE * best or i in keep]
+            if len(kept) < len(paths):
+                logger.info("seeds dropped (estimate > %g x best): %s", _SEED_PRUNE,
+                            sorted({n for n, _ in paths} - {n for n, _ in kept}))
+            paths = kept
+        items = []
+        for name, pth in paths:
+            if name in self._seeds:
+                out.append(self._seeds[name])
+            else:
+                items.append((name, pth))
+        items.extend(user)
         for name, path in items:
             try:
                 if isinstance(path, Trajectory):
                     traj, msg = path, "given"
                 else:
-                    traj, msg = _smooth_seed(path, self.model, self.problem, self.clearance)
+                    traj, msg = _smooth_seed(path, self.model, self.problem, self.clearance,
+                                             max_length=_SMOOTH_MAX_LENGTH * max(
+                                                 self.ref_length, 1e-9))
             except Exception as exc:  # a seed that cannot be smoothed is skipped
                 logger.warning("seed %r could not be smoothed: %s: %s", name,
                                type(exc).__name__, exc)
@@ -1751,6 +1837,7 @@ class Planner:
                             t_start)
 
     def _record(self, stats: dict, raw: _Raw) -> None:
+        stats["build_time"] += raw.build_time
         stats["iterations"] += raw.iterations
         stats["solve_time"] += raw.time
         stats["solves"] += 1
@@ -1768,7 +1855,7 @@ class Planner:
     def _cold(self, seeds: Any, w: Objective, budget: float | None, stats: dict,
               candidates: list, executor: Any):
         is_budget = budget is not None
-        seed_list = self._make_seeds(seeds, stats)
+        seed_list = self._make_seeds(seeds, stats, w, is_budget)
         if not seed_list:
             raise ValidationError("seeds", "gave no usable seed (every planner or smoothing "
                                   "failed; see the log)", seeds)
@@ -1787,8 +1874,10 @@ class Planner:
         Ne = self.explore_nodes
         same = explore_model.kind is self.model.kind and Ne == self.nodes
         tasks = []
-        T_est = max(seed_list[i].trajectory.duration for i in distinct)
+        T_est = float(np.median([seed_list[i].trajectory.duration for i in distinct]))
         spec = self._spec(explore_model.kind, Ne, w.per.value, T_est)
+        if self.subsamples is None and spec.subsamples > _EXPLORE_MAX_M:
+            spec = replace(spec, subsamples=_EXPLORE_MAX_M)
         for i in distinct:
             seed = seed_list[i]
             T_s = seed.trajectory.duration
@@ -1884,6 +1973,11 @@ class Planner:
                                    f"{type(warm_start).__name__}")
         seed = _Seed("warm-start", traj0)
         seed.way = way_round(self._track(traj0), self.problem)
+        if isinstance(warm_start, PlanResult) and warm_start.trajectory is traj0:
+            if warm_start.report is not None and warm_start._warm is not None and \
+                    warm_start._warm.get("planner") is self:
+                seed._report = warm_start.report          # verified with these limits
+            seed._exposure[warm_start.weights.per.value] = warm_start.risk
         sc = self._seed_candidate(seed, w, is_budget)
         candidates.append(sc)
         if raw0 is not None and raw0["spec"].per == w.per.value:
@@ -1893,15 +1987,17 @@ class Planner:
             nlp = self._nlp(spec, stats)
             w0, lam_x, lam_g = raw0["w"], raw0["lam_x"], raw0["lam_g"]
             if (raw0["budget"] is None) != (budget is None):
-                lam_g = lam_g.copy()
-                lam_g[nlp.i_risk] = 0.0
+                lam_x = lam_x.copy()
+                lam_x[nlp.i_C + nlp.N] = 0.0
         else:
             spec = self._spec(self.model.kind, self.nodes, w.per.value, traj0.duration)
             kappa, backoff = _FINAL_KAPPA, None
             nlp = self._nlp(spec, stats)
             X, U = _resample(traj0, self.model, self.nodes)
             w0, lam_x, lam_g = nlp.pack(X, U, traj0.duration), None, None
-        p = self._params(w, is_budget, max(sc.objective, 1e-9), kappa)
+        # the previous solve's objective scale keeps its multipliers consistent
+        j_ref = 1.0 / raw0["p"][_P_JS] if raw0 is not None else max(sc.objective, 1e-9)
+        p = self._params(w, is_budget, j_ref, kappa)
         bounds = nlp.bounds(self._bc(self.model, backoff=backoff, risk_budget=budget))
         raw = nlp.solve(w0, p, bounds, lam_x=lam_x, lam_g=lam_g)
         if not raw.success and lam_x is not None:
@@ -1923,13 +2019,33 @@ class Planner:
         over = max(0.0, a.risk - budget)
         return (0 if over <= 1e-9 * max(1.0, budget) else 1, a.objective if over <= 0 else over)
 
+    def _mismatch(self, a: _Attempt, w: Objective, budget: float | None) -> bool:
+        """The NLP's risk estimate differs from the exact risk by more than 2 % ... and matters.
+
+        A difference matters when it moves the objective by more than 0.1 % (weights), or when
+        the exact risk breaks the budget or differs from it by more than 2 % of it (budget).
+        Below ``1e-3 w r²`` of the largest zone (0.1 % of a central crossing) it never matters
+        (zero-risk paths, whose estimate is the smoothing's tail near the zones).
+        """
+        d = abs(a.estimate - a.risk)
+        if not math.isfinite(d):
+            return True
+        if d <= _MISMATCH_REL * a.risk + _MISMATCH_ABS * self._wr2:
+            return False
+        if budget is not None:
+            return a.risk > budget * (1 + 1e-6) or d > _MISMATCH_REL * max(budget, a.risk)
+        return w.risk * d > 1e-3 * max(a.objective, 1e-12)
+
     def _refine(self, a: _Attempt, w: Objective, budget: float | None, stats: dict) -> _Attempt:
         """Re-solve until verified, the 2 % risk check and the sample spacing hold."""
         is_budget = budget is not None
+        n_zones = max(1, len(self._circles) + len(self._polygons))
         for _ in range(_MAX_REFINEMENTS + 1):
             if a.report is None:
                 a.report = self._verify(a.trajectory)
-            mismatch = abs(a.estimate - a.risk) > _MISMATCH_REL * a.risk + _MISMATCH_ABS * self._wr2
+            if a.raw is None or not a.raw.success:
+                return a                   # nothing to refine: the fallback logic decides
+            mismatch = self._mismatch(a, w, budget)
             spacing = self._spacing(a)
             dyn_bad = any(v.limit.startswith(("dynamics.", "integration"))
                           for v in a.report.violations)
@@ -1942,11 +2058,13 @@ class Planner:
             spec = a.spec
             kappa = a.kappa
             backoff = a.backoff
-            if mismatch or spacing:
-                spec = replace(spec, subsamples=min(2 * spec.subsamples, 64))
+            m_cap = max(spec.subsamples, 40000 // (spec.nodes * n_zones))
+            if mismatch:
                 kappa = kappa / 2
+            if spacing:
+                spec = replace(spec, subsamples=min(2 * spec.subsamples, m_cap))
             if dyn_bad:
-                spec = replace(spec, steps=min(2 * spec.steps, 16))
+                spec = replace(spec, steps=min(2 * spec.steps, 8))
             if lim_bad:
                 if backoff is None:
                     backoff = _BACKOFF_QUAD if a.spec.kind == ModelKind.QUADROTOR.value \
@@ -1960,7 +2078,11 @@ class Planner:
             new = self._nlp(spec, stats)
             p = a.p.copy()
             p[_P_KAPPA] = kappa
-            bounds = new.bounds(self._bc(new.model, backoff=backoff, risk_budget=budget))
+            bud = a.budget_nlp if a.budget_nlp is not None else budget
+            if budget is not None and a.risk > budget * (1 + 1e-6):
+                # the smoothed risk underestimates here: tighten the NLP's budget by the gap
+                bud = max(bud - 1.2 * (a.risk - budget), 0.0)
+            bounds = new.bounds(self._bc(new.model, backoff=backoff, risk_budget=bud))
             raw = new.solve(a.raw.w, p, bounds, lam_x=a.raw.lam_x, lam_g=a.raw.lam_g)
             self._record(stats, raw)
             if not raw.success:
@@ -1972,14 +2094,14 @@ class Planner:
             a = _Attempt(a.seed, a.stage, spec, raw, p, kappa, traj, risk, T, E, obj,
                          way_round(self._track(traj), self.problem), new.estimate(raw.w, p)[0],
                          None, a.iterations + raw.iterations, a.solve_time + raw.time,
-                         a.refinements + 1, backoff)
+                         a.refinements + 1, backoff, bud)
         return a  # pragma: no cover - loop always returns
 
     def _spacing(self, a: _Attempt) -> bool:
         """Whether risk samples of some interval are more than half the smallest zone apart."""
         if not math.isfinite(self.r_min):
             return False
-        tr = a.trajectory
+        tr = _traj_from(a.spec, a.raw.w) if a.raw is not None else a.trajectory
         step = np.linalg.norm(np.diff(tr.positions[:, 0:2], axis=0), axis=1)
         speed_bound = 0.5 * (np.linalg.norm(tr.velocities[:-1, 0:2], axis=1)
                              + np.linalg.norm(tr.velocities[1:, 0:2], axis=1)) * np.diff(tr.t)
@@ -2030,8 +2152,7 @@ class Planner:
             risk, T, E, obj = best.risk, best.time, best.energy, best.objective
             seed, way, est = best.seed, best.way, best.estimate
             ret = best.raw.status
-            mismatch = abs(best.estimate - best.risk) > _MISMATCH_REL * best.risk + \
-                _MISMATCH_ABS * self._wr2
+            mismatch = self._mismatch(best, w, budget)
             if not best.raw.success:
                 status = PlanStatus.SUBOPTIMAL
             elif complete and not mismatch and all(
@@ -2039,8 +2160,15 @@ class Planner:
                 status = PlanStatus.OPTIMAL
             else:
                 status = PlanStatus.LOCALLY_OPTIMAL
+            if best.raw.success:       # ready for warm re-solves (sweeps): build it now
+                nlp_best = self._nlp(best.spec, stats)
+                if nlp_best._warm_solver is None:
+                    tb = _time.perf_counter()
+                    nlp_best.warm_solver()
+                    stats["build_time"] += _time.perf_counter() - tb
             warm = {"planner": self, "spec": best.spec, "w": best.raw.w, "lam_x": best.raw.lam_x,
                     "lam_g": best.raw.lam_g, "kappa": best.kappa, "backoff": best.backoff,
+                    "p": best.p,
                     "budget": budget}
         else:
             # nothing verified, no eligible seed: the least-bad attempt
@@ -2092,7 +2220,7 @@ def _traj_from(spec: _Spec, wv: np.ndarray):
     nx, nu, N = model.nx, model.nu, spec.nodes
     X = np.array(wv[: nx * (N + 1)], dtype=float).reshape(N + 1, nx)
     U = np.array(wv[nx * (N + 1): nx * (N + 1) + nu * N], dtype=float).reshape(N, nu)
-    T = float(wv[-1])
+    T = float(wv[nx * (N + 1) + nu * N])
     if model.kind is ModelKind.QUADROTOR:
         X[:, 6:10] /= np.linalg.norm(X[:, 6:10], axis=1, keepdims=True)
     return Trajectory(np.linspace(0.0, T, N + 1), X, U, model)
@@ -2140,7 +2268,6 @@ def _run_task(task: _Task, cache: dict | None = None) -> _TaskResult:
             w0, lam_x, lam_g = raw.w, raw.lam_x, raw.lam_g
     p = task.p.copy()
     p[_P_KAPPA] = task.kappas[-1]
-    build += nlp.build_time if getattr(nlp, "_warm_fresh", False) else 0.0
     return _TaskResult(tuple(raws), build, nlp.estimate(raws[-1].w, p)[0])
 
 
