@@ -101,7 +101,9 @@ SPEED_POLYGON = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0
 def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0, 0.0)):
     """The smoothing QP of ``result``'s final durations, written in cvxpy.
 
-    Decision variables: the Bézier control points of x and y per piece.  Objective:
+    Decision variables: the offsets of the Bézier control points of x and y per piece from
+    ``result.corridor.reference`` (so that the solver sees numbers of the corridor's size, not
+    of the path's coordinates).  Objective:
     ``∫|p⁽ᵏ⁾|² dt + eps ∫|p - r|² dt`` by Gauss-Legendre quadrature (exact for these degrees);
     constraints: continuity of derivatives 0..5 at the joints, derivatives 0..4 at the ends
     (position, the given velocity, zero acceleration, jerk and snap), every control point of
@@ -110,7 +112,8 @@ def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0
     control points ``42 Δ²P / T²`` in the regular octagon scaled to ``a_max``.  The objective
     is divided by ``result``'s value so that the solver sees numbers near 1.
 
-    Returns ``(problem, X, Y, scale)``: ``problem.value * scale`` is the optimum.
+    Returns ``(problem, DX, DY, scale)``, ``DX, DY`` the offset variables (m, 8):
+    ``problem.value * scale`` is the optimum.
     """
     import cvxpy as cp
     from scipy import sparse
@@ -120,8 +123,11 @@ def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0
     dur = np.asarray(result.polynomial.durations, dtype=float)
     m = len(dur)
     cor = result.corridor
-    X = cp.Variable((m, n + 1))
-    Y = cp.Variable((m, n + 1))
+    ref = np.asarray(cor.reference)
+    DX = cp.Variable((m, n + 1))
+    DY = cp.Variable((m, n + 1))
+    X = ref[:, :, 0] + DX
+    Y = ref[:, :, 1] + DY
     cons = []
     # (rows scaled by T^r / perm(7, r) so that their coefficients are of order 1)
     for r in range(6):
@@ -167,16 +173,15 @@ def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0
     blocks_0 = [np.sqrt(wq * dur[j])[:, None] * e_0 for j in range(m)]
     mk = sparse.block_diag(blocks_k, format="csr")
     m0 = sparse.block_diag(blocks_0, format="csr")
-    ref = np.asarray(cor.reference)
     eps = float(result.regularization)
     scale = max(float(result.objective), 1e-300)
-    xv, yv = cp.vec(X.T, order="F"), cp.vec(Y.T, order="F")
-    obj = cp.sum_squares(mk @ xv) + cp.sum_squares(mk @ yv)
+    dxv, dyv = cp.vec(DX.T, order="F"), cp.vec(DY.T, order="F")
+    obj = cp.sum_squares(mk @ ref[:, :, 0].ravel() + mk @ dxv) + \
+        cp.sum_squares(mk @ ref[:, :, 1].ravel() + mk @ dyv)
     if eps > 0:
-        obj = obj + eps * (cp.sum_squares(m0 @ (xv - ref[:, :, 0].ravel()))
-                           + cp.sum_squares(m0 @ (yv - ref[:, :, 1].ravel())))
+        obj = obj + eps * (cp.sum_squares(m0 @ dxv) + cp.sum_squares(m0 @ dyv))
     problem = cp.Problem(cp.Minimize(obj / scale), cons)
-    return problem, X, Y, scale
+    return problem, DX, DY, scale
 
 
 def solve_cvxpy(result, start, end, **kw) -> tuple[float, float, np.ndarray, str]:
@@ -184,16 +189,29 @@ def solve_cvxpy(result, start, end, **kw) -> tuple[float, float, np.ndarray, str
 
     Returns (its optimum, the same objective at ``result``'s control points, its control points
     (m, 8, 2), its status)."""
-    problem, X, Y, scale = cvxpy_qp(result, start, end, **kw)
+    import cvxpy as cp
+
+    problem, DX, DY, scale = cvxpy_qp(result, start, end, **kw)
+    ref = np.asarray(result.corridor.reference)
     with warnings.catch_warnings():
-        # asked for 1e-12, CLARABEL may stop near 1e-10 and say "optimal_inaccurate"
+        # asked for 1e-12, CLARABEL may stop near 1e-10 and say "optimal_inaccurate"; a run
+        # that stops at its iteration limit may leave overflowing iterates
         warnings.simplefilter("ignore", UserWarning)
-        problem.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12,
-                      max_iter=500)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        tol = dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, max_iter=500)
+        try:
+            problem.solve(solver="CLARABEL", **tol)
+            retry = problem.status not in ("optimal", "optimal_inaccurate")
+        except cp.error.SolverError:
+            retry = True
+        if retry:
+            # its equilibration can stall on the faster allocations' wide range of row
+            # scales (NumericalError, or the iteration limit); slower without, but it gets there
+            problem.solve(solver="CLARABEL", equilibrate_enable=False, **tol)
     value = float(problem.value) * scale
-    cps = np.stack([X.value, Y.value], axis=-1) if X.value is not None else None
-    X.value = np.asarray(result.control_points[:, :, 0])
-    Y.value = np.asarray(result.control_points[:, :, 1])
+    cps = ref + np.stack([DX.value, DY.value], axis=-1) if DX.value is not None else None
+    DX.value = np.asarray(result.control_points[:, :, 0]) - ref[:, :, 0]
+    DY.value = np.asarray(result.control_points[:, :, 1]) - ref[:, :, 1]
     ours = float(problem.objective.value) * scale
     return value, ours, cps, problem.status
 
@@ -223,15 +241,9 @@ def run(quick: bool = False) -> list[dict]:
 
     # one QP (the final allocation): OSQP + exact finisher, cold, vs cvxpy + CLARABEL
     def one_qp():
-        prims = sm._primitives(path)
-        corner = [sm._turn_angle(prims[k].tangent(prims[k].length), prims[k + 1].tangent(0.0))
-                  for k in range(len(prims) - 1)]
-        veh = res.trajectory.model.vehicle
-        g = veh.gravity
-        a_cap = min(g * math.tan(min(veh.max_tilt, 1.4)),
-                    math.sqrt(veh.thrust_accel_max ** 2 - g ** 2))
-        lim = sm._Limits(0.9 * res.v_max, 0.5 * a_cap)
-        segs, _ = sm._segment(prims, corner, clearance, lim, 0.0, 0.0, res.corridor.margin)
+        # the smoother's own pieces and polygons for this path (as smooth() builds them)
+        _, segs, _ = sm._pieces(path, res.trajectory.model, clearance, res.v_max, None,
+                                np.zeros(2), np.zeros(2), 30.0, 0.0)
         qp = sm._QP(segs, 4, start, end, np.zeros(2), np.zeros(2), res.v_max, None,
                     width=clearance, regularization=sm._REGULARIZATION)
         return qp.solve(np.asarray(res.durations))

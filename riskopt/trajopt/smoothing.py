@@ -171,7 +171,7 @@ _MAX_PIECES = 600
 _VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
 _ACC_SIDES = 8
 _DV_PIECE = 0.25         # a piece changes the profile's speed by at most this (of v_nom)
-_DV_BAND = 0.5
+_DV_BAND = 0.999
 _GRADE = 2.5             # no piece lasts more than this many times a neighbour
 _FLOOR = 0.1             # no piece lasts less than this (of the target duration)
 _RAMP_MAX = 0.4          # largest mean speed of an end piece in hover (3/7 of the polygon's)
@@ -180,8 +180,13 @@ _S_START = 0.5          # the nominal profile: acceleration and steady turns at 
 _COMPRESS_TARGET = 0.97  # compression aims at this limit ratio ...
 _COMPRESS_TARGET_QP = 0.99   # ... and this fill of the QP's speed / acceleration polygons
 _MAX_COMPRESS = 0.7      # smallest time factor of a piece in one compression step
+_COMPRESS_WINDOW = 2     # pieces on each side whose ratios bound a piece's compression
 _STEP_SLOPE = 0.1        # a piece is compressed at most this much (log) beyond a neighbour
-_MIN_BETA = 0.2          # a line search gives up below this step
+_BETA0 = 1.0             # first step of the first line search ...
+_BETA_GROW = 2.0         # ... of the next: this times the step that worked
+_MIN_BETA = 0.4          # a line search gives up below this step
+_ACTIVE_CHANGES = 40     # ... through at most this many held/released rows
+_ACTIVE_STEP = 0.15      # re-solve on the last active set when no duration changed more (log)
 _TRIAL_FINISH_STEPS = 150   # finisher steps for a compression trial
 _COMPRESS_GAIN = 0.01    # compression stops when a full step would gain less (relative)
 _FINISH_BELOW = 1.15     # finish the QP exactly once the ADMM curve is this close to the limits
@@ -975,6 +980,9 @@ class _QP:
                               shape=(self.n_rows, self.nv))
         lo = self._lo0 + self._lo1 * dur[self._lo_j] ** self._lo_p
         hi = self._hi0 + self._hi1 * dur[self._hi_j] ** self._hi_p
+        # the speed / acceleration polygons a hair inside (1e-12 relative), so that rounding
+        # never puts an exact solution's derivative control point on the outside
+        hi = np.where(self._tight_rel > 0, hi - 1e-12 * np.abs(hi), hi)
         ar = A @ self.rvec
         q = p_snap @ self.rvec + p_snap.T @ self.rvec - p_snap.diagonal() * self.rvec
         return P, q, A, lo - ar, hi - ar, p_data, a_data, t_ref
@@ -1040,6 +1048,123 @@ class _QP:
             sol = self.finish(sol)
         return sol
 
+    def solve_active(self, dur: np.ndarray, rounds: int = 4) -> _QPSolution | None:
+        """The exact optimum for ``dur`` when the last active set (:meth:`state`), updated by
+        at most ``rounds`` block exchanges, is its active set; else None.
+
+        One sparse KKT factorisation on the equality rows and the held rows (regularised LU,
+        iterative refinement on the exact matrix, as in :func:`_certify`); the point is the
+        optimum when it meets every other row (to 1e-9 relative) and the held rows'
+        multipliers have the right signs (to ``_DEGENERATE`` of the largest).  An exchange
+        holds the rows the point crosses and releases the wrongly signed ones, through a
+        small dense Schur complement on the same factorisation (a released row's multiplier
+        is constrained to 0).  Much cheaper than :meth:`finish` when the durations changed a
+        little; the solution is exact but not certified (no duality-gap bound)."""
+        from scipy import sparse
+        from scipy.sparse.linalg import splu
+
+        if self._active is None or len(self._active[0]) != self.n_rows:
+            return None
+        t0 = time.perf_counter()
+        P, q, A, lo, hi, p_data, _, _ = self.matrices(dur)
+        sc = 1.0 / float(np.max(np.abs(p_data)))
+        Pf = ((P + P.T - sparse.diags(P.diagonal())) * sc).tocsc()
+        q = q * sc
+        A = A.tocsr()
+        n = self.nv
+        eq = ~self._ineq
+        fin_u, fin_l = np.isfinite(hi), np.isfinite(lo)
+        scale_u = 1.0 + np.abs(np.where(fin_u, hi, 0.0))
+        scale_l = 1.0 + np.abs(np.where(fin_l, lo, 0.0))
+        up0, low0 = self._active[0] & fin_u, self._active[1] & fin_l & ~self._active[0]
+        base = np.flatnonzero(eq | up0 | low0)
+        pos = np.full(self.n_rows, -1)
+        pos[base] = np.arange(len(base))
+        aw = A[base]
+        b0 = np.where(up0[base] | eq[base], hi[base], lo[base])
+        delta = 1e-12
+        nb = n + len(base)
+        kk = sparse.bmat([[Pf + delta * sparse.identity(n), aw.T],
+                          [aw, -delta * sparse.identity(len(base))]], format="csc")
+        k0 = sparse.bmat([[Pf, aw.T], [aw, None]], format="csc")
+        try:
+            lu = splu(kk)
+        except RuntimeError:
+            return None
+        r0 = np.concatenate([-q, b0])
+        added: list[int] = []              # rows held beyond the base (at hi if up else lo)
+        released: list[int] = []           # base rows let go (their multiplier fixed at 0)
+        up, low = up0.copy(), low0.copy()
+        cols: dict[int, np.ndarray] = {}   # K⁻¹ Cᵀ per change
+
+        def c_row(i: int) -> np.ndarray:
+            v = np.zeros(nb)
+            if pos[i] >= 0:
+                v[n + pos[i]] = 1.0
+            else:
+                lo_, hi_ = A.indptr[i], A.indptr[i + 1]
+                v[A.indices[lo_:hi_]] = A.data[lo_:hi_]
+            return v
+
+        for _ in range(rounds + 1):
+            chg = added + released
+            cmat = np.array([c_row(i) for i in chg]).reshape(len(chg), nb)
+            cval = np.array([(hi[i] if up[i] else lo[i]) if pos[i] < 0 else 0.0 for i in chg])
+            for i in chg:
+                if i not in cols:
+                    cols[i] = lu.solve(cmat[chg.index(i)])
+            zc = np.array([cols[i] for i in chg]).reshape(len(chg), nb).T       # (nb, k)
+            s = cmat @ zc
+            try:
+                z, nu = _bordered_solve(lu, cmat, zc, s, r0, cval)
+                for _ in range(3):
+                    rt = r0 - (k0 @ z + (cmat.T @ nu if chg else 0.0))
+                    dz, dnu = _bordered_solve(lu, cmat, zc, s, rt, cval - cmat @ z)
+                    z, nu = z + dz, nu + dnu
+            except np.linalg.LinAlgError:
+                return None              # dependent changes: the finisher handles them
+            if not (np.all(np.isfinite(z)) and np.all(np.isfinite(nu))):
+                return None
+            x = z[:n]
+            lam = np.zeros(self.n_rows)
+            lam[base] = z[n:]
+            for i, v in zip(chg, nu, strict=True):
+                if pos[i] < 0:
+                    lam[i] = v
+            ax = A @ x
+            over = fin_u & ~up & ~eq & ((ax - hi) / scale_u > 1e-9)
+            under = fin_l & ~low & ~eq & ((lo - ax) / scale_l > 1e-9)
+            held = ~eq & (up | low)
+            tol = _DEGENERATE * max(float(np.max(np.abs(lam[held]))) if held.any() else 0.0,
+                                    1e-300)
+            wrong = (up & (lam < -tol)) | (low & (lam > tol))
+            if not (over.any() or under.any() or wrong.any()):
+                self._active = (up, low)
+                self._last = (x.copy(), lam.copy(), sc)
+                self._pending = None
+                return _QPSolution(True, "solved (exact on the active set, not certified)",
+                                   self._unflat(x + self.rvec), 0,
+                                   time.perf_counter() - t0, x, feasible=True, exact=True)
+            for i in np.flatnonzero(over | under):
+                up[i], low[i] = bool(over[i]), bool(under[i])
+                if pos[i] >= 0:
+                    released.remove(i)       # a released base row back at its bound
+                    cols.pop(i, None)
+                    if up[i] != up0[i]:
+                        return None          # held at its other bound: not this simple
+                else:
+                    added.append(i)
+            for i in np.flatnonzero(wrong):
+                up[i] = low[i] = False
+                if pos[i] >= 0:
+                    released.append(i)
+                else:
+                    added.remove(i)
+                    cols.pop(i, None)
+            if len(added) + len(released) > _ACTIVE_CHANGES:
+                return None
+        return None
+
     def finish(self, sol: _QPSolution) -> _QPSolution:
         """Run the exact finisher from the last ADMM solution (warm: the last active set)."""
         if self._pending is None:
@@ -1064,6 +1189,17 @@ class _QP:
             f"solved (active set; duality-gap bound {active[2]:.1e}, not certified)"
         return _QPSolution(True, status, self._unflat(xf + self.rvec), sol.iterations, elapsed,
                            xf, certified=certified, feasible=True, exact=True)
+
+
+def _bordered_solve(lu, cmat: np.ndarray, zc: np.ndarray, s: np.ndarray, rt: np.ndarray,
+                    rb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solve ``[[K, Cᵀ], [C, 0]] [z; nu] = [rt; rb]`` from the factorisation ``lu`` of ``K``,
+    ``zc = K⁻¹ Cᵀ`` and the Schur complement ``s = C zc`` (small, dense)."""
+    z = lu.solve(rt)
+    if not len(cmat):
+        return z, np.zeros(0)
+    nu = np.linalg.solve(s, cmat @ z - rb)
+    return z - zc @ nu, nu
 
 
 class _KKT:
@@ -1108,12 +1244,17 @@ class _WorkingSet:
         self._cache: dict[int, np.ndarray] = {}
         self._floor = 0.0
 
+    def _row(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Column indices and values of row ``i`` of ``A`` (CSR)."""
+        lo_, hi_ = self.A.indptr[i], self.A.indptr[i + 1]
+        return self.A.indices[lo_:hi_], self.A.data[lo_:hi_]
+
     def _column(self, i: int) -> np.ndarray:
         w = self._cache.get(i)
         if w is None:
             rhs = np.zeros(len(self.kkt.z0))
-            a = self.A.getrow(i)
-            rhs[a.indices] = a.data
+            idx, val = self._row(i)
+            rhs[idx] = val
             w = self._cache[i] = self.kkt.solve(rhs)
         return w
 
@@ -1127,9 +1268,9 @@ class _WorkingSet:
             grown[:k, :k] = self.L[:k, :k]
             self.L = grown
         w = self._column(i)
-        a = self.A.getrow(i)
+        idx, val = self._row(i)
         self.cols[:, k] = w
-        s_new = a.data @ self.cols[a.indices, :k + 1]
+        s_new = val @ self.cols[idx, :k + 1]
         d = float(s_new[k])
         self._floor = max(self._floor, 1e-14 * abs(d))
         reg = _DUAL_REG * abs(d)
@@ -1142,7 +1283,7 @@ class _WorkingSet:
         # a (numerically) dependent row keeps at least the regularisation as its pivot
         self.L[k, k] = math.sqrt(max(piv, reg, self._floor, 1e-300))
         self.rows.append(i)
-        self.az0.append(float(a.data @ self.kkt.z0[a.indices]))
+        self.az0.append(float(val @ self.kkt.z0[idx]))
 
     def remove(self, i: int) -> None:
         k = self.rows.index(i)
@@ -1340,8 +1481,9 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
         # anti-cycling: a row released twice already whose multiplier is wrong by little
         # (relative to the largest) is degenerate -- its multiplier is zero to rounding, and
         # the optimum without it crosses it --: it stays, with multiplier 0
-        stuck = (removed >= 2) & (wrong <= _DEGENERATE * max(float(np.max(np.abs(mu)))
-                                                             if len(mu) else 0.0, tol_d))
+        stuck = (removed >= 2) & (wrong <= max(_DEGENERATE * (float(np.max(np.abs(mu)))
+                                                              if len(mu) else 0.0),
+                                               10.0 * tol_d))
         wrong[stuck] = 0.0
         lam[stuck] = 0.0
         k = int(np.argmax(wrong))
@@ -1539,7 +1681,7 @@ class _Compression:
         self.caps, self.lower, self.headings = caps, lower, headings
         self.v_bar, self.a_bar = v_bar, a_bar
         self.direction: np.ndarray | None = None
-        self.beta = self.beta0 = 1.0
+        self.beta = self.beta0 = _BETA0
 
     def next(self, improved: bool, best: np.ndarray, cps: np.ndarray,
              per: dict[str, np.ndarray]) -> np.ndarray | None:
@@ -1548,7 +1690,7 @@ class _Compression:
         if self.direction is None or improved:
             if self.direction is not None:
                 # the next search starts at twice the step that worked
-                self.beta0 = min(1.0, 2.0 * self.beta)
+                self.beta0 = min(1.0, _BETA_GROW * self.beta)
             self.direction = self._direction(best, cps, per)
             self.beta = self.beta0
             if np.sum(best * (1.0 - np.exp(self.direction))) < _COMPRESS_GAIN * best.sum():
@@ -1573,6 +1715,11 @@ class _Compression:
         lf = np.maximum(lf, np.log(np.maximum(qv, 1e-12) / _COMPRESS_TARGET_QP))
         lf = np.maximum(lf, 0.5 * np.log(np.maximum(qa, 1e-12) / _COMPRESS_TARGET_QP))
         lf = np.clip(lf, math.log(_MAX_COMPRESS), 0.0)
+        # a piece's ratios follow its neighbours' timing too (the joints are C⁵): no piece
+        # is compressed more than any piece within _COMPRESS_WINDOW of it allows
+        win = _COMPRESS_WINDOW
+        padded = np.r_[np.zeros(win), lf, np.zeros(win)]
+        lf = np.max(np.lib.stride_tricks.sliding_window_view(padded, 2 * win + 1), axis=1)
         for _ in range(2):
             for j in range(1, len(lf)):
                 lf[j] = max(lf[j], lf[j - 1] - _STEP_SLOPE)
@@ -1701,22 +1848,29 @@ def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: floa
 
 class _Turns:
     """Limit ratios of steady level turns: for each distinct radius of the grid (corner radii
-    included), the worst ratio over the vehicle limits (:func:`_flat_ratios`), every
-    direction of flight and both senses of turning, on a grid of speeds up to ``v_top``."""
+    included; radii within 1 % together), the worst ratio over the vehicle limits other than
+    the speed (:func:`_flat_ratios`) and eight directions of flight, on a grid of speeds up to
+    ``v_top``."""
 
     def __init__(self, model: Model, radii: np.ndarray, v_top: float, altitude: float,
                  yaw: float):
         self.fin = np.isfinite(radii) & (radii > 0)
         self.n = len(radii)
-        self.speeds = v_top * np.geomspace(0.02, 1.0, 64)
+        self.speeds = v_top * np.geomspace(0.02, 1.0, 48)
         if not np.any(self.fin):
             self.worst = np.zeros((0, len(self.speeds)))
             self.inv = np.zeros(0, dtype=int)
             return
-        rad, self.inv = np.unique(radii[self.fin], return_inverse=True)
+        # radii within 1 % share a row (the smaller radius: the lower speeds)
+        key = np.floor(np.log(radii[self.fin]) / math.log(1.01))
+        keys, self.inv = np.unique(key, return_inverse=True)
+        rad = np.full(len(keys), np.inf)
+        np.minimum.at(rad, self.inv, radii[self.fin])
+        # (turning the other way mirrors the flight and gives the same ratios with yaw 0;
+        # with another yaw the headings sample both)
         az = np.linspace(0.0, 2 * math.pi, 8, endpoint=False)
-        R, V, A, S = np.meshgrid(rad, self.speeds, az, np.array([-1.0, 1.0]), indexing="ij")
-        w = (S * V / R).ravel()                                  # turn rate, rad/s
+        R, V, A = np.meshgrid(rad, self.speeds, az, indexing="ij")
+        w = (V / R).ravel()                                      # turn rate, rad/s
         ca, sa = np.cos(A).ravel(), np.sin(A).ravel()
         R = R.ravel()
         flat = np.zeros((5, len(R), 3))
@@ -1727,6 +1881,7 @@ class _Turns:
             flat[k, :, 0] = R * w ** k * (ca * ck - sa * sk)
             flat[k, :, 1] = R * w ** k * (sa * ck + ca * sk)
         ratios = _flat_ratios(model, flat, yaw)
+        ratios.pop("speed")             # the profile's cruise speed bounds it
         worst = np.max(np.stack([np.asarray(r, dtype=float) for r in ratios.values()]), axis=0)
         # the worst ratio at this speed or any slower one (so that the lookup is monotone)
         self.worst = np.maximum.accumulate(worst.reshape(len(rad), len(self.speeds), -1)
@@ -1740,34 +1895,6 @@ class _Turns:
             k = np.sum(self.worst <= target, axis=1)           # monotone: a prefix
             out[self.fin] = self.speeds[np.maximum(k - 1, 0)][self.inv]
         return out
-
-
-class _Allocation:
-    """The one-parameter family of time allocations searched by :func:`smooth`.
-
-    For an aggressiveness ``s`` in (0, 1]: the speed profile (:func:`_profile`) that cruises at
-    ``v_nom``, accelerates and brakes at ``s a_cap``, turns no faster than the steady turn whose
-    limit ratios are ``s`` (:class:`_Turns`) and no faster than ``sqrt(s a_cap R)``, timed at
-    the knots; then the floor of :func:`_segment`, the ramp bounds of :func:`_ramp_bounds`
-    and the end caps of :func:`_end_caps`."""
-
-    def __init__(self, grid: _Grid, segs: list[_Seg], turns: _Turns, lim: _Limits,
-                 a_cap: float, v_start: float, v_end: float, t_target: float,
-                 lower: np.ndarray, caps: tuple[float, float]):
-        self.grid, self.turns, self.lim, self.a_cap = grid, turns, lim, a_cap
-        self.v_start, self.v_end, self.t_target = v_start, v_end, t_target
-        self.lower, self.caps = lower, caps
-        self.knots = np.array([segs[0].s0] + [s.s1 for s in segs])
-        self.knots[-1] = grid.s[-1]
-        self.cells = len(grid.s) - 1
-
-    def __call__(self, s: float) -> np.ndarray:
-        t = _profile(self.grid, np.full(self.cells, self.lim.v_nom),
-                     np.full(self.cells, s * self.a_cap), self.v_start, self.v_end,
-                     v_node=self.turns.caps(s))
-        dur = np.diff(np.interp(self.knots, self.grid.s, t))
-        dur = np.maximum(dur, _FLOOR * min(self.t_target, float(dur.max())))
-        return _capped(np.maximum(dur, self.lower), self.caps)
 
 
 def _max_deviation(prims: list[_Prim], cps: np.ndarray) -> float:
@@ -1944,6 +2071,29 @@ def _positive_int(value: Any, name: str) -> int:
     return int(value)
 
 
+def _end_speeds(vs: np.ndarray, ve: np.ndarray) -> tuple[float, float]:
+    v0n, v1n = float(np.hypot(*vs)), float(np.hypot(*ve))
+    return (max(v0n, 1e-9) if v0n else 0.0), (max(v1n, 1e-9) if v1n else 0.0)
+
+
+def _pieces(geo: Path, model: Model, c: float, vmax: float, amax: float | None,
+            vs: np.ndarray, ve: np.ndarray, altitude: float, yaw: float
+            ) -> tuple[list[_Prim], list[_Seg], np.ndarray]:
+    """The path's primitives, the Bézier pieces with their polygons (:func:`_segment`) and
+    the nominal durations (the profile of aggressiveness ``_S_START``, :func:`_nominal`, with
+    the steady-turn speeds of :class:`_Turns`) of :func:`smooth` (m)."""
+    prims = _primitives(geo)
+    corner = [_turn_angle(prims[k].tangent(prims[k].length), prims[k + 1].tangent(0.0))
+              for k in range(len(prims) - 1)]
+    lim = _nominal(model.vehicle, vmax, amax, _S_START)[0]
+    v0n, v1n = _end_speeds(vs, ve)
+    grid = _grid(prims, corner, c)
+    turns = _Turns(model, grid.radius, lim.v_nom, altitude, yaw)
+    grid = _Grid(grid.s, grid.radius, grid.cum, turns.caps(_S_START))
+    segs, dur0, _ = _segment(prims, corner, c, lim, v0n, v1n, 1e-6 * c, grid)
+    return prims, segs, dur0
+
+
 def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = None,
            objective: SmoothObjective | str = "snap", time_weight: float | None = None,
            v_max: float | None = None, a_max: float | None = None, start_velocity: Any = None,
@@ -2058,17 +2208,9 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     psi = as_float(yaw, "yaw")
     spacing = positive(node_spacing, "node_spacing")
 
-    prims = _primitives(geo)
-    corner = [_turn_angle(prims[k].tangent(prims[k].length), prims[k + 1].tangent(0.0))
-              for k in range(len(prims) - 1)]
-    lim, a_cap = _nominal(veh, vmax, amax, _S_START)
+    prims, segs, dur0 = _pieces(geo, model, c, vmax, amax, vs, ve, alt, psi)
     margin = 1e-6 * c
-    v0n, v1n = float(np.hypot(*vs)), float(np.hypot(*ve))
-    v0n, v1n = (max(v0n, 1e-9) if v0n else 0.0), (max(v1n, 1e-9) if v1n else 0.0)
-    grid = _grid(prims, corner, c)
-    turns = _Turns(model, grid.radius, lim.v_nom, alt, psi)
-    grid = _Grid(grid.s, grid.radius, grid.cum, turns.caps(_S_START))
-    segs, dur0, _ = _segment(prims, corner, c, lim, v0n, v1n, margin, grid)
+    v0n, v1n = _end_speeds(vs, ve)
     corridor_obj = _corridor_of(segs, c, margin)
     start = prims[0].point(0.0)
     end = prims[-1].point(prims[-1].length)
@@ -2090,6 +2232,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     compress = rho is None
     comp: _Compression | None = None
     best_cps = best_per = None
+    feasible_entries: list[tuple] = []
+    prev_dur: np.ndarray | None = None
     first_feasible = math.nan
     scaled = rho is None
     infeasible_boundary = v_bar is not None and max(
@@ -2099,10 +2243,30 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     local_left = max(1, iters // 3)
     while it < iters and not infeasible_boundary:
         it += 1
-        sol = qp.solve(dur, finish=False)
-        qp_iters += sol.iterations
-        if not sol.ok:
-            sol = qp.finish(sol)        # ADMM ran out of iterations: try to finish its point
+        # without a time weight every allocation is decided on the exact optimum: first
+        # from the last active set (cheap when it still holds), else OSQP and the finisher
+        sol = None
+        if comp is not None:
+            # a compression trial: only on the best allocation's active set (a trial whose
+            # active set differs much is as good as failed, and cheap to find so)
+            qp.restore(best[6])
+            sol = qp.solve_active(dur)
+            if sol is None:
+                logger.debug("smooth: iteration %d: duration %.4g s, the active set changed",
+                             it, dur.sum())
+                dur = comp.next(False, best[1], best_cps, best_per)
+                if dur is None:
+                    break
+                continue
+        elif compress and prev_dur is not None and \
+                float(np.max(np.abs(np.log(dur / prev_dur)))) <= _ACTIVE_STEP:
+            sol = qp.solve_active(dur)
+        prev_dur = dur.copy()
+        if sol is None:
+            sol = qp.solve(dur, finish=False)
+            qp_iters += sol.iterations
+            if not sol.ok:
+                sol = qp.finish(sol)    # ADMM ran out of iterations: try to finish its point
         if not sol.ok:
             n_infeasible += 1
             logger.debug("smooth: iteration %d: QP %s", it, sol.status)
@@ -2150,6 +2314,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             (w > 1.0 and (best is None or (best[0] > 1.0 and w < best[0] - 1e-12)))
         if improved:
             best, best_cps, best_per = entry, cps, per
+        if w <= 1.0 and trusted:
+            feasible_entries.append(entry)
         logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g%s", it,
                      dur.sum(), w, "" if sol.exact else " (ADMM solution)")
         if w <= 1.0 and not compress:
@@ -2189,16 +2355,18 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                f"the QP was infeasible for {n_infeasible} allocation(s)")
         message = (f"no curve meets the corridor, bounds and boundary conditions ({why}); "
                    f"returned {relaxed_note}")
-    w, dur, cps, summary, certified, feasible, state, qp_status = best
-    if status is not SmoothStatus.INFEASIBLE and not certified:
-        # the best allocation's QP again, warm from its own solution: the exact finisher;
-        # else OSQP tightly (feasible within the tightening), else its projection onto the
-        # equality constraints
+    def certify(entry: tuple) -> tuple:
+        """The entry's QP again, warm from its own solution: the exact finisher; else OSQP
+        tightly (feasible within the tightening), else its projection onto the equality
+        constraints.  Returns (w, dur, cps, summary, certified, feasible, qp status, QP
+        iterations)."""
+        w, dur, cps, summary, certified, feasible, state, qp_status = entry
+        n_it = 0
         qp.finish_budget = 1000
         for eps_, iters_, polish_ in ((1e-3, 4000, False), (1e-6, 20000, True)):
             qp.restore(state)
             sol = qp.solve(dur, eps=eps_, max_iter=iters_, polish=polish_)
-            qp_iters += sol.iterations
+            n_it += sol.iterations
             if sol.certified or (sol.feasible and not feasible) or \
                     (sol.feasible and sol.status.startswith("solved (active set")):
                 cps, certified, feasible = sol.control_points, sol.certified, True
@@ -2210,7 +2378,24 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             if _constraint_check(corridor_obj, cps_p, dur, v_bar, amax)[0] <= 0.5 * margin:
                 cps, feasible = cps_p, True
         worst, _, summary, _ = _limit_ratios(model, cps, dur, alt, psi)
-        w = float(worst.max())
+        return float(worst.max()), dur, cps, summary, certified, feasible, qp_status, n_it
+
+    w, dur, cps, summary, certified, feasible, state, qp_status = best
+    if status is not SmoothStatus.INFEASIBLE and not certified:
+        # the best feasible allocations, shortest first, until one's certified optimum
+        # meets the limits too (the search decided on exact but uncertified optima)
+        cands = [best] + ([e for e in sorted(feasible_entries, key=lambda e: e[1].sum())
+                           if e is not best][:2] if status is SmoothStatus.OPTIMAL else [])
+        first = None
+        for cand in cands:
+            out = certify(cand)
+            qp_iters += out[-1]
+            first = first or out
+            if out[0] <= 1.0 and out[4]:
+                break
+        else:
+            out = first                 # none certified and met the limits: the best's
+        w, dur, cps, summary, certified, feasible, qp_status, _ = out
         if w > 1.0 and status is SmoothStatus.OPTIMAL:
             status = None
     corr_ex, v_ratio, a_ratio = _constraint_check(corridor_obj, cps, dur, v_bar, amax)
