@@ -7,6 +7,7 @@ an existing file stops the command with exit code 2 unless ``--force`` is given.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -42,6 +43,37 @@ class Progress:
         if done >= total:
             sys.stderr.write("\n")
         sys.stderr.flush()
+
+
+def _add_parallel_args(p: argparse.ArgumentParser) -> None:
+    """--workers / --scheduler, --force and --json, shared by the long-running commands."""
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=int, default=None, help="process pool size")
+    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="a Dask scheduler address (needs riskopt[dask])")
+    p.add_argument("--force", action="store_true", help="replace existing output files")
+    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+
+
+@contextlib.contextmanager
+def _executor(args: argparse.Namespace, *, pool: bool = True):
+    """A Dask Client for --scheduler, a process pool for --workers (if ``pool``), else None."""
+    if args.scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError as exc:
+            from .errors import MissingDependencyError
+
+            raise MissingDependencyError("dask[distributed]", "--scheduler", "dask") from exc
+        with Client(args.scheduler) as client:
+            yield client
+    elif pool and args.workers:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=args.workers) as ex:
+            yield ex
+    else:
+        yield None
 
 
 def _check_outputs(paths: list[Path], force: bool) -> None:
@@ -199,12 +231,7 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--nodes", type=int, default=None, help="shooting nodes of the NLP")
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
                    help="folder for front.csv, front.json and front.png")
-    group = p.add_mutually_exclusive_group()
-    group.add_argument("--workers", type=int, default=None, help="process pool size")
-    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="a Dask scheduler address (needs riskopt[dask])")
-    p.add_argument("--force", action="store_true", help="replace existing output files")
-    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    _add_parallel_args(p)
 
 
 @command("sweep", "Pareto front of exact risk against flight time (weighted sums and risk "
@@ -216,23 +243,10 @@ def _sweep(args: argparse.Namespace) -> int:
     prob = load_problem(args.problem)
     outputs = [args.out / n for n in ("front.csv", "front.json", "front.png")]
     _check_outputs(outputs, args.force)
-    executor = None
-    client = None
-    if args.scheduler:
-        try:
-            from dask.distributed import Client
-        except ImportError as exc:
-            from .errors import MissingDependencyError
-
-            raise MissingDependencyError("dask[distributed]", "--scheduler", "dask") from exc
-        client = executor = Client(args.scheduler)
-    try:
+    with _executor(args, pool=False) as executor:
         front = sweep(prob, n=args.n, model=args.model, nodes=args.nodes, executor=executor,
                       workers=args.workers, n_budgets=args.budgets,
                       progress=Progress(f"sweep {prob.name}"))
-    finally:
-        if client is not None:
-            client.close()
     args.out.mkdir(parents=True, exist_ok=True)
     front.to_csv(outputs[0])
     front.to_json(outputs[1])
@@ -297,12 +311,7 @@ def _study_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="a small run (minutes)")
     p.add_argument("--seeds", type=int, default=None, help="seeds per configuration (default 50)")
     p.add_argument("--out", type=Path, default=Path("riskopt-study"), metavar="DIR")
-    group = p.add_mutually_exclusive_group()
-    group.add_argument("--workers", type=int, default=None, help="process pool size")
-    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="a Dask scheduler address (needs riskopt[dask])")
-    p.add_argument("--force", action="store_true", help="replace existing output files")
-    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    _add_parallel_args(p)
 
 
 @command("study", "the paper's Section VI study: strategies compared on risk, time and "
@@ -315,23 +324,8 @@ def _study(args: argparse.Namespace) -> int:
         cfg = cfg.replace(seeds=args.seeds)
     outputs = [args.out / n for n in ("runs.csv", "summary.md", "fig11.png", "paper.md")]
     _check_outputs(outputs, args.force)
-    executor = None
-    client = None
-    if args.scheduler:
-        from dask.distributed import Client
-
-        client = executor = Client(args.scheduler)
-    elif args.workers:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(max_workers=args.workers)
-    try:
+    with _executor(args) as executor:
         res = study.run(cfg, executor=executor, progress=Progress("study"))
-    finally:
-        if client is not None:
-            client.close()
-        elif executor is not None:
-            executor.shutdown()
     files = res.write(args.out, overwrite=True)
     if args.json:
         _out(json.dumps({"files": [str(f) for f in files], "runs": len(res.rows)}, indent=2))
