@@ -271,3 +271,37 @@ def test_bad_options_name_the_field():
         planner.solve(seeds=["zigzag"])
     with pytest.raises(ValueError, match="nodes"):
         Planner(p, nodes=1)
+
+
+# ---------------------------------------------------------------- boundary conditions
+
+
+def test_free_exit_and_free_entry():
+    from riskopt.problem import FreeSide
+
+    terrain = Rectangle(0, 40, 0, 10)
+    zones = [CircleZone([20, 5], 3.0)]
+    exit_ = Problem("exit", zones, start=[0, 5], goal=FreeSide("x_max"), terrain=terrain,
+                    altitude=5.0)
+    planner = Planner(exit_, model="point-mass", nodes=30)
+    res = planner.solve({"risk": 10.0})
+    check_feasible(res, planner)
+    end = res.trajectory.x[-1]
+    assert end[0] == pytest.approx(terrain.x_max, abs=1e-6)      # on the exit side
+    assert np.linalg.norm(end[3:6]) > 1.0                         # flies through it
+    both = Problem("through", zones, start=FreeSide("x_min"), goal=FreeSide("x_max"),
+                   terrain=terrain, altitude=5.0)
+    planner2 = Planner(both, model="point-mass", nodes=30)
+    res2 = planner2.solve({"risk": 10.0})
+    check_feasible(res2, planner2)
+    assert res2.trajectory.x[0, 0] == pytest.approx(terrain.x_min, abs=1e-6)
+    assert res2.risk <= 1e-3 * 9.0
+
+
+def test_given_start_velocity():
+    p = Problem("moving", [], start=[0, 0], goal=[30, 0], altitude=5.0)
+    planner = Planner(p, model="point-mass", nodes=20, start_velocity=[0.0, 5.0])
+    res = planner.solve({"risk": 0.0, "time": 1.0}, seeds="straight")
+    assert res.trajectory.x[0, 3:6] == pytest.approx([0.0, 5.0, 0.0], abs=1e-9)
+    assert res.status is not PlanStatus.FALLBACK                 # seeds start at rest
+    check_feasible(res, planner)

@@ -76,11 +76,15 @@ Seeds and multi-start
 ``seeds="auto"``: the straight line; the best rectilinear line (Theorem 4's ``best_ray`` for a
 free exit, Corollary 3's ``best_crossing`` for free entry and exit); Algorithm 2
 (``bug_path``) both ways round in both modes (paper arcs, boundary following); and the safest
-path.  Each is smoothed into a trajectory of the vehicle (:func:`~riskopt.trajopt.smoothing.
-smooth`, corridor = the seeds' clearance from the zones), which is feasible by itself: its exact
-objective is evaluated, and seeds that go round the zones the same way are merged (the way
-round is the winding number about every zone centre of the seed closed by the reference line,
-:func:`way_round`).  The distinct seeds are solved (in parallel with an ``executor``); for a
+path.  Seeds whose cheap estimate (length at 70 % of top speed, exact exposure of the path)
+is more than 2.5 times the best are dropped before smoothing (the best three, the straight
+line and the rectilinear line are always kept: long boundary-following detours are dominated by
+the safest path, while the NLP often slides a straight seed into the gaps between zones).  Each is smoothed into a
+trajectory of the vehicle (:func:`~riskopt.trajopt.smoothing.smooth`, corridor = the seeds'
+clearance from the zones; paths longer than twice ``|ST|``, or a failing smoother, get a fast
+rest-to-rest flat seed instead), which is feasible by itself: its exact objective is evaluated,
+and seeds that go round the zones the same way are merged (the way round is the winding number
+about every zone centre of the seed closed by the reference line, :func:`way_round`).  The distinct seeds are solved (in parallel with an ``executor``); for a
 quadrotor the exploration runs on the point mass of the same vehicle with at most 40 nodes
 (cheap, and the homotopy class is what matters), and the best exploration solutions are lifted
 to the quadrotor by differential flatness and polished at the full ``N``.
@@ -1280,6 +1284,7 @@ class _Attempt:
     refinements: int = 0
     backoff: float | None = None
     budget_nlp: float | None = None    # the budget given to the NLP (tightened by refinement)
+    rotation: float | None = None      # rotation per interval allowed (tightened by refinement)
 
 
 class Planner:
@@ -1519,7 +1524,7 @@ class Planner:
         return nlp
 
     def _bc(self, model: Model, *, backoff: float | None = None,
-            risk_budget: float | None = None) -> _Bounds:
+            risk_budget: float | None = None, rotation: float | None = None) -> _Bounds:
         p = self.problem
         nx = model.nx
         quad = model.kind is ModelKind.QUADROTOR
@@ -1567,7 +1572,7 @@ class Planner:
                 xNl[10:13] = xNu[10:13] = 0.0
         t_hi = self.max_time
         return _Bounds(x0l, x0u, xNl, xNu, (lo, hi), max(self.t_lower * 0.999, 1e-3), t_hi,
-                       backoff, risk_budget)
+                       backoff, risk_budget, None, _ROTATION if rotation is None else rotation)
 
     def _params(self, w: Objective, budget: bool, j_ref: float, kappa: float,
                 reg: float = 0.0) -> np.ndarray:
@@ -1735,7 +1740,7 @@ class Planner:
             rank = np.argsort(costs)
             keep = set(rank[:_SEED_KEEP].tolist())
             kept = [(n, pth) for i, ((n, pth), c) in enumerate(zip(paths, costs))
-                    if c <= _SEED_PRUNE * best or i in keep]
+                    if c <= _SEED_PRUNE * best or i in keep or n in ("straight", "rectilinear")]
             if len(kept) < len(paths):
                 logger.info("seeds dropped (estimate > %g x best): %s", _SEED_PRUNE,
                             sorted({n for n, _ in paths} - {n for n, _ in kept}))
@@ -1984,6 +1989,7 @@ class Planner:
             spec = raw0["spec"]
             kappa = raw0["kappa"]
             backoff = raw0["backoff"]
+            rotation = raw0.get("rotation")
             nlp = self._nlp(spec, stats)
             w0, lam_x, lam_g = raw0["w"], raw0["lam_x"], raw0["lam_g"]
             if (raw0["budget"] is None) != (budget is None):
@@ -1991,14 +1997,15 @@ class Planner:
                 lam_x[nlp.i_C + nlp.N] = 0.0
         else:
             spec = self._spec(self.model.kind, self.nodes, w.per.value, traj0.duration)
-            kappa, backoff = _FINAL_KAPPA, None
+            kappa, backoff, rotation = _FINAL_KAPPA, None, None
             nlp = self._nlp(spec, stats)
             X, U = _resample(traj0, self.model, self.nodes)
             w0, lam_x, lam_g = nlp.pack(X, U, traj0.duration), None, None
         # the previous solve's objective scale keeps its multipliers consistent
         j_ref = 1.0 / raw0["p"][_P_JS] if raw0 is not None else max(sc.objective, 1e-9)
         p = self._params(w, is_budget, j_ref, kappa)
-        bounds = nlp.bounds(self._bc(self.model, backoff=backoff, risk_budget=budget))
+        bounds = nlp.bounds(self._bc(self.model, backoff=backoff, risk_budget=budget,
+                                     rotation=rotation))
         raw = nlp.solve(w0, p, bounds, lam_x=lam_x, lam_g=lam_g)
         if not raw.success and lam_x is not None:
             self._record(stats, raw)
@@ -2008,7 +2015,7 @@ class Planner:
         risk, T, E, obj = self._evaluate(traj, w, is_budget)
         a = _Attempt("warm-start", "final", spec, raw, p, kappa, traj, risk, T, E, obj,
                      way_round(self._track(traj), self.problem), nlp.estimate(raw.w, p)[0],
-                     None, raw.iterations, raw.time, backoff=backoff)
+                     None, raw.iterations, raw.time, backoff=backoff, rotation=rotation)
         a = self._refine(a, w, budget, stats)
         candidates.append(self._candidate(a, "final"))
         return [a], [seed], bool(a.raw.success)
@@ -2063,8 +2070,14 @@ class Planner:
                 kappa = kappa / 2
             if spacing:
                 spec = replace(spec, subsamples=min(2 * spec.subsamples, m_cap))
+            rotation = a.rotation if a.rotation is not None else _ROTATION
             if dyn_bad:
-                spec = replace(spec, steps=min(2 * spec.steps, 8))
+                # RK4 error: first turn the attitude less per interval (no rebuild), then use
+                # more sub-steps
+                if rotation > _ROTATION / 3:
+                    rotation = rotation / 2
+                else:
+                    spec = replace(spec, steps=min(2 * spec.steps, 8))
             if lim_bad:
                 if backoff is None:
                     backoff = _BACKOFF_QUAD if a.spec.kind == ModelKind.QUADROTOR.value \
@@ -2082,7 +2095,8 @@ class Planner:
             if budget is not None and a.risk > budget * (1 + 1e-6):
                 # the smoothed risk underestimates here: tighten the NLP's budget by the gap
                 bud = max(bud - 1.2 * (a.risk - budget), 0.0)
-            bounds = new.bounds(self._bc(new.model, backoff=backoff, risk_budget=bud))
+            bounds = new.bounds(self._bc(new.model, backoff=backoff, risk_budget=bud,
+                                         rotation=rotation))
             raw = new.solve(a.raw.w, p, bounds, lam_x=a.raw.lam_x, lam_g=a.raw.lam_g)
             self._record(stats, raw)
             if not raw.success:
@@ -2094,7 +2108,7 @@ class Planner:
             a = _Attempt(a.seed, a.stage, spec, raw, p, kappa, traj, risk, T, E, obj,
                          way_round(self._track(traj), self.problem), new.estimate(raw.w, p)[0],
                          None, a.iterations + raw.iterations, a.solve_time + raw.time,
-                         a.refinements + 1, backoff, bud)
+                         a.refinements + 1, backoff, bud, rotation)
         return a  # pragma: no cover - loop always returns
 
     def _spacing(self, a: _Attempt) -> bool:
@@ -2168,6 +2182,7 @@ class Planner:
                     stats["build_time"] += _time.perf_counter() - tb
             warm = {"planner": self, "spec": best.spec, "w": best.raw.w, "lam_x": best.raw.lam_x,
                     "lam_g": best.raw.lam_g, "kappa": best.kappa, "backoff": best.backoff,
+                    "rotation": best.rotation,
                     "p": best.p,
                     "budget": budget}
         else:
