@@ -185,8 +185,13 @@ _STEP_SLOPE = 0.1        # a piece is compressed at most this much (log) beyond 
 _BETA0 = 1.0             # first step of the first line search ...
 _BETA_GROW = 2.0         # ... of the next: this times the step that worked
 _MIN_BETA = 0.4          # a line search gives up below this step
+_GUESS_SLACK = 0.02      # the finisher starts from the last active set's rows this near
+_BORDERED_MIN = 20       # a warm start of this many rows is factored as a whole
+_ACTIVE_BLOCK = 6        # rows held / released per exchange, at most
 _ACTIVE_CHANGES = 40     # ... through at most this many held/released rows
 _ACTIVE_STEP = 0.15      # re-solve on the last active set when no duration changed more (log)
+_STRETCH_EXTRA = 1.05     # an offending piece is stretched this much beyond its estimate
+_COMPRESS_FINISHES = 2   # compression trials that may fall back to the full solve
 _TRIAL_FINISH_STEPS = 150   # finisher steps for a compression trial
 _COMPRESS_GAIN = 0.01    # compression stops when a full step would gain less (relative)
 _FINISH_BELOW = 1.15     # finish the QP exactly once the ADMM curve is this close to the limits
@@ -598,10 +603,15 @@ def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Lim
     # and from and to hover (where the end pieces have only three free velocity points)
     vc = 0.5 * (vg[1:] + vg[:-1]) / max(lim.v_nom, 1e-12)
     band = np.clip((vc - _DV_BAND) / (1.0 - _DV_BAND), 0.0, 1.0)
-    fast = np.flatnonzero(vc >= _DV_BAND)
-    if len(fast):
-        band[:fast[0]] = 1.0 if v_start == 0.0 else band[:fast[0]]
-        band[fast[-1] + 1:] = 1.0 if v_end == 0.0 else band[fast[-1] + 1:]
+    dv = np.diff(vg)
+    # the ramps: from hover up to the first cell where the profile stops accelerating, and
+    # from the last where it starts braking down to hover
+    rise = np.flatnonzero(dv <= 1e-12 * max(lim.v_nom, 1e-12))
+    fall = np.flatnonzero(dv >= -1e-12 * max(lim.v_nom, 1e-12))
+    if v_start == 0.0:
+        band[:rise[0] if len(rise) else len(band)] = 1.0
+    if v_end == 0.0:
+        band[fall[-1] + 1 if len(fall) else 0:] = 1.0
     measure = tg / t_target + np.r_[0.0, np.cumsum(band * np.abs(np.diff(vg)))] / (
         _DV_PIECE * max(lim.v_nom, 1e-12))
 
@@ -807,6 +817,7 @@ class _QP:
         self._last: tuple | None = None
         self._pending: tuple | None = None
         self._active: tuple | None = None
+        self._sdiag: dict[int, float] = {}   # Schur diagonals S_ii of the finisher's rows
         self.finish_budget = 400
         self.last_gap = math.nan
         self._ineq = (self._lo0 != self._hi0) | (self._lo1 != self._hi1)
@@ -838,7 +849,7 @@ class _QP:
         self._p_gram = np.concatenate(pr_gram)[perm]
 
     def state(self) -> tuple:
-        """The warm-start state (last OSQP solution and active set)."""
+        """The warm-start state (last solution and active set)."""
         return (self._last, self._active)
 
     def restore(self, state: tuple | None) -> None:
@@ -1048,9 +1059,10 @@ class _QP:
             sol = self.finish(sol)
         return sol
 
-    def solve_active(self, dur: np.ndarray, rounds: int = 4) -> _QPSolution | None:
-        """The exact optimum for ``dur`` when the last active set (:meth:`state`), updated by
-        at most ``rounds`` block exchanges, is its active set; else None.
+    def solve_active(self, dur: np.ndarray, *, start: tuple | None = None, rounds: int = 12,
+                     rebases: int = 0) -> _QPSolution | None:
+        """The exact optimum for ``dur`` found by block exchanges of held rows from the last
+        active set (:meth:`state`) or ``start``, or None.
 
         One sparse KKT factorisation on the equality rows and the held rows (regularised LU,
         iterative refinement on the exact matrix, as in :func:`_certify`); the point is the
@@ -1058,12 +1070,15 @@ class _QP:
         multipliers have the right signs (to ``_DEGENERATE`` of the largest).  An exchange
         holds the rows the point crosses and releases the wrongly signed ones, through a
         small dense Schur complement on the same factorisation (a released row's multiplier
-        is constrained to 0).  Much cheaper than :meth:`finish` when the durations changed a
-        little; the solution is exact but not certified (no duality-gap bound)."""
+        is constrained to 0); after ``_ACTIVE_CHANGES`` changes the held rows are factored
+        anew (at most ``rebases`` times), and after ``rounds`` exchanges on one factorisation
+        it gives up.  Much cheaper than :meth:`finish` when the durations changed a little;
+        the solution is exact but not certified (no duality-gap bound)."""
         from scipy import sparse
         from scipy.sparse.linalg import splu
 
-        if self._active is None or len(self._active[0]) != self.n_rows:
+        active = self._active if start is None else start
+        if active is None or len(active[0]) != self.n_rows:
             return None
         t0 = time.perf_counter()
         P, q, A, lo, hi, p_data, _, _ = self.matrices(dur)
@@ -1076,94 +1091,183 @@ class _QP:
         fin_u, fin_l = np.isfinite(hi), np.isfinite(lo)
         scale_u = 1.0 + np.abs(np.where(fin_u, hi, 0.0))
         scale_l = 1.0 + np.abs(np.where(fin_l, lo, 0.0))
-        up0, low0 = self._active[0] & fin_u, self._active[1] & fin_l & ~self._active[0]
-        base = np.flatnonzero(eq | up0 | low0)
-        pos = np.full(self.n_rows, -1)
-        pos[base] = np.arange(len(base))
-        aw = A[base]
-        b0 = np.where(up0[base] | eq[base], hi[base], lo[base])
+        up = active[0] & fin_u & ~eq
+        low = active[1] & fin_l & ~eq & ~up
         delta = 1e-12
-        nb = n + len(base)
+        for _ in range(rebases + 1):
+            up0, low0 = up.copy(), low.copy()
+            base = np.flatnonzero(eq | up0 | low0)
+            pos = np.full(self.n_rows, -1)
+            pos[base] = np.arange(len(base))
+            aw = A[base]
+            nb = n + len(base)
+            kk = sparse.bmat([[Pf + delta * sparse.identity(n), aw.T],
+                              [aw, -delta * sparse.identity(len(base))]], format="csc")
+            k0 = sparse.bmat([[Pf, aw.T], [aw, None]], format="csc")
+            try:
+                lu = splu(kk)
+            except RuntimeError:
+                return None
+            r0 = np.concatenate([-q, np.where(up0[base] | eq[base], hi[base], lo[base])])
+            added: list[int] = []          # rows held beyond the base
+            released: list[int] = []       # base rows let go (their multiplier fixed at 0)
+            cols: dict[int, np.ndarray] = {}   # K⁻¹ Cᵀ per change
+            for _ in range(rounds + 1):
+                chg = added + released
+                cmat = np.zeros((len(chg), nb))
+                for k, i in enumerate(chg):
+                    if pos[i] >= 0:
+                        cmat[k, n + pos[i]] = 1.0
+                    else:
+                        cmat[k, A.indices[A.indptr[i]:A.indptr[i + 1]]] = \
+                            A.data[A.indptr[i]:A.indptr[i + 1]]
+                    if i not in cols:
+                        cols[i] = lu.solve(cmat[k])
+                cval = np.array([(hi[i] if up[i] else lo[i]) if pos[i] < 0 else 0.0
+                                 for i in chg])
+                zc = np.array([cols[i] for i in chg]).reshape(len(chg), nb).T   # (nb, k)
+                cmat = sparse.csr_matrix(cmat)
+                s = np.asarray(cmat @ zc)
+                try:
+                    z, nu = _bordered_solve(lu, cmat, zc, s, r0, cval)
+                    for _ in range(2):
+                        rt = r0 - (k0 @ z + (cmat.T @ nu if chg else 0.0))
+                        dz, dnu = _bordered_solve(lu, cmat, zc, s, rt, cval - cmat @ z)
+                        z, nu = z + dz, nu + dnu
+                except np.linalg.LinAlgError:
+                    logger.debug("solve_active: singular")
+                    return None            # dependent changes: the finisher handles them
+                if not (np.all(np.isfinite(z)) and np.all(np.isfinite(nu))):
+                    return None
+                x = z[:n]
+                lam = np.zeros(self.n_rows)
+                lam[base] = z[n:]
+                for i, v in zip(chg, nu, strict=True):
+                    if pos[i] < 0:
+                        lam[i] = v
+                ax = A @ x
+                v_up = np.where(fin_u & ~up & ~eq, (ax - hi) / scale_u, 0.0)
+                v_lo = np.where(fin_l & ~low & ~eq, (lo - ax) / scale_l, 0.0)
+                held = up | low
+                tol = _DEGENERATE * max(float(np.max(np.abs(lam[held]))) if held.any()
+                                        else 0.0, 1e-300)
+                v_w = np.where(up, -lam, 0.0) + np.where(low, lam, 0.0)
+                # the worst few of each kind per exchange: the crossed rows of one contact
+                # come in clusters, and holding them all at once overshoots
+                over, under, wrong = (_worst(v, 1e-9 if k < 2 else tol, _ACTIVE_BLOCK)
+                                      for k, v in enumerate((v_up, v_lo, v_w)))
+                if not (over.any() or under.any() or wrong.any()):
+                    self._active = (up, low)
+                    self._last = (x.copy(), lam.copy(), sc)
+                    self._pending = None
+                    return _QPSolution(True, "solved (exact on the active set, not certified)",
+                                       self._unflat(x + self.rvec), 0,
+                                       time.perf_counter() - t0, x, feasible=True,
+                                       exact=True)
+                for i in np.flatnonzero(over | under):
+                    up[i], low[i] = bool(over[i]), bool(under[i])
+                    if pos[i] >= 0:
+                        if up[i] != up0[i]:
+                            logger.debug("solve_active: other bound")
+                            return None    # held at its other bound: not this simple
+                        released.remove(i)  # a released base row back at its bound
+                        cols.pop(i, None)
+                    else:
+                        added.append(i)
+                for i in np.flatnonzero(wrong):
+                    up[i] = low[i] = False
+                    if pos[i] >= 0:
+                        released.append(i)
+                    else:
+                        added.remove(i)
+                        cols.pop(i, None)
+                if len(added) + len(released) > _ACTIVE_CHANGES:
+                    break                  # factor the held rows anew
+            else:
+                logger.debug("solve_active: rounds (%d added, %d released)", len(added),
+                             len(released))
+                return None                # exchanges cycle, or too slowly
+        logger.debug("solve_active: too many changes")
+        return None
+
+    def certify_active(self, dur: np.ndarray) -> _QPSolution | None:
+        """Certify the last exact solution (:meth:`solve_active`) for ``dur`` as the finisher
+        does (:func:`_certify`), without its steps: the working-set problem with the dual
+        regularisation ``_DUAL_REG S_ii`` on the held rows (``S_ii`` as the finisher last
+        computed them; a row it never held gets the median) solved by one sparse KKT
+        factorisation; None when its multipliers are wrongly signed or it is not feasible."""
+        from scipy import sparse
+        from scipy.sparse.linalg import splu
+
+        if self._active is None or len(self._active[0]) != self.n_rows or not self._sdiag:
+            return None
+        t0 = time.perf_counter()
+        P, q, A, lo, hi, p_data, _, _ = self.matrices(dur)
+        sc = 1.0 / float(np.max(np.abs(p_data)))
+        Pf = ((P + P.T - sparse.diags(P.diagonal())) * sc).tocsc()
+        q = q * sc
+        A = A.tocsr()
+        n = self.nv
+        eq = ~self._ineq
+        up, low = self._active
+        rows = np.flatnonzero(eq | up | low)
+        held = ~eq[rows]
+        fallback = float(np.median(list(self._sdiag.values())))
+        dreg = np.array([_DUAL_REG * abs(self._sdiag.get(int(i), fallback)) if h else 0.0
+                         for i, h in zip(rows, held, strict=True)])
+        aw = A[rows]
+        b = np.where(up[rows] | eq[rows], hi[rows], lo[rows])
+        delta = 1e-10
         kk = sparse.bmat([[Pf + delta * sparse.identity(n), aw.T],
-                          [aw, -delta * sparse.identity(len(base))]], format="csc")
-        k0 = sparse.bmat([[Pf, aw.T], [aw, None]], format="csc")
+                          [aw, -sparse.diags(np.maximum(dreg, delta))]], format="csc")
+        k0 = sparse.bmat([[Pf, aw.T], [aw, -sparse.diags(dreg)]], format="csc")
+        rhs = np.concatenate([-q, b])
         try:
             lu = splu(kk)
         except RuntimeError:
             return None
-        r0 = np.concatenate([-q, b0])
-        added: list[int] = []              # rows held beyond the base (at hi if up else lo)
-        released: list[int] = []           # base rows let go (their multiplier fixed at 0)
-        up, low = up0.copy(), low0.copy()
-        cols: dict[int, np.ndarray] = {}   # K⁻¹ Cᵀ per change
+        z = lu.solve(rhs)
+        for _ in range(2):
+            z = z + lu.solve(rhs - k0 @ z)
+        if not np.all(np.isfinite(z)):
+            return None
+        lam = np.zeros(self.n_rows)
+        lam[rows] = z[n:]
+        mu = lam[rows[held]]
+        tol_d = 1e-9 * max(1.0, float(np.max(np.abs(mu))) if len(mu) else 1.0)
+        wrong = np.where(up, -lam, 0.0) + np.where(low, lam, 0.0)
+        # wrongly signed by little (relative): degenerate, multiplier 0 (as the finisher)
+        if np.any(wrong > max(_DEGENERATE * (float(np.max(np.abs(mu))) if len(mu) else 0.0),
+                              10.0 * tol_d)):
+            return None
+        lam[wrong > tol_d] = 0.0
+        fin_u, fin_l = np.isfinite(hi), np.isfinite(lo)
+        out = _certify(Pf, q, A, lo, hi, eq, up, low, z[:n], lam,
+                       1.0 + np.abs(np.where(fin_u, hi, 0.0)),
+                       1.0 + np.abs(np.where(fin_l, lo, 0.0)))
+        if out is None or out[0] != "ok":
+            return None
+        x, gap = out[1], out[2]
+        certified = bool(gap <= _CERTIFY_GAP)
+        self._last = (x.copy(), lam.copy(), sc)
+        self.last_gap = gap
+        status = "solved (KKT certified)" if certified else \
+            f"solved (active set; duality-gap bound {gap:.1e}, not certified)"
+        logger.debug("QP: certified on the active set (%d rows), gap %.1e", int(held.sum()), gap)
+        return _QPSolution(True, status, self._unflat(x + self.rvec), 0,
+                           time.perf_counter() - t0, x, certified=certified, feasible=True,
+                           exact=True)
 
-        def c_row(i: int) -> np.ndarray:
-            v = np.zeros(nb)
-            if pos[i] >= 0:
-                v[n + pos[i]] = 1.0
-            else:
-                lo_, hi_ = A.indptr[i], A.indptr[i + 1]
-                v[A.indices[lo_:hi_]] = A.data[lo_:hi_]
-            return v
-
-        for _ in range(rounds + 1):
-            chg = added + released
-            cmat = np.array([c_row(i) for i in chg]).reshape(len(chg), nb)
-            cval = np.array([(hi[i] if up[i] else lo[i]) if pos[i] < 0 else 0.0 for i in chg])
-            for i in chg:
-                if i not in cols:
-                    cols[i] = lu.solve(cmat[chg.index(i)])
-            zc = np.array([cols[i] for i in chg]).reshape(len(chg), nb).T       # (nb, k)
-            s = cmat @ zc
-            try:
-                z, nu = _bordered_solve(lu, cmat, zc, s, r0, cval)
-                for _ in range(3):
-                    rt = r0 - (k0 @ z + (cmat.T @ nu if chg else 0.0))
-                    dz, dnu = _bordered_solve(lu, cmat, zc, s, rt, cval - cmat @ z)
-                    z, nu = z + dz, nu + dnu
-            except np.linalg.LinAlgError:
-                return None              # dependent changes: the finisher handles them
-            if not (np.all(np.isfinite(z)) and np.all(np.isfinite(nu))):
-                return None
-            x = z[:n]
-            lam = np.zeros(self.n_rows)
-            lam[base] = z[n:]
-            for i, v in zip(chg, nu, strict=True):
-                if pos[i] < 0:
-                    lam[i] = v
-            ax = A @ x
-            over = fin_u & ~up & ~eq & ((ax - hi) / scale_u > 1e-9)
-            under = fin_l & ~low & ~eq & ((lo - ax) / scale_l > 1e-9)
-            held = ~eq & (up | low)
-            tol = _DEGENERATE * max(float(np.max(np.abs(lam[held]))) if held.any() else 0.0,
-                                    1e-300)
-            wrong = (up & (lam < -tol)) | (low & (lam > tol))
-            if not (over.any() or under.any() or wrong.any()):
-                self._active = (up, low)
-                self._last = (x.copy(), lam.copy(), sc)
-                self._pending = None
-                return _QPSolution(True, "solved (exact on the active set, not certified)",
-                                   self._unflat(x + self.rvec), 0,
-                                   time.perf_counter() - t0, x, feasible=True, exact=True)
-            for i in np.flatnonzero(over | under):
-                up[i], low[i] = bool(over[i]), bool(under[i])
-                if pos[i] >= 0:
-                    released.remove(i)       # a released base row back at its bound
-                    cols.pop(i, None)
-                    if up[i] != up0[i]:
-                        return None          # held at its other bound: not this simple
-                else:
-                    added.append(i)
-            for i in np.flatnonzero(wrong):
-                up[i] = low[i] = False
-                if pos[i] >= 0:
-                    released.append(i)
-                else:
-                    added.remove(i)
-                    cols.pop(i, None)
-            if len(added) + len(released) > _ACTIVE_CHANGES:
-                return None
-        return None
+    def finish_exact(self, dur: np.ndarray) -> _QPSolution:
+        """The finisher (warm: the last active set) started from the last solution, which
+        must be an exact, feasible one for these durations (:meth:`solve_active`): no ADMM
+        solve first."""
+        P, q, A, lo, hi, p_data, _, _ = self.matrices(dur)
+        sc = 1.0 / float(np.max(np.abs(p_data)))
+        x, y, _ = self._last
+        self._pending = (P * sc, q * sc, A, lo, hi, x, y)
+        return self.finish(_QPSolution(True, "exact start", self._unflat(x + self.rvec), 0,
+                                       0.0, x, feasible=True, exact=True))
 
     def finish(self, sol: _QPSolution) -> _QPSolution:
         """Run the exact finisher from the last ADMM solution (warm: the last active set)."""
@@ -1171,9 +1275,19 @@ class _QP:
             return sol
         P, q, A, lo, hi, x, y = self._pending
         t0 = time.perf_counter()
-        xf, yf, certified, steps, active = _finish(P, q, A, lo, hi, x, y,
-                                                   guess=self._active,
-                                                   max_steps=self.finish_budget)
+        guess = self._active
+        if guess is not None and len(guess[0]) == len(lo):
+            # of the last active set, only the rows near their bound at the new point: a
+            # stale row can lead the active-set steps far astray
+            ax = A @ x
+            su = 1.0 + np.abs(np.where(np.isfinite(hi), hi, 0.0))
+            sl = 1.0 + np.abs(np.where(np.isfinite(lo), lo, 0.0))
+            with np.errstate(invalid="ignore"):
+                guess = (guess[0] & ((hi - ax) / su <= _GUESS_SLACK),
+                         guess[1] & ((ax - lo) / sl <= _GUESS_SLACK))
+        xf, yf, certified, steps, active = _finish(P, q, A, lo, hi, x, y, guess=guess,
+                                                   max_steps=self.finish_budget,
+                                                   sdiag=self._sdiag)
         logger.debug("QP: OSQP %s after %d iterations; finisher %d step(s), %s", sol.status,
                      sol.iterations, steps, "certified" if certified else "NOT certified")
         self.finish_steps += steps
@@ -1191,15 +1305,49 @@ class _QP:
                            xf, certified=certified, feasible=True, exact=True)
 
 
-def _bordered_solve(lu, cmat: np.ndarray, zc: np.ndarray, s: np.ndarray, rt: np.ndarray,
+def _worst(v: np.ndarray, tol: float, k: int) -> np.ndarray:
+    """Mask of the (at most ``k``) largest entries of ``v`` above ``tol``."""
+    idx = np.flatnonzero(v > tol)
+    if len(idx) > k:
+        idx = idx[np.argsort(v[idx])[-k:]]
+    out = np.zeros(len(v), dtype=bool)
+    out[idx] = True
+    return out
+
+
+def _bordered_solve(lu, cmat, zc: np.ndarray, s: np.ndarray, rt: np.ndarray,
                     rb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Solve ``[[K, Cᵀ], [C, 0]] [z; nu] = [rt; rb]`` from the factorisation ``lu`` of ``K``,
-    ``zc = K⁻¹ Cᵀ`` and the Schur complement ``s = C zc`` (small, dense)."""
+    ``zc = K⁻¹ Cᵀ`` and the Schur complement ``s = C zc`` (small, dense; ``C`` sparse)."""
     z = lu.solve(rt)
-    if not len(cmat):
+    if not s.shape[0]:
         return z, np.zeros(0)
-    nu = np.linalg.solve(s, cmat @ z - rb)
+    nu = _small_solve(s, cmat @ z - rb)
     return z - zc @ nu, nu
+
+
+def _small_solve(s: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``s⁻¹ r`` for a small dense ``s`` by Gaussian elimination with partial pivoting, in
+    numpy row operations: no LAPACK (its multithreaded BLAS-3 can be slower than this by
+    orders of magnitude on a busy machine).  Raises ``LinAlgError`` when singular."""
+    a = np.array(s, dtype=float)
+    b = np.array(r, dtype=float)
+    k = len(b)
+    tiny = 1e-14 * max(float(np.max(np.abs(a))) if k else 0.0, 1e-300)
+    for j in range(k):
+        p = j + int(np.argmax(np.abs(a[j:, j])))
+        if abs(a[p, j]) <= tiny:
+            raise np.linalg.LinAlgError("singular Schur complement")
+        if p != j:
+            a[[j, p]] = a[[p, j]]
+            b[[j, p]] = b[[p, j]]
+        f = a[j + 1:, j] / a[j, j]
+        a[j + 1:, j:] -= f[:, None] * a[j, j:][None, :]
+        b[j + 1:] -= f * b[j]
+    x = np.zeros(k)
+    for j in range(k - 1, -1, -1):
+        x[j] = (b[j] - float(a[j, j + 1:] @ x[j + 1:])) / a[j, j]
+    return x
 
 
 class _KKT:
@@ -1235,8 +1383,9 @@ class _WorkingSet:
     dense factorisation: multithreaded BLAS-3 calls on small matrices can be slower than these
     updates by orders of magnitude on a busy machine.)"""
 
-    def __init__(self, kkt: _KKT, A):
+    def __init__(self, kkt: _KKT, A, sdiag: dict | None = None):
         self.kkt, self.A, self.n = kkt, A, kkt.n
+        self.sdiag = {} if sdiag is None else sdiag     # S_ii per row, kept for the caller
         self.rows: list[int] = []
         self.cols = np.zeros((len(kkt.z0), 16))
         self.L = np.zeros((16, 16))
@@ -1272,6 +1421,7 @@ class _WorkingSet:
         self.cols[:, k] = w
         s_new = val @ self.cols[idx, :k + 1]
         d = float(s_new[k])
+        self.sdiag[i] = d
         self._floor = max(self._floor, 1e-14 * abs(d))
         reg = _DUAL_REG * abs(d)
         if k:
@@ -1321,6 +1471,108 @@ class _WorkingSet:
         mu = solve_triangular(L, rhs, lower=True, check_finite=False)
         mu = solve_triangular(L.T, mu, lower=False, check_finite=False)
         return self.kkt.z0 - self.cols[:, :k] @ mu, mu
+
+
+class _BorderedSet:
+    """The working set of :class:`_WorkingSet` on a factorised base: the equality KKT matrix
+    bordered by the rows of a warm start (``base``, dual regularisation ``_DUAL_REG S_ii``
+    with ``S_ii`` as the finisher last computed them, the median for a row it never held),
+    factored once (regularised LU, refinement on the exact matrix); later changes -- a row
+    held beyond the base, or a base row released (its multiplier constrained to 0) -- enter
+    through a small dense Schur complement.  A warm start of ``k`` rows then costs one
+    factorisation instead of ``k`` sparse solves.  Same iterates as :class:`_WorkingSet` up
+    to the regularisation's values."""
+
+    def __init__(self, Pf, q: np.ndarray, A, eq_rows: np.ndarray, b_eq: np.ndarray,
+                 base: np.ndarray, b_base: np.ndarray, sdiag: dict):
+        from scipy import sparse
+        from scipy.sparse.linalg import splu
+
+        self.A, self.n, self.ne = A, Pf.shape[0], len(eq_rows)
+        self.base = [int(i) for i in base]
+        self.pos = {i: k for k, i in enumerate(self.base)}
+        self.sdiag = sdiag
+        fallback = float(np.median(list(sdiag.values()))) if sdiag else 1.0
+        dreg = np.array([_DUAL_REG * abs(sdiag.get(i, fallback)) for i in self.base])
+        ae, ab = A[eq_rows], A[base]
+        n, ne, nb = self.n, self.ne, len(base)
+        delta = 1e-10
+        reg = sparse.bmat([[Pf + delta * sparse.identity(n), ae.T, ab.T],
+                           [ae, -delta * sparse.identity(ne), None],
+                           [ab, None, -sparse.diags(np.maximum(dreg, delta))]], format="csc")
+        self.exact = sparse.bmat([[Pf, ae.T, ab.T], [ae, None, None],
+                                  [ab, None, -sparse.diags(dreg)]], format="csc")
+        self.lu = splu(reg)
+        self.size = n + ne + nb
+        rhs = np.concatenate([-q, b_eq, b_base])
+        self.y0 = self._solve(rhs, 2)
+        self.released: list[int] = []
+        self.added: list[int] = []
+        self.dadd: list[float] = []
+        self.cols: dict[tuple, np.ndarray] = {}
+
+    def _solve(self, rhs: np.ndarray, refine: int = 1) -> np.ndarray:
+        z = self.lu.solve(rhs)
+        for _ in range(refine):
+            z = z + self.lu.solve(rhs - self.exact @ z)
+        return z
+
+    def _crow(self, key: tuple) -> np.ndarray:
+        v = np.zeros(self.size)
+        kind, i = key
+        if kind == "r":
+            v[self.n + self.ne + self.pos[i]] = 1.0
+        else:
+            lo_, hi_ = self.A.indptr[i], self.A.indptr[i + 1]
+            v[self.A.indices[lo_:hi_]] = self.A.data[lo_:hi_]
+        return v
+
+    @property
+    def rows(self) -> list[int]:
+        gone = set(self.released)
+        return [i for i in self.base if i not in gone] + self.added
+
+    def add(self, i: int) -> None:
+        # (a released base row held again stays released and is held anew: maybe at its
+        # other bound)
+        col = self.cols.get(("a", i))
+        if col is None:
+            col = self.cols[("a", i)] = self._solve(self._crow(("a", i)))
+        d = float(self._crow(("a", i)) @ col)
+        self.sdiag.setdefault(i, d)
+        self.added.append(i)
+        self.dadd.append(_DUAL_REG * abs(self.sdiag.get(i, d)))
+
+    def remove(self, i: int) -> None:
+        if i in self.added:
+            k = self.added.index(i)
+            del self.added[k]
+            del self.dadd[k]
+        else:
+            self.released.append(i)
+            if ("r", i) not in self.cols:
+                self.cols[("r", i)] = self._solve(self._crow(("r", i)))
+
+    def solve(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`_WorkingSet.solve`: ``z`` (n + ne,) and the multipliers of ``rows``."""
+        keys = [("r", i) for i in self.released] + [("a", i) for i in self.added]
+        rows = self.rows
+        nbase = len(rows) - len(self.added)
+        n_all = self.n + self.ne
+        y = self.y0
+        nu = np.zeros(0)
+        if keys:
+            from scipy import sparse
+
+            cmat = sparse.csr_matrix(np.array([self._crow(k) for k in keys]))
+            zc = np.array([self.cols[k] for k in keys]).T
+            s = np.asarray(cmat @ zc)
+            s[np.diag_indices(len(keys))] += np.r_[np.zeros(len(self.released)), self.dadd]
+            cval = np.r_[np.zeros(len(self.released)), b[nbase:]]
+            nu = _small_solve(s, cmat @ y - cval)
+            y = y - zc @ nu
+        mu_base = np.array([y[n_all + self.pos[i]] for i in rows[:nbase]])
+        return y[:n_all], np.r_[mu_base, nu[len(self.released):]]
 
 
 def _certify(Pf, q, A, lo, hi, eq, up, low, x_reg, lam, scale_u, scale_l):
@@ -1383,7 +1635,8 @@ def _certify(Pf, q, A, lo, hi, eq, up, low, x_reg, lam, scale_u, scale_l):
     return "ok", x, abs(f_x - bound) / max(size, 1e-300)
 
 
-def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None = None):
+def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None = None,
+            sdiag: dict | None = None):
     """Exact optimum of ``min ½xᵀPx + qᵀx`` s.t. ``lo <= Ax <= hi`` from an ADMM point.
 
     A primal active-set method (``P`` upper triangular; equality rows ``lo == hi`` always
@@ -1413,10 +1666,6 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
     n = Pf.shape[0]
     eq = lo == hi
     eq_rows = np.flatnonzero(eq)
-    try:
-        kkt = _KKT(Pf, A[eq_rows], hi[eq_rows], q)
-    except RuntimeError:
-        return x, y, False, 0, None
     fin_u = np.isfinite(hi)
     fin_l = np.isfinite(lo)
     y = np.asarray(y, dtype=float)
@@ -1429,16 +1678,46 @@ def _finish(P, q, A, lo, hi, x, y, *, max_steps: int = 400, guess: tuple | None 
     x = np.asarray(x, dtype=float).copy()
     scale_u = 1.0 + np.abs(np.where(fin_u, hi, 0.0))
     scale_l = 1.0 + np.abs(np.where(fin_l, lo, 0.0))
-    ws = _WorkingSet(kkt, A)
-    for i in np.flatnonzero(up | low):
-        ws.add(int(i))
+    start = np.flatnonzero(up | low)
+    ws = None
+    if sdiag and len(start) >= _BORDERED_MIN:
+        # a warm start: the held rows in one factorisation (_BorderedSet)
+        try:
+            ws = _BorderedSet(Pf, q, A, eq_rows, hi[eq_rows], start,
+                              np.where(up[start], hi[start], lo[start]), sdiag)
+        except RuntimeError:
+            ws = None
+    if ws is None:
+        try:
+            kkt = _KKT(Pf, A[eq_rows], hi[eq_rows], q)
+        except RuntimeError:
+            return x, y, False, 0, None
+        ws = _WorkingSet(kkt, A, sdiag)
+        for i in start:
+            ws.add(int(i))
     lam = np.zeros(len(lo))
     removed = np.zeros(len(lo), dtype=np.int64)
     for step in range(1, max_steps + 1):
         rows = np.asarray(ws.rows, dtype=np.int64)
         b = np.where(up[rows], hi[rows], lo[rows])
-        with np.errstate(over="ignore", invalid="ignore"):     # checked just below
-            z, mu = ws.solve(b)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):     # checked just below
+                z, mu = ws.solve(b)
+        except np.linalg.LinAlgError:
+            if not isinstance(ws, _BorderedSet):
+                return x, lam, False, step, None
+            # dependent rows on the bordered base: the row-at-a-time working set copes
+            try:
+                kkt = _KKT(Pf, A[eq_rows], hi[eq_rows], q)
+            except RuntimeError:
+                return x, lam, False, step, None
+            held = ws.rows
+            ws = _WorkingSet(kkt, A, sdiag)
+            for i in held:
+                ws.add(int(i))
+            rows = np.asarray(ws.rows, dtype=np.int64)
+            with np.errstate(over="ignore", invalid="ignore"):
+                z, mu = ws.solve(b)
         xs = z[:n]
         if not np.all(np.isfinite(xs)):
             return x, lam, False, step, None
@@ -1682,11 +1961,13 @@ class _Compression:
         self.v_bar, self.a_bar = v_bar, a_bar
         self.direction: np.ndarray | None = None
         self.beta = self.beta0 = _BETA0
+        self.first = True
 
     def next(self, improved: bool, best: np.ndarray, cps: np.ndarray,
              per: dict[str, np.ndarray]) -> np.ndarray | None:
         """The next trial after the last one met the limits and was the best (``improved``)
         or not; None when the compression is over."""
+        self.first = self.direction is None or improved
         if self.direction is None or improved:
             if self.direction is not None:
                 # the next search starts at twice the step that worked
@@ -1707,19 +1988,21 @@ class _Compression:
 
     def _direction(self, dur: np.ndarray, cps: np.ndarray,
                    per: dict[str, np.ndarray]) -> np.ndarray:
-        lf = np.full(len(dur), -np.inf)
+        lf = np.full(len(dur), math.log(_MAX_COMPRESS))
         for name, r in per.items():
             lf = np.maximum(lf, np.log(np.maximum(r, 1e-12) / _COMPRESS_TARGET) /
                             _COMPRESS_POWER[name])
-        qv, qa = _polygon_ratios(cps, dur, self.headings, self.v_bar, self.a_bar)
-        lf = np.maximum(lf, np.log(np.maximum(qv, 1e-12) / _COMPRESS_TARGET_QP))
-        lf = np.maximum(lf, 0.5 * np.log(np.maximum(qa, 1e-12) / _COMPRESS_TARGET_QP))
-        lf = np.clip(lf, math.log(_MAX_COMPRESS), 0.0)
-        # a piece's ratios follow its neighbours' timing too (the joints are C⁵): no piece
-        # is compressed more than any piece within _COMPRESS_WINDOW of it allows
+        lf = np.minimum(lf, 0.0)
+        # a piece's limit ratios follow its neighbours' timing too (the joints are C⁵): no
+        # piece is compressed more than any piece within _COMPRESS_WINDOW of it allows
         win = _COMPRESS_WINDOW
         padded = np.r_[np.zeros(win), lf, np.zeros(win)]
         lf = np.max(np.lib.stride_tricks.sliding_window_view(padded, 2 * win + 1), axis=1)
+        # (the QP's own bounds are the QP's business: only the piece's own fill counts)
+        qv, qa = _polygon_ratios(cps, dur, self.headings, self.v_bar, self.a_bar)
+        lf = np.maximum(lf, np.log(np.maximum(qv, 1e-12) / _COMPRESS_TARGET_QP))
+        lf = np.maximum(lf, 0.5 * np.log(np.maximum(qa, 1e-12) / _COMPRESS_TARGET_QP))
+        lf = np.minimum(lf, 0.0)
         for _ in range(2):
             for j in range(1, len(lf)):
                 lf[j] = max(lf[j], lf[j - 1] - _STEP_SLOPE)
@@ -1751,7 +2034,7 @@ def _polygon_ratios(cps: np.ndarray, dur: np.ndarray, headings: np.ndarray,
 #: powers ``p`` of the time scaling of each limit ratio (``ratio ~ lambda^-p``) used to
 #: stretch an offending piece (at most the true power: enough stretch)
 _STRETCH_POWER = {"speed": 1.0, "thrust_max": 2.0, "thrust_min": 2.0, "tilt": 2.0,
-                  "body_rate_xy": 2.5, "body_rate_z": 3.0}
+                  "body_rate_xy": 2.0, "body_rate_z": 2.0}
 #: ... and to compress a piece (at least the true power: not too much)
 _COMPRESS_POWER = {"speed": 1.0, "thrust_max": 4.0, "thrust_min": 4.0, "tilt": 2.0,
                    "body_rate_xy": 3.0, "body_rate_z": 5.0}
@@ -1848,7 +2131,7 @@ def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: floa
 
 class _Turns:
     """Limit ratios of steady level turns: for each distinct radius of the grid (corner radii
-    included; radii within 1 % together), the worst ratio over the vehicle limits other than
+    included; radii within 4 % together), the worst ratio over the vehicle limits other than
     the speed (:func:`_flat_ratios`) and eight directions of flight, on a grid of speeds up to
     ``v_top``."""
 
@@ -1856,13 +2139,13 @@ class _Turns:
                  yaw: float):
         self.fin = np.isfinite(radii) & (radii > 0)
         self.n = len(radii)
-        self.speeds = v_top * np.geomspace(0.02, 1.0, 48)
+        self.speeds = v_top * np.geomspace(0.02, 1.0, 32)
         if not np.any(self.fin):
             self.worst = np.zeros((0, len(self.speeds)))
             self.inv = np.zeros(0, dtype=int)
             return
-        # radii within 1 % share a row (the smaller radius: the lower speeds)
-        key = np.floor(np.log(radii[self.fin]) / math.log(1.01))
+        # radii within 4 % share a row (the smaller radius: the lower speeds)
+        key = np.floor(np.log(radii[self.fin]) / math.log(1.04))
         keys, self.inv = np.unique(key, return_inverse=True)
         rad = np.full(len(keys), np.inf)
         np.minimum.at(rad, self.inv, radii[self.fin])
@@ -2234,6 +2517,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     best_cps = best_per = None
     feasible_entries: list[tuple] = []
     prev_dur: np.ndarray | None = None
+    n_full = 0
     first_feasible = math.nan
     scaled = rho is None
     infeasible_boundary = v_bar is not None and max(
@@ -2247,10 +2531,17 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         # from the last active set (cheap when it still holds), else OSQP and the finisher
         sol = None
         if comp is not None:
-            # a compression trial: only on the best allocation's active set (a trial whose
-            # active set differs much is as good as failed, and cheap to find so)
+            # a compression trial: on the best allocation's active set; where that changed
+            # too much, the full solve for the first trial of a line search (at most
+            # _COMPRESS_FINISHES times), else the trial counts as failed
             qp.restore(best[6])
             sol = qp.solve_active(dur)
+            if sol is None and comp.first and n_full < _COMPRESS_FINISHES:
+                n_full += 1
+                sol = qp.solve(dur, finish=False)
+                qp_iters += sol.iterations
+                sol = qp.finish(sol) if sol.ok else None
+                sol = sol if sol is not None and sol.exact else None
             if sol is None:
                 logger.debug("smooth: iteration %d: duration %.4g s, the active set changed",
                              it, dur.sum())
@@ -2334,7 +2625,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         if local_left > 0:
             # redistribute: stretch the offending pieces, spill over to two neighbours
             local_left -= 1
-            f = np.where(stretch > 1.0, stretch * 1.03, 1.0)
+            f = np.where(stretch > 1.0, stretch * _STRETCH_EXTRA, 1.0)
             dur = _capped(dur * np.exp(_spread(np.log(f))), caps)
         else:
             # uniform stretch: every limit ratio decays at least like 1/lambda, so this meets
@@ -2363,9 +2654,21 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         w, dur, cps, summary, certified, feasible, state, qp_status = entry
         n_it = 0
         qp.finish_budget = 1000
-        for eps_, iters_, polish_ in ((1e-3, 4000, False), (1e-6, 20000, True)):
+        runs = ((1e-3, 4000, False), (1e-6, 20000, True))
+        if entry[7].startswith("solved (exact on the active set"):
+            # its own active set first: certified directly, else the finisher from its exact
+            # solution
+            runs = (("active", 0, False), ("exact", 0, False)) + runs
+        for eps_, iters_, polish_ in runs:
             qp.restore(state)
-            sol = qp.solve(dur, eps=eps_, max_iter=iters_, polish=polish_)
+            if eps_ == "active":
+                sol = qp.certify_active(dur)
+                if sol is None:
+                    continue
+            elif eps_ == "exact":
+                sol = qp.finish_exact(dur)
+            else:
+                sol = qp.solve(dur, eps=eps_, max_iter=iters_, polish=polish_)
             n_it += sol.iterations
             if sol.certified or (sol.feasible and not feasible) or \
                     (sol.feasible and sol.status.startswith("solved (active set")):
@@ -2377,10 +2680,12 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             cps_p = qp.project_equalities(dur, sol.x)
             if _constraint_check(corridor_obj, cps_p, dur, v_bar, amax)[0] <= 0.5 * margin:
                 cps, feasible = cps_p, True
-        worst, _, summary, _ = _limit_ratios(model, cps, dur, alt, psi)
-        return float(worst.max()), dur, cps, summary, certified, feasible, qp_status, n_it
+        worst, _, summary, per_ = _limit_ratios(model, cps, dur, alt, psi)
+        return (float(worst.max()), dur, cps, summary, certified, feasible, qp_status, n_it,
+                per_)
 
     w, dur, cps, summary, certified, feasible, state, qp_status = best
+    final_per = best_per if status is not SmoothStatus.INFEASIBLE else None
     if status is not SmoothStatus.INFEASIBLE and not certified:
         # the best feasible allocations, shortest first, until one's certified optimum
         # meets the limits too (the search decided on exact but uncertified optima)
@@ -2389,13 +2694,13 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         first = None
         for cand in cands:
             out = certify(cand)
-            qp_iters += out[-1]
+            qp_iters += out[7]
             first = first or out
             if out[0] <= 1.0 and out[4]:
                 break
         else:
             out = first                 # none certified and met the limits: the best's
-        w, dur, cps, summary, certified, feasible, qp_status, _ = out
+        w, dur, cps, summary, certified, feasible, qp_status, _, final_per = out
         if w > 1.0 and status is SmoothStatus.OPTIMAL:
             status = None
     corr_ex, v_ratio, a_ratio = _constraint_check(corridor_obj, cps, dur, v_bar, amax)
@@ -2422,7 +2727,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         message = f"solved in {it} iteration(s); duration {dur.sum():.4g} s{note}"
 
     poly = _polynomial(cps, dur, alt, psi)
-    traj = _trajectory(model, poly, cps, dur, alt, psi, spacing)
+    traj = _trajectory(model, poly, cps, dur, alt, psi, spacing, final_per)
     report = None
     if verify:
         report = traj.verify(reset=True)
@@ -2431,7 +2736,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             if report.ok or not all(v.limit.startswith("dynamics.") for v in report.violations):
                 break
             spacing /= 2
-            traj = _trajectory(model, poly, cps, dur, alt, psi, spacing)
+            traj = _trajectory(model, poly, cps, dur, alt, psi, spacing, final_per)
             report = traj.verify(reset=True)
         if not report.ok and status is SmoothStatus.OPTIMAL:
             status = SmoothStatus.LIMITS_VIOLATED
@@ -2483,19 +2788,29 @@ def _relaxed(segs, order, start, end, vs, ve, dur, width):
 
 
 def _trajectory(model: Model, poly: PiecewisePolynomial, cps: np.ndarray, dur: np.ndarray,
-                altitude: float, yaw: float, spacing: float):
+                altitude: float, yaw: float, spacing: float,
+                per: dict[str, np.ndarray] | None = None):
+    """The flat trajectory of the pieces on their nodes; ``per``: their limit ratios
+    (:func:`_limit_ratios`), for the body rates (else computed)."""
     from .flatness import flat_state, flat_trajectory
 
     # nodes per piece: at least _MIN_NODES, spacing <= node_spacing on average and, for the
     # quadrotor, at most _NODE_ANGLE of rotation at the piece's largest body rate (the
     # re-simulated inputs' interpolation error grows with it); half uniform and half
     # Chebyshev-clustered towards the knots (where the thrust's second derivative jumps)
+    ratios = per
     per = np.maximum(_MIN_NODES, np.ceil(dur / spacing).astype(int))
     if model.kind is ModelKind.QUADROTOR:
-        tau = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE)
-        d = _derivatives(cps, dur, tau, 4)
-        fs = flat_state(model, _flat_derivs(d.reshape(5, -1, 2), altitude), yaw=yaw)
-        rate = np.linalg.norm(fs.body_rates, axis=1).reshape(len(dur), -1).max(axis=1)
+        veh = model.vehicle
+        if ratios is not None and "body_rate_xy" in ratios:
+            mu = 1.0 - _LIMIT_MARGIN
+            rate = np.hypot(math.sqrt(2.0) * ratios["body_rate_xy"] * veh.max_body_rate_xy,
+                            ratios["body_rate_z"] * veh.max_body_rate_z) * mu
+        else:
+            tau = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE)
+            d = _derivatives(cps, dur, tau, 4)
+            fs = flat_state(model, _flat_derivs(d.reshape(5, -1, 2), altitude), yaw=yaw)
+            rate = np.linalg.norm(fs.body_rates, axis=1).reshape(len(dur), -1).max(axis=1)
         per = np.maximum(per, np.ceil(dur * rate / _NODE_ANGLE).astype(int))
     taus = []
     for k in per:
