@@ -188,9 +188,8 @@ _MIN_BETA = 0.4          # a line search gives up below this step
 _GUESS_SLACK = 0.02      # the finisher starts from the last active set's rows this near
 _BORDERED_MIN = 20       # a warm start of this many rows is factored as a whole
 _ACTIVE_BLOCK = 6        # rows held / released per exchange, at most
-_ACTIVE_CHANGES = 40     # ... through at most this many held/released rows
-_ACTIVE_STEP = 0.15      # re-solve on the last active set when no duration changed more (log)
-_STRETCH_EXTRA = 1.05     # an offending piece is stretched this much beyond its estimate
+_ACTIVE_CHANGES = 24     # ... through at most this many held/released rows
+_STRETCH_EXTRA = 1.15     # an offending piece is stretched this much beyond its estimate
 _COMPRESS_FINISHES = 2   # compression trials that may fall back to the full solve
 _TRIAL_FINISH_STEPS = 150   # finisher steps for a compression trial
 _COMPRESS_GAIN = 0.01    # compression stops when a full step would gain less (relative)
@@ -991,9 +990,10 @@ class _QP:
                               shape=(self.n_rows, self.nv))
         lo = self._lo0 + self._lo1 * dur[self._lo_j] ** self._lo_p
         hi = self._hi0 + self._hi1 * dur[self._hi_j] ** self._hi_p
-        # the speed / acceleration polygons a hair inside (1e-12 relative), so that rounding
-        # never puts an exact solution's derivative control point on the outside
-        hi = np.where(self._tight_rel > 0, hi - 1e-12 * np.abs(hi), hi)
+        # the speed / acceleration polygons a hair inside (1e-9 relative), so that rounding
+        # (of the solve, or of the pieces in powers of time) never puts an exact solution's
+        # derivative on the outside
+        hi = np.where(self._tight_rel > 0, hi - 1e-9 * np.abs(hi), hi)
         ar = A @ self.rvec
         q = p_snap @ self.rvec + p_snap.T @ self.rvec - p_snap.diagonal() * self.rvec
         return P, q, A, lo - ar, hi - ar, p_data, a_data, t_ref
@@ -1059,7 +1059,7 @@ class _QP:
             sol = self.finish(sol)
         return sol
 
-    def solve_active(self, dur: np.ndarray, *, start: tuple | None = None, rounds: int = 12,
+    def solve_active(self, dur: np.ndarray, *, start: tuple | None = None, rounds: int = 6,
                      rebases: int = 0) -> _QPSolution | None:
         """The exact optimum for ``dur`` found by block exchanges of held rows from the last
         active set (:meth:`state`) or ``start``, or None.
@@ -1128,6 +1128,11 @@ class _QP:
                 zc = np.array([cols[i] for i in chg]).reshape(len(chg), nb).T   # (nb, k)
                 cmat = sparse.csr_matrix(cmat)
                 s = np.asarray(cmat @ zc)
+                # held rows can be dependent (the velocity control points on either side of a
+                # joint): a relative 1e-10 dual regularisation keeps their Schur block regular
+                held_new = np.array([pos[i] < 0 for i in chg], dtype=bool)
+                s[np.diag_indices(len(chg))] += np.where(
+                    held_new, 1e-10 * np.abs(np.diag(s)) + 1e-300, 0.0)
                 try:
                     z, nu = _bordered_solve(lu, cmat, zc, s, r0, cval)
                     for _ in range(2):
@@ -1135,7 +1140,7 @@ class _QP:
                         dz, dnu = _bordered_solve(lu, cmat, zc, s, rt, cval - cmat @ z)
                         z, nu = z + dz, nu + dnu
                 except np.linalg.LinAlgError:
-                    logger.debug("solve_active: singular")
+                    logger.debug("QP: active-set exchanges: dependent rows")
                     return None            # dependent changes: the finisher handles them
                 if not (np.all(np.isfinite(z)) and np.all(np.isfinite(nu))):
                     return None
@@ -1168,7 +1173,7 @@ class _QP:
                     up[i], low[i] = bool(over[i]), bool(under[i])
                     if pos[i] >= 0:
                         if up[i] != up0[i]:
-                            logger.debug("solve_active: other bound")
+                            logger.debug("QP: active-set exchanges: a row at its other bound")
                             return None    # held at its other bound: not this simple
                         released.remove(i)  # a released base row back at its bound
                         cols.pop(i, None)
@@ -1184,10 +1189,10 @@ class _QP:
                 if len(added) + len(released) > _ACTIVE_CHANGES:
                     break                  # factor the held rows anew
             else:
-                logger.debug("solve_active: rounds (%d added, %d released)", len(added),
-                             len(released))
+                logger.debug("QP: active-set exchanges: %d rounds (%d held, %d released)",
+                             rounds, len(added), len(released))
                 return None                # exchanges cycle, or too slowly
-        logger.debug("solve_active: too many changes")
+        logger.debug("QP: active-set exchanges: more than %d changes", _ACTIVE_CHANGES)
         return None
 
     def certify_active(self, dur: np.ndarray) -> _QPSolution | None:
@@ -1330,8 +1335,12 @@ def _small_solve(s: np.ndarray, r: np.ndarray) -> np.ndarray:
     """``s⁻¹ r`` for a small dense ``s`` by Gaussian elimination with partial pivoting, in
     numpy row operations: no LAPACK (its multithreaded BLAS-3 can be slower than this by
     orders of magnitude on a busy machine).  Raises ``LinAlgError`` when singular."""
-    a = np.array(s, dtype=float)
-    b = np.array(r, dtype=float)
+    # symmetric diagonal scaling first: the entries of a held row and of a released one
+    # differ by many orders of magnitude
+    dg = np.abs(np.diag(np.asarray(s, dtype=float)))
+    sd = np.where(dg > 0, 1.0 / np.sqrt(np.where(dg > 0, dg, 1.0)), 1.0)
+    a = np.asarray(s, dtype=float) * sd[:, None] * sd[None, :]
+    b = np.asarray(r, dtype=float) * sd
     k = len(b)
     tiny = 1e-14 * max(float(np.max(np.abs(a))) if k else 0.0, 1e-300)
     for j in range(k):
@@ -1347,7 +1356,7 @@ def _small_solve(s: np.ndarray, r: np.ndarray) -> np.ndarray:
     x = np.zeros(k)
     for j in range(k - 1, -1, -1):
         x[j] = (b[j] - float(a[j, j + 1:] @ x[j + 1:])) / a[j, j]
-    return x
+    return x * sd
 
 
 class _KKT:
@@ -2516,7 +2525,6 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     comp: _Compression | None = None
     best_cps = best_per = None
     feasible_entries: list[tuple] = []
-    prev_dur: np.ndarray | None = None
     n_full = 0
     first_feasible = math.nan
     scaled = rho is None
@@ -2549,10 +2557,6 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                 if dur is None:
                     break
                 continue
-        elif compress and prev_dur is not None and \
-                float(np.max(np.abs(np.log(dur / prev_dur)))) <= _ACTIVE_STEP:
-            sol = qp.solve_active(dur)
-        prev_dur = dur.copy()
         if sol is None:
             sol = qp.solve(dur, finish=False)
             qp_iters += sol.iterations
