@@ -108,6 +108,18 @@ Statuses (:class:`PlanStatus`)
                        result holds the best attempt and its report says why
 =====================  ==============================================================================
 
+Cost and limitations
+--------------------
+- A quadrotor NLP with ``N = 100`` (13 states, 2 RK4 sub-steps) takes a few seconds to build
+  (symbolic derivatives of the expanded ``SX`` program) and about 30 ms per IPOPT iteration on
+  one core; its polish from the lifted point-mass solution takes 100-300 iterations.  The
+  point-mass NLP is 5-10 times cheaper.  ``examples/benchmarks/bench_nlp.py`` measures both.
+- The attitude may turn at most 0.3 rad per interval, which on coarse grids is below the
+  vehicle's body-rate limits (slower attitude changes than it could fly; more nodes relax it).
+- Only multiple shooting is implemented (no direct collocation yet).
+- Polygon zones enter the smoothed risk as products of logistic steps over convex pieces
+  (Delaunay triangles for non-convex polygons); the reported risk is exact as always.
+
 Examples
 --------
 >>> from riskopt.problem import Problem
