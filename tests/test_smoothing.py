@@ -432,7 +432,8 @@ def test_limits_no_allocation_meets_give_a_status():
 
 
 def test_iteration_budget_exhausted_returns_best(paper_runs):
-    pb, path, _ = paper_runs[("paper-fig8-detour", "bug", "rpg-quad")]
+    # (a path whose nominal allocation exceeds the limits: one QP solve cannot meet them)
+    pb, path, _ = paper_runs[("paper-fig10-sparse", "bug", "rpg-quad")]
     res = smooth(path, "rpg-quad", corridor=CLEARANCE, max_iterations=1)
     assert res.status is SmoothStatus.LIMITS_VIOLATED
     assert res.iterations == 1 and res.limit_ratio > 1.0

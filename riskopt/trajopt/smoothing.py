@@ -171,12 +171,13 @@ _MAX_PIECES = 600
 _VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
 _ACC_SIDES = 8
 _DV_PIECE = 0.25         # a piece changes the profile's speed by at most this (of v_nom)
-_DV_BAND = 0.999
+_CRUISE_SHARE = 0.3      # ... when the profile cruises this share of the time
 _GRADE = 2.5             # no piece lasts more than this many times a neighbour
 _FLOOR = 0.1             # no piece lasts less than this (of the target duration)
 _RAMP_MAX = 0.4          # largest mean speed of an end piece in hover (3/7 of the polygon's)
 _CRUISE = 0.94           # nominal cruise speed, relative to the speed bound
-_S_START = 0.5          # the nominal profile: acceleration and steady turns at half the limits
+_S_START = 0.5           # the nominal profile: acceleration and steady turns at half the limits
+_RAMP_TARGET = 0.85      # ... and ramps from and to hover at this share of what they leave
 _COMPRESS_TARGET = 0.97  # compression aims at this limit ratio ...
 _COMPRESS_TARGET_QP = 0.99   # ... and this fill of the QP's speed / acceleration polygons
 _MAX_COMPRESS = 0.7      # smallest time factor of a piece in one compression step
@@ -575,17 +576,20 @@ def _chord_faces(prims: list[_Prim], parts: list[tuple], pa: np.ndarray, pb: np.
 
 
 def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Limits,
-             v_start: float, v_end: float, margin: float, grid: _Grid | None = None
-             ) -> tuple[list[_Seg], np.ndarray, float]:
+             v_start: float, v_end: float, margin: float, grid: _Grid | None = None,
+             a_cell: np.ndarray | None = None) -> tuple[list[_Seg], np.ndarray, float]:
     """Bézier pieces with their polygons, initial durations, and the target piece duration.
 
     The initial durations come from the speed profile with ``lim`` (:func:`_profile`).  Each
     primitive is cut uniformly in the measure ``t / t_target + V / (_DV_PIECE v_nom)`` (``t``
-    the profile's time, ``V`` the total variation of its speed), so that a piece lasts at
-    most ``t_target`` and changes speed by at most ``_DV_PIECE v_nom``: the control polygon
-    of a piece that accelerates by ``a`` over ``T`` strays about ``a T`` from the curve's
-    velocity, so acceleration phases need short pieces for the speed bound to leave room
-    (arcs are also cut by the sweep their polygon allows).  A piece much shorter in time than
+    the profile's time, ``V`` the total variation of its speed in the ramps from and to
+    hover, counted when the flight cruises ``_CRUISE_SHARE`` of the time and a ramp is
+    shorter than ``t_target``), so that a piece
+    lasts at most ``t_target`` and a ramp piece changes speed by at most ``_DV_PIECE v_nom``:
+    an end piece in hover has only three free velocity control points, and the control
+    polygon of a piece that accelerates by ``a`` over ``T`` strays about ``a T`` from the
+    curve's velocity, so the ramp into a cruise near the speed bound needs short pieces for
+    the QP to be feasible (arcs are also cut by the sweep their polygon allows).  A piece much shorter in time than
     its neighbours that is short in that measure too (a remnant at a junction) is then merged
     into one across a tangent junction when the chord rectangle of the union fits
     (:func:`_chord_faces`), since a very short piece among long ones, with C⁵ joints and
@@ -594,24 +598,28 @@ def _segment(prims: list[_Prim], corner_angles: list[float], c: float, lim: _Lim
     grid = _grid(prims, corner_angles, c) if grid is None else grid
     sg, cum = grid.s, grid.cum
     cells = len(sg) - 1
-    tg, vg = _profile(grid, np.full(cells, lim.v_nom), np.full(cells, lim.a_nom), v_start,
-                      v_end, speeds=True, v_node=grid.turn)
+    a_cell = np.full(cells, lim.a_nom) if a_cell is None else a_cell
+    tg, vg = _profile(grid, np.full(cells, lim.v_nom), a_cell, v_start, v_end, speeds=True,
+                      v_node=grid.turn)
     total_t = float(tg[-1])
     t_target = max(total_t / 40.0, min(1.0, total_t / _MIN_PIECES))
-    # speed changes count near the cruise speed (where the speed bound leaves little room)
-    # and from and to hover (where the end pieces have only three free velocity points)
-    vc = 0.5 * (vg[1:] + vg[:-1]) / max(lim.v_nom, 1e-12)
-    band = np.clip((vc - _DV_BAND) / (1.0 - _DV_BAND), 0.0, 1.0)
+    # speed changes count in the ramps from and to hover, when the flight cruises: from hover
+    # up to the first cell where the profile stops accelerating, and from the last where it
+    # starts braking down to hover (an end piece has only three free velocity control points,
+    # and the one that reaches the cruise speed needs room under the speed bound)
     dv = np.diff(vg)
-    # the ramps: from hover up to the first cell where the profile stops accelerating, and
-    # from the last where it starts braking down to hover
-    rise = np.flatnonzero(dv <= 1e-12 * max(lim.v_nom, 1e-12))
-    fall = np.flatnonzero(dv >= -1e-12 * max(lim.v_nom, 1e-12))
-    if v_start == 0.0:
-        band[:rise[0] if len(rise) else len(band)] = 1.0
-    if v_end == 0.0:
-        band[fall[-1] + 1 if len(fall) else 0:] = 1.0
-    measure = tg / t_target + np.r_[0.0, np.cumsum(band * np.abs(np.diff(vg)))] / (
+    weight = np.zeros(cells)
+    dt = np.diff(tg)
+    cruising = float(dt[np.minimum(vg[1:], vg[:-1]) >= 0.99 * lim.v_nom].sum())
+    # (only when a piece of the target duration would outlast the ramp: shorter ones cut it)
+    if cruising >= _CRUISE_SHARE * total_t:
+        rise = np.flatnonzero(dv <= 1e-12 * max(lim.v_nom, 1e-12))
+        fall = np.flatnonzero(dv >= -1e-12 * max(lim.v_nom, 1e-12))
+        if v_start == 0.0:
+            weight[:rise[0] if len(rise) else cells] = 1.0
+        if v_end == 0.0:
+            weight[fall[-1] + 1 if len(fall) else 0:] = 1.0
+    measure = tg / t_target + np.r_[0.0, np.cumsum(weight * np.abs(dv))] / (
         _DV_PIECE * max(lim.v_nom, 1e-12))
 
     def t_at(x: float) -> float:
@@ -785,10 +793,8 @@ class _QP:
                        bounds=((0.0, 0.0, 0, 0.0), (0.0, 0.0, 0, 0.0)), tbar=jj)
         self.n_eq = rb.n
         # corridor faces
-        hover_start = not np.any(v_start)
-        hover_end = not np.any(v_end)
         if use_corridor:
-            self._corridor_rows(rb, segs, hover_start, hover_end, width)
+            self._corridor_rows(rb, segs, width)
         # speed: n_f . (P_{i+1} - P_i) <= v_bar cos(half_f) T_j / 7
         if v_bar is not None:
             self._polygon_rows(rb, segs, _speed_faces(), 1, v_bar)
@@ -880,11 +886,11 @@ class _QP:
         return self._tight_abs + self._tight_rel * np.abs(np.where(np.isfinite(hi_p), hi_p,
                                                                    0.0))
 
-    def _corridor_rows(self, rb: _RowBuilder, segs: list[_Seg], hover_start: bool,
-                       hover_end: bool, width: float) -> None:
+    def _corridor_rows(self, rb: _RowBuilder, segs: list[_Seg], width: float) -> None:
         """Rows ``n_f · P_{j,i} <= offset_f`` for every piece, face and control point, except
-        control points fixed by hover boundary conditions and knot faces the previous piece
-        already imposes; a knot on a merged gate gets an equality."""
+        control points fixed by the boundary conditions (constant rows: dependent on the
+        equality rows, they would make the finisher's Schur complement singular) and knot
+        faces the previous piece already imposes; a knot on a merged gate gets an equality."""
         m = self.m
         fj, ff, nrm, off, kind = [], [], [], [], []
         for j, sg in enumerate(segs):
@@ -901,10 +907,10 @@ class _QP:
         kind = np.array(kind)
         nface = len(fj)
         keep = np.ones((nface, _NC), dtype=bool)
-        if hover_start:
-            keep[fj == 0, :_BC_ORDER + 1] = False
-        if hover_end:
-            keep[fj == m - 1, DEGREE - _BC_ORDER:] = False
+        # control points fixed by the boundary conditions: the end point at rest; with a
+        # boundary velocity P_i = P_0 + i v T / 7, inside by the end caps (_end_caps)
+        keep[fj == 0, :_BC_ORDER + 1] = False
+        keep[fj == m - 1, DEGREE - _BC_ORDER:] = False
         merged = np.zeros(nface, dtype=bool)
         for k in range(nface):
             j = fj[k]
@@ -939,6 +945,11 @@ class _QP:
         nf = len(faces)
         jj, ff, ii = np.meshgrid(np.arange(m), np.arange(nf), np.arange(npts), indexing="ij")
         jj, ff, ii = jj.ravel(), ff.ravel(), ii.ravel()
+        # derivative control points fixed by the boundary conditions (the boundary velocity,
+        # zero acceleration): constant rows, checked before (infeasible_boundary)
+        fixed = ((jj == 0) & (ii <= _BC_ORDER - r)) | \
+            ((jj == m - 1) & (ii >= npts - 1 - _BC_ORDER + r))
+        jj, ff, ii = jj[~fixed], ff[~fixed], ii[~fixed]
         nrows = len(jj)
         locs, cols, vals = [], [], []
         for d, trig in ((0, np.cos), (1, np.sin)):
@@ -1199,7 +1210,7 @@ class _QP:
         """Certify the last exact solution (:meth:`solve_active`) for ``dur`` as the finisher
         does (:func:`_certify`), without its steps: the working-set problem with the dual
         regularisation ``_DUAL_REG S_ii`` on the held rows (``S_ii`` as the finisher last
-        computed them; a row it never held gets the median) solved by one sparse KKT
+        computed them, :func:`_fill_sdiag` for the others) solved by one sparse KKT
         factorisation; None when its multipliers are wrongly signed or it is not feasible."""
         from scipy import sparse
         from scipy.sparse.linalg import splu
@@ -1217,8 +1228,12 @@ class _QP:
         up, low = self._active
         rows = np.flatnonzero(eq | up | low)
         held = ~eq[rows]
-        fallback = float(np.median(list(self._sdiag.values())))
-        dreg = np.array([_DUAL_REG * abs(self._sdiag.get(int(i), fallback)) if h else 0.0
+        eq_rows = np.flatnonzero(eq)
+        try:
+            _fill_sdiag(self._sdiag, Pf, q, A, eq_rows, hi[eq_rows], rows[held])
+        except RuntimeError:
+            return None
+        dreg = np.array([_DUAL_REG * abs(self._sdiag[int(i)]) if h else 0.0
                          for i, h in zip(rows, held, strict=True)])
         aw = A[rows]
         b = np.where(up[rows] | eq[rows], hi[rows], lo[rows])
@@ -1436,7 +1451,8 @@ class _WorkingSet:
         if k:
             lk = solve_triangular(self.L[:k, :k], s_new[:k], lower=True, check_finite=False)
             self.L[k, :k] = lk
-            piv = d + reg - float(lk @ lk)
+            with np.errstate(over="ignore", invalid="ignore"):   # non-finite: caught later
+                piv = d + reg - float(lk @ lk)
         else:
             piv = d + reg
         # a (numerically) dependent row keeps at least the regularisation as its pivot
@@ -1482,10 +1498,26 @@ class _WorkingSet:
         return self.kkt.z0 - self.cols[:, :k] @ mu, mu
 
 
+def _fill_sdiag(sdiag: dict, Pf, q: np.ndarray, A, eq_rows: np.ndarray, b_eq: np.ndarray,
+                rows) -> None:
+    """Add to ``sdiag`` the Schur diagonals ``S_ii = a_i K_E⁻¹ a_iᵀ`` (the scale of the dual
+    regularisation, :class:`_WorkingSet`) of the ``rows`` it lacks: one factorisation of the
+    equality KKT matrix and one solve per row."""
+    missing = [int(i) for i in rows if int(i) not in sdiag]
+    if not missing:
+        return
+    kkt = _KKT(Pf, A[eq_rows], b_eq, q)
+    for i in missing:
+        rhs = np.zeros(len(kkt.z0))
+        lo_, hi_ = A.indptr[i], A.indptr[i + 1]
+        rhs[A.indices[lo_:hi_]] = A.data[lo_:hi_]
+        sdiag[i] = float(A.data[lo_:hi_] @ kkt.solve(rhs)[A.indices[lo_:hi_]])
+
+
 class _BorderedSet:
     """The working set of :class:`_WorkingSet` on a factorised base: the equality KKT matrix
     bordered by the rows of a warm start (``base``, dual regularisation ``_DUAL_REG S_ii``
-    with ``S_ii`` as the finisher last computed them, the median for a row it never held),
+    with ``S_ii`` as the finisher last computed them, :func:`_fill_sdiag` for the others),
     factored once (regularised LU, refinement on the exact matrix); later changes -- a row
     held beyond the base, or a base row released (its multiplier constrained to 0) -- enter
     through a small dense Schur complement.  A warm start of ``k`` rows then costs one
@@ -1501,8 +1533,8 @@ class _BorderedSet:
         self.base = [int(i) for i in base]
         self.pos = {i: k for k, i in enumerate(self.base)}
         self.sdiag = sdiag
-        fallback = float(np.median(list(sdiag.values()))) if sdiag else 1.0
-        dreg = np.array([_DUAL_REG * abs(sdiag.get(i, fallback)) for i in self.base])
+        _fill_sdiag(sdiag, Pf, q, A, eq_rows, b_eq, self.base)
+        dreg = np.array([_DUAL_REG * abs(sdiag[i]) for i in self.base])
         ae, ab = A[eq_rows], A[base]
         n, ne, nb = self.n, self.ne, len(base)
         delta = 1e-10
@@ -2189,6 +2221,54 @@ class _Turns:
         return out
 
 
+def _ramp_accel(model: Model, heading: float, v_top: float, a_top: float, altitude: float,
+                yaw: float, target: float, braking: bool = False) -> float:
+    """The mean acceleration ``v_top / T`` of the fastest smooth ramp from hover to ``v_top``
+    along ``heading`` (rad) -- the speed ``v_top h(t / T)`` with ``h`` the C⁴ smoothstep
+    ``126τ⁵ - 420τ⁶ + 540τ⁷ - 315τ⁸ + 70τ⁹`` (or ``v_top (1 - h)`` with ``braking``, down to
+    hover) -- whose flat inputs keep the limit ratios other than the speed within ``target``
+    of the room cruising at ``v_top`` leaves (``r <= r_cruise + target (1 - r_cruise)``, on a
+    grid of ramp times), at most ``a_top``.  The tilt must build up: with a
+    constant yaw a quadrotor tilting towards a diagonal heading also turns about its thrust
+    axis, so a vehicle with a slow yaw rate ramps slowly."""
+    if v_top <= 0 or a_top <= 0:
+        return a_top
+    tau = np.linspace(0.0, 1.0, 25)
+    hp = [np.polynomial.Polynomial([0, 0, 0, 0, 0, 126, -420, 540, -315, 70])]
+    for _ in range(3):
+        hp.append(hp[-1].deriv())
+    times = (v_top / a_top) * np.geomspace(1.0, 60.0, 40)       # ramp times, s
+    T, TAU = np.meshgrid(times, tau, indexing="ij")
+    T, TAU = T.ravel(), TAU.ravel()
+    u = np.array([math.cos(heading), math.sin(heading)])
+    sgn = -1.0 if braking else 1.0
+    flat = np.zeros((5, len(T), 3))
+    flat[0, :, 2] = altitude
+    for k in range(1, 5):
+        # the k-th derivative of the position is the (k-1)-th of the speed
+        if k == 1:
+            val = 1.0 - hp[0](TAU) if braking else hp[0](TAU)
+        else:
+            val = sgn * hp[k - 1](TAU)
+        mag = v_top * val / T ** (k - 1)
+        flat[k, :, :2] = mag[:, None] * u[None, :]
+    ratios = _flat_ratios(model, flat, yaw)
+    ratios.pop("speed")
+    worst = np.max(np.stack([np.asarray(r, dtype=float) for r in ratios.values()]), axis=0)
+    worst = worst.reshape(len(times), len(tau))
+    # of what cruising at v_top leaves (the drag's tilt, say), the share ``target``
+    steady = float(worst[:, 0 if braking else -1].max())
+    if steady >= 1.0:
+        return a_top                   # cannot cruise that fast anyway: the limits will say
+    worst = worst.max(axis=1)
+    bad = np.flatnonzero(worst > steady + target * (1.0 - steady))
+    if not len(bad):
+        return a_top
+    if bad[-1] + 1 >= len(times):
+        return v_top / times[-1]
+    return min(a_top, v_top / times[bad[-1] + 1])
+
+
 def _max_deviation(prims: list[_Prim], cps: np.ndarray) -> float:
     tau = np.linspace(0.0, 1.0, _DEVIATION_SAMPLES)
     pts = np.einsum("ti,mid->mtd", bernstein(DEGREE, tau), cps).reshape(-1, 2)
@@ -2382,7 +2462,18 @@ def _pieces(geo: Path, model: Model, c: float, vmax: float, amax: float | None,
     grid = _grid(prims, corner, c)
     turns = _Turns(model, grid.radius, lim.v_nom, altitude, yaw)
     grid = _Grid(grid.s, grid.radius, grid.cum, turns.caps(_S_START))
-    segs, dur0, _ = _segment(prims, corner, c, lim, v0n, v1n, 1e-6 * c, grid)
+    # the ramps from and to hover at the pace their tilt can build up (_ramp_accel)
+    mid = 0.5 * (grid.s[1:] + grid.s[:-1])
+    a_cell = np.full(len(mid), lim.a_nom)
+    for hover, at, heading, braking in (
+            (v0n == 0.0, mid, prims[0].tangent(0.0), False),
+            (v1n == 0.0, grid.s[-1] - mid, prims[-1].tangent(prims[-1].length), True)):
+        if hover:
+            a_r = _ramp_accel(model, math.atan2(heading[1], heading[0]), lim.v_nom, lim.a_nom,
+                              altitude, yaw, _RAMP_TARGET, braking)
+            a_cell = np.where(at <= lim.v_nom ** 2 / (2.0 * a_r), np.minimum(a_cell, a_r),
+                              a_cell)
+    segs, dur0, _ = _segment(prims, corner, c, lim, v0n, v1n, 1e-6 * c, grid, a_cell)
     return prims, segs, dur0
 
 
@@ -2560,8 +2651,16 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         if sol is None:
             sol = qp.solve(dur, finish=False)
             qp_iters += sol.iterations
-            if not sol.ok:
-                sol = qp.finish(sol)    # ADMM ran out of iterations: try to finish its point
+            if not sol.ok or (compress and not sol.certified):
+                # ADMM ran out of iterations: try to finish its point; without a time weight
+                # always: the limit ratios of the ADMM curve can be far off (its higher
+                # derivatives are not converged), the allocation is decided on the optimum
+                sol = qp.finish(sol)
+            if compress and sol.ok and not (sol.exact or sol.feasible) and \
+                    sol.status.startswith("solved inaccurate"):
+                # OSQP did not converge and the finisher failed: as good as infeasible (an
+                # allocation too aggressive for the QP's bounds, usually)
+                sol.ok = False
         if not sol.ok:
             n_infeasible += 1
             logger.debug("smooth: iteration %d: QP %s", it, sol.status)
@@ -2587,10 +2686,6 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             if abs(lam - 1.0) > 1e-3:
                 dur = _capped(dur * lam, caps)
                 continue
-        if compress and not sol.certified:
-            # the limit ratios of the ADMM curve can be far off (its higher derivatives are
-            # not converged): the allocation is decided on the exact optimum
-            sol = qp.finish(sol)
         worst, stretch, summary, per = _limit_ratios(model, sol.control_points, dur, alt, psi)
         if not sol.certified and not sol.exact and float(worst.max()) <= _FINISH_BELOW:
             # close to the limits: the exact optimum decides
