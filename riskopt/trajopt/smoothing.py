@@ -194,6 +194,7 @@ _STRETCH_EXTRA = 1.15     # an offending piece is stretched this much beyond its
 _COMPRESS_FINISHES = 2   # compression trials that may fall back to the full solve
 _TRIAL_FINISH_STEPS = 150   # finisher steps for a compression trial
 _COMPRESS_GAIN = 0.01    # compression stops when a full step would gain less (relative)
+_ADMM_EPS = 1e-2         # OSQP tolerance before the exact finisher (without a time weight)
 _FINISH_BELOW = 1.15     # finish the QP exactly once the ADMM curve is this close to the limits
 _REGULARIZATION = 1e-9   # tie-breaker eps ∫|p - r|² dt, relative to the largest snap entry
 _DUAL_REG = 1e-8         # relative dual regularisation of the active-set Schur complement
@@ -2637,7 +2638,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             sol = qp.solve_active(dur)
             if sol is None and comp.first and n_full < _COMPRESS_FINISHES:
                 n_full += 1
-                sol = qp.solve(dur, finish=False)
+                sol = qp.solve(dur, finish=False, eps=_ADMM_EPS)
                 qp_iters += sol.iterations
                 sol = qp.finish(sol) if sol.ok else None
                 sol = sol if sol is not None and sol.exact else None
@@ -2649,7 +2650,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                     break
                 continue
         if sol is None:
-            sol = qp.solve(dur, finish=False)
+            sol = qp.solve(dur, finish=False, eps=_ADMM_EPS if compress else 1e-3)
             qp_iters += sol.iterations
             if not sol.ok or (compress and not sol.certified):
                 # ADMM ran out of iterations: try to finish its point; without a time weight
