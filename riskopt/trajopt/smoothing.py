@@ -2038,7 +2038,8 @@ class _Compression:
         # a piece's limit ratios follow its neighbours' timing too (the joints are C⁵): no
         # piece is compressed more than any piece within _COMPRESS_WINDOW of it allows
         win = _COMPRESS_WINDOW
-        padded = np.r_[np.zeros(win), lf, np.zeros(win)]
+        pad = np.full(win, math.log(_MAX_COMPRESS))
+        padded = np.r_[pad, lf, pad]
         lf = np.max(np.lib.stride_tricks.sliding_window_view(padded, 2 * win + 1), axis=1)
         # (the QP's own bounds are the QP's business: only the piece's own fill counts)
         qv, qa = _polygon_ratios(cps, dur, self.headings, self.v_bar, self.a_bar)
@@ -2656,6 +2657,11 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                 # ADMM ran out of iterations: try to finish its point; without a time weight
                 # always: the limit ratios of the ADMM curve can be far off (its higher
                 # derivatives are not converged), the allocation is decided on the optimum
+                sol = qp.finish(sol)
+            if compress and not sol.exact and _ADMM_EPS > 1e-3:
+                # the loose ADMM point was too far for the finisher: OSQP to 1e-3 first
+                sol = qp.solve(dur, finish=False)
+                qp_iters += sol.iterations
                 sol = qp.finish(sol)
             if compress and sol.ok and not (sol.exact or sol.feasible) and \
                     sol.status.startswith("solved inaccurate"):
