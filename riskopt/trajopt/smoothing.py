@@ -61,35 +61,67 @@ curve.  ``a_max`` bounds the kinematic acceleration ``p''`` the same way (a regu
 ``P``, CSC ``A``), with its inequality bounds tightened by 1e-4 of each row's scale, and, when
 the durations change, updated in place (``Px``, ``Ax``, ``l``, ``u``) and warm started.  ADMM
 alone stops far from the minimiser of such an ill-conditioned objective (its residuals are
-small while the objective is off by 1e-3), so the final QP is finished by an exact primal
-active-set method (:func:`_finish`: equality KKT matrix factored once, the working set through
-an incrementally updated Cholesky factor of its Schur complement, the final working set
-re-solved exactly) and certified by a duality-gap bound (value-function subgradient of the
+small while the objective is off by 1e-3), so the QP is finished by an exact primal
+active-set method (:func:`_finish`: the working set through the Schur complement of the
+equality KKT matrix -- updated a row at a time from a cold start, or on one factorisation of
+the KKT matrix bordered by a warm start's rows (:class:`_BorderedSet`) --, the final working
+set re-solved exactly) and certified by a duality-gap bound (value-function subgradient of the
 dually regularised solve) within 1e-4 of the objective's scale --
 :attr:`SmoothResult.certified` says whether that succeeded; the bound's own resolution is
 about 1e-5 here, while the optimum agrees with CLARABEL's (through cvxpy, in the tests and the
-benchmark) to about 1e-9 relative.
+benchmark) to about 1e-7 relative.  The exact QP keeps the speed and acceleration polygons a
+hair (1e-9 relative) inside ``v_max`` and ``a_max``, so that rounding never puts a derivative
+of an optimum that lies on them outside; rows on control points fixed by the boundary
+conditions are left out (constant, they would make the Schur complement singular).
 
-**Time allocation** (the outer loop).  Initial durations come from a speed profile along the
-path (nominal speed ``0.9 v_max`` on straights, ``sqrt(a R)`` on arcs, a corner speed from the
-turn angle and the corridor, forward-backward passes with half the vehicle's acceleration
-capability ``min(g tan(max_tilt), sqrt(f_max² - g²))``).  With ``time_weight = rho`` the global
-time scale is then chosen to minimise ``∫|p⁽ᵏ⁾|² + rho · duration``: scaling every duration by
-``lambda`` scales the smoothness cost by ``lambda^{1-2k}``, so ``lambda* = ((2k - 1) J / (rho
-T))^{1/(2k)}`` in closed form (clipped to [the speed bound's minimum, 10]).  Then, until the
-flat inputs (:func:`~riskopt.trajopt.flatness.flat_state`, on 16 samples per piece) meet the
-vehicle's limits with a 3 % margin -- rotor thrusts (or the point mass's thrust magnitude),
-tilt, body rates and speed -- each offending piece is stretched by the ratio of value to limit
-raised to ``1/p`` (``p = 1`` for speed, ``2`` for the others: time scaling divides
-accelerations by ``lambda²``), its two neighbours on each side by powers 0.6 and 0.3 of that,
-and the QP is solved again (warm); after a third of ``max_iterations`` the whole allocation is
-stretched uniformly by the worst ratio (every ratio decays at least like ``1/lambda``).  The
-exact finisher runs once the ADMM curve is within 15 % of the limits.  Slower always helps
-(with the ends at rest a uniformly stretched solution stays feasible and its inputs tend to
-hover), so the loop converges for any vehicle that can hover, but it may need more than
-``max_iterations`` iterations: then the status says so and the least-violating result is
-returned.  With a nonzero boundary velocity the end pieces are not stretched beyond the
-duration that keeps their fixed control points inside their polygon.
+**Time allocation** (the outer loop).  *Nominal allocation:* a speed profile along the path
+(forward-backward passes on a grid of about 2000 cells, :func:`_profile`) that cruises at
+``0.94 v_max`` (the speed polygon allows ``0.978 v_max`` along a piece), accelerates and brakes
+at half the vehicle's horizontal capability ``a_cap = min(g tan(max_tilt), sqrt(f_max² - g²))``
+(or ``a_max``), turns no faster than ``sqrt(a R)`` nor than the steady level turn of that
+radius whose flat inputs sit at half the vehicle limits (:class:`_Turns`: a table over the
+arcs' and the corners' radii, eight directions of flight -- with a constant yaw a turning
+quadrotor also rotates about its thrust axis, so the rpg-quad's 0.3 rad/s yaw-rate limit caps
+its arcs), and ramps from and to hover no faster than a C⁴-smoothstep ramp in the end pieces'
+heading whose inputs use 85 % of the room cruising leaves (:func:`_ramp_accel`: the tilt must
+build up, and towards a diagonal heading that turns the body about its thrust axis too).  The
+pieces are cut from that profile (:func:`_segment`): about ``t_target`` seconds each (a 40th
+of the flight, at most 1 s for short ones), the ramps into a cruise near the speed bound in
+pieces that change the speed by at most a quarter of it (an end piece in hover has only three
+free velocity control points; a long piece that accelerates into the cruise has a control
+polygon far outside its velocity), durations graded (no piece 2.5 times longer than a
+neighbour).  *Stretching:* until the flat inputs (:func:`~riskopt.trajopt.flatness.flat_state`,
+16 samples per piece) meet the vehicle limits with a 3 % margin -- rotor thrusts (or the point
+mass's thrust magnitude), tilt, body rates and speed --, each offending piece is stretched by
+15 % more than its ratio of value to limit raised to ``1/p`` (``p = 1`` for speed, ``2`` for
+the others: time scaling divides accelerations by ``lambda²``), its two neighbours on each
+side by powers 0.6 and 0.3 of that; an infeasible QP stretches everything by 1.5; after a
+third of ``max_iterations`` the whole allocation is stretched uniformly by the worst ratio
+(every ratio decays at least like ``1/lambda``).  Slower always helps (with the ends at rest a
+uniformly stretched solution stays feasible and its inputs tend to hover), so this converges
+for any vehicle that can hover.  *Compression* (:class:`_Compression`), once the limits are
+met: line searches from the best allocation along per-piece log time factors -- where every
+ratio has slack, ``log(ratio / 0.97) / p`` with ``p`` at least the power the ratio grows with
+(speed 1, tilt 2, body rate xy 3, thrust and body rate z 4 to 5), no piece compressed more
+than any piece within two of it allows (the joints are C⁵: a piece's inputs follow its
+neighbours' timing), nor past the fill of its own speed and acceleration polygons (the QP's
+bounds), at most 30 % per step and 10 % beyond a neighbour --; a trial that misses the
+limits halves the step, one that meets them is the new best (and the next search starts at
+twice its step); compression ends when a full step would gain less than 1 %, or when the
+halved step fails too.  Every allocation is decided on the exact
+QP optimum (the ADMM curve's higher derivatives are not converged: its body rates can be off
+by a factor of five); a compression trial is solved on the best allocation's active set
+(:meth:`_QP.solve_active`, a few block exchanges on one factorisation), falling back to the
+full solve for the first trial of at most two line searches.  ``max_iterations`` counts every
+QP solve (trials included); when it runs out the status says so (no allocation met the
+limits: ``limits-violated`` with the least violating one) or the best allocation found so far
+is returned, ``optimal``.  With ``time_weight = rho`` there is no compression: the nominal
+allocation's global time scale is chosen to minimise ``∫|p⁽ᵏ⁾|² + rho · duration`` (scaling
+every duration by ``lambda`` scales the smoothness cost by ``lambda^{1-2k}``, so ``lambda* =
+((2k - 1) J / (rho T))^{1/(2k)}`` in closed form, clipped to [the speed bound's minimum, 10]),
+then only stretched as above, and the exact finisher runs once the ADMM curve is within 15 %
+of the limits.  With a nonzero boundary velocity the end pieces are never longer than the
+duration that keeps their fixed control points inside their polygon (:func:`_end_caps`).
 
 **Statuses** (:class:`SmoothStatus`): ``optimal`` (the QP for the final durations is solved --
 certified, or to OSQP's tolerance if the message says so --, its corridor, speed and
@@ -165,12 +197,12 @@ _SAMPLES_PER_PIECE = 16
 _DEVIATION_SAMPLES = 32
 _MIN_PIECES = 4
 _MIN_NODES = 16          # trajectory nodes per piece, at least
-_NODE_ANGLE = 0.02        # ... and at most this rotation (rad) between nodes
+_NODE_ANGLE = 0.02       # ... and at most this rotation (rad) between nodes
 _MAX_PIECES = 600
 # velocity polygon: vertices on the unit circle (degrees from the piece's direction)
 _VEL_VERTICES = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
 _ACC_SIDES = 8
-_DV_PIECE = 0.25         # a piece changes the profile's speed by at most this (of v_nom)
+_DV_PIECE = 0.25         # a ramp piece changes the profile's speed by at most this (of v_nom)
 _CRUISE_SHARE = 0.3      # ... when the profile cruises this share of the time
 _GRADE = 2.5             # no piece lasts more than this many times a neighbour
 _FLOOR = 0.1             # no piece lasts less than this (of the target duration)
@@ -190,7 +222,7 @@ _GUESS_SLACK = 0.02      # the finisher starts from the last active set's rows t
 _BORDERED_MIN = 20       # a warm start of this many rows is factored as a whole
 _ACTIVE_BLOCK = 6        # rows held / released per exchange, at most
 _ACTIVE_CHANGES = 24     # ... through at most this many held/released rows
-_STRETCH_EXTRA = 1.15     # an offending piece is stretched this much beyond its estimate
+_STRETCH_EXTRA = 1.15    # an offending piece is stretched this much beyond its estimate
 _COMPRESS_FINISHES = 2   # compression trials that may fall back to the full solve
 _TRIAL_FINISH_STEPS = 150   # finisher steps for a compression trial
 _COMPRESS_GAIN = 0.01    # compression stops when a full step would gain less (relative)
@@ -2502,9 +2534,11 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         Minimise ``∫|p''''|² dt`` or ``∫|p'''|² dt``.
     time_weight : float, optional, keyword-only
         ``rho >= 0``: also minimise ``rho`` times the duration through the global time scale
-        (closed form, module docstring), cost units per second.  Default None: keep the
-        nominal allocation (as fast as ``0.9 v_max`` and half the vehicle's acceleration
-        allow) and stretch it only where the limits need.
+        (closed form, module docstring), cost units per second; the allocation is then only
+        stretched where the limits need.  Default None: as fast as the limits allow -- the
+        nominal allocation (cruise at ``0.94 v_max``, accelerations, turns and ramps at about
+        half the vehicle's capability) stretched where the limits need, then compressed where
+        they have slack (module docstring).
     v_max : float, optional, keyword-only
         Speed bound imposed on the continuous curve by the QP, m/s.  Default: the vehicle's
         ``max_speed``; ``math.inf`` for none.
@@ -2515,7 +2549,7 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         Horizontal velocity at the ends, m/s (default 0: hover, with acceleration, jerk and
         snap 0 as well, so the flight starts and ends in the hover state).
     max_iterations : int, keyword-only
-        Budget of QP solves for the time-allocation loop.
+        Budget of QP solves for the time-allocation loop (stretching and compression).
     altitude : float, keyword-only
         Constant flight altitude ``z``, m (default 30; pass ``problem.altitude``).
     yaw : float, keyword-only
