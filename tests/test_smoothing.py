@@ -8,7 +8,9 @@ Independent oracles:
 - de Casteljau evaluation of the control points (written here) against the polynomial pieces;
 - re-simulation of the flat inputs (``Trajectory.verify``);
 - the same QP in cvxpy, solved by CLARABEL (``examples/benchmarks/bench_smoothing.py``, written
-  from the documented math, not from the module's matrices).
+  from the documented math, not from the module's matrices);
+- the time-optimal trapezoid (speed and horizontal acceleration bounds) as a lower bound on the
+  duration of any flight from hover to hover.
 """
 
 from __future__ import annotations
@@ -338,6 +340,106 @@ def test_crazyflie_export_copies_the_pieces(tmp_path):
     np.testing.assert_allclose(coef[:, :, :3], res.polynomial.coefficients[:, :, :3],
                                rtol=1e-12, atol=1e-12)
     assert report.items == res.polynomial.n_pieces
+
+
+# ----------------------------------------------------------------------------- time optimality
+
+
+V_CRUISE = 8.0          # the paper study's cruise speed, m/s
+
+
+def _horizontal_capability(veh) -> float:
+    """The largest horizontal acceleration of a level flight, m/s²: the thrust axis tilted by
+    at most ``max_tilt``, the thrust at most ``f_max`` (``min(g tan(max_tilt),
+    sqrt(f_max² - g²))``)."""
+    g = veh.gravity
+    return min(g * math.tan(veh.max_tilt), math.sqrt(veh.thrust_accel_max ** 2 - g ** 2))
+
+
+def _trapezoid_time(length: float, v: float, a: float) -> float:
+    """The time-optimal rest-to-rest flight of ``length`` m with speed <= ``v`` and
+    |acceleration| <= ``a``: accelerate for ``v / a`` s, cruise, brake for ``v / a`` s, i.e.
+    ``length / v + v / a`` (for ``length >= v² / a``; else the triangle ``2 sqrt(length /
+    a)``).  No smooth flight from hover to hover can be faster."""
+    if length >= v * v / a:
+        return length / v + v / a
+    return 2.0 * math.sqrt(length / a)
+
+
+def _dense_speeds(res, n: int = 100001) -> np.ndarray:
+    t = np.linspace(0.0, res.duration, n)
+    return np.linalg.norm(res.polynomial.evaluate(t, 1)[:, :2], axis=1)
+
+
+@pytest.fixture(scope="module")
+def cruise_runs():
+    """The straight and the Fig. 10 safest path flown at v_max = 8 m/s (the paper study)."""
+    pb = load_problem(ROOT / "problems" / "paper-fig10-overlap.yaml")
+    path = _zero_risk_path(pb.zones, pb.start, pb.goal, "safest")
+    straight = Path([Straight([0, 0], [424, 0])])
+    out = {"straight": (None, straight, smooth(straight, "rpg-quad", v_max=V_CRUISE,
+                                               altitude=pb.altitude))}
+    for name, veh in (("rpg-quad", "rpg-quad"),
+                      ("swarmlab", {"preset": "swarmlab-quad", "max_speed": 8.5})):
+        out[name] = (pb, path, smooth(path, veh, corridor=CLEARANCE, v_max=V_CRUISE,
+                                      altitude=pb.altitude))
+    return out
+
+
+def test_straight_flies_close_to_the_trapezoid_bound(cruise_runs):
+    _, path, res = cruise_runs["straight"]
+    assert res.status is SmoothStatus.OPTIMAL and res.certified, res.message
+    veh = vehicle("rpg-quad")
+    ideal = _trapezoid_time(path.length, V_CRUISE, _horizontal_capability(veh))
+    assert ideal == pytest.approx(424 / 8 + 8 / 17.0, abs=0.05)      # 53.5 s
+    assert res.duration <= 1.25 * ideal
+    speed = _dense_speeds(res)
+    assert speed.max() <= V_CRUISE and speed.max() >= 0.85 * V_CRUISE
+    # it cruises: most of the flight within 10 % of the speed bound
+    assert np.mean(speed >= 0.9 * V_CRUISE) >= 0.8
+    assert res.limit_ratio <= 1.0
+    assert np.abs(res.control_points[:, :, 1]).max() <= 1e-7       # on its line
+    assert res.trajectory.verify(reset=True).ok
+
+
+def test_straight_optimum_matches_cvxpy(cruise_runs):
+    _, path, res = cruise_runs["straight"]
+    value, ours, _, status = BENCH.solve_cvxpy(res, path.start, path.end)
+    assert status in ("optimal", "optimal_inaccurate")
+    assert ours == pytest.approx(value, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["rpg-quad", "swarmlab"])
+def test_paper_path_cruises_at_the_study_speed(cruise_runs, name):
+    pb, path, res = cruise_runs[name]
+    assert res.status is SmoothStatus.OPTIMAL and res.certified, res.message
+    assert res.duration <= 80.0                 # 444 m: 140.6 s and 95.4 s before
+    speed = _dense_speeds(res)
+    assert speed.max() <= V_CRUISE and speed.max() >= 0.85 * V_CRUISE
+    assert res.limit_ratio <= 1.0
+    # the guarantees: the continuous curve within the corridor, zero exact exposure
+    assert res.corridor.violation(res.control_points, tube_only=True).max() <= 1e-12
+    assert _distance_to_path(path, res.control_points.reshape(-1, 2)).max() <= CLEARANCE
+    poly = _safe_polyline(res, res.corridor.margin / 4)
+    assert path_exposure(poly, pb.zones).total == 0.0
+    assert _distance_to_path(path, poly).max() <= CLEARANCE
+    report = res.trajectory.verify(reset=True)
+    assert report.ok, str(report)
+
+
+def test_iteration_budget_counts_every_qp_solve():
+    # stretching and compression trials alike; the message tells the compression
+    path = Path([Straight([0, 0], [60, 0]), Arc([60, 20], 20.0, -math.pi / 2, math.pi / 2)])
+    for budget in (1, 2, 4, 25):
+        res = smooth(path, "rpg-quad", v_max=V_CRUISE, corridor=1.0, altitude=10.0,
+                     max_iterations=budget)
+        assert res.iterations <= budget
+        assert res.status in (SmoothStatus.OPTIMAL, SmoothStatus.LIMITS_VIOLATED), res.message
+        if res.status is SmoothStatus.OPTIMAL:
+            assert res.limit_ratio <= 1.0 and res.certified
+        if "compressed from" in res.message:
+            before = float(res.message.split("compressed from ")[1].split(" s")[0])
+            assert before > res.duration
 
 
 # ----------------------------------------------------------------------------- time weight
