@@ -1,9 +1,16 @@
 """Benchmark: OSQP smoothing of an Algorithm 2-like path (about 20 arcs) for the rpg-quad.
 
 Targets (issue 6): the whole :func:`riskopt.trajopt.smoothing.smooth` call (segmentation, the
-time-allocation loop of QP solves, flatness, the trajectory) in <= 0.5 s.  Baseline, in the same
-run: the same QP written in cvxpy (:func:`cvxpy_qp`, from the documented math, not from the
-module's matrices) and solved by CLARABEL, once per QP solve the smoother did.
+time-allocation loop of QP solves -- stretching to the vehicle limits, then compressing where
+they have slack --, flatness, the trajectory) in <= 0.5 s.  Baseline, in the same run: the same
+QP written in cvxpy (:func:`cvxpy_qp`, from the documented math, not from the module's matrices)
+and solved by CLARABEL, once per QP solve the smoother did.
+
+Time optimality (no wall-time target; the flight durations are the result): the paper study's
+cruise at 8 m/s -- a 424 m straight against the trapezoid bound ``L / v + v / a`` (speed ``v``,
+the vehicle's horizontal acceleration capability ``a``; no flight from hover to hover is
+faster), and the Fig. 10 safest path (444 m, zero risk with a 3 m corridor) for the rpg-quad and
+a swarmlab-quad allowed 8.5 m/s.
 
 Run ``python examples/benchmarks/bench_smoothing.py [--quick]``; ``run(quick)`` returns the rows.
 """
@@ -198,17 +205,22 @@ def solve_cvxpy(result, start, end, **kw) -> tuple[float, float, np.ndarray, str
         # that stops at its iteration limit may leave overflowing iterates
         warnings.simplefilter("ignore", UserWarning)
         warnings.simplefilter("ignore", RuntimeWarning)
-        tol = dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, max_iter=500)
-        try:
-            problem.solve(solver="CLARABEL", **tol)
-            retry = problem.status not in ("optimal", "optimal_inaccurate")
-        except cp.error.SolverError:
-            retry = True
-        if retry:
-            # its equilibration can stall on the faster allocations' wide range of row
-            # scales (NumericalError, or the iteration limit); slower without, but it gets there
-            problem.solve(solver="CLARABEL", equilibrate_enable=False, **tol)
-    value = float(problem.value) * scale
+        # at 1e-12 its equilibration can stall on a fast allocation's wide range of row
+        # scales (NumericalError, or the iteration limit): then 1e-10, then a stronger static
+        # regularisation, then no equilibration (slower, but it gets there)
+        tries = (dict(tol=1e-12), dict(tol=1e-10), dict(tol=1e-10,
+                                                      static_regularization_constant=1e-7),
+                 dict(tol=1e-12, equilibrate_enable=False))
+        for kw_ in tries:
+            tol = kw_.pop("tol")
+            try:
+                problem.solve(solver="CLARABEL", tol_gap_abs=tol, tol_gap_rel=tol,
+                              tol_feas=tol, max_iter=500, **kw_)
+            except cp.error.SolverError:
+                continue
+            if problem.status in ("optimal", "optimal_inaccurate"):
+                break
+    value = float(problem.value) * scale if problem.value is not None else math.nan
     cps = ref + np.stack([DX.value, DY.value], axis=-1) if DX.value is not None else None
     DX.value = np.asarray(result.control_points[:, :, 0]) - ref[:, :, 0]
     DY.value = np.asarray(result.control_points[:, :, 1]) - ref[:, :, 1]
@@ -258,7 +270,47 @@ def run(quick: bool = False) -> list[dict]:
                     f"{res.polynomial.n_pieces} pieces", t_ours, float(np.median(t_base)), None,
                     certified=sol.certified, cvxpy_status=status,
                     objective_rel_diff=f"{(ours - value) / abs(value):.1e}"))
+
+    # time optimality at the study's cruise speed
+    rows.extend(cruise_rows(repeats))
     return rows
+
+
+def cruise_rows(repeats: int = 3) -> list[dict]:
+    """Rows of the time-optimality cases at 8 m/s (module docstring): median wall time, the
+    flight's duration and peak speed, and for the straight its trapezoid bound."""
+    from riskopt.planners import safest_path
+    from riskopt.problem import load_problem
+    from riskopt.trajopt import smoothing as sm
+    from riskopt.trajopt.vehicles import vehicle
+
+    v = 8.0
+    root = FsPath(__file__).resolve().parents[2]
+    pb = load_problem(root / "problems" / "paper-fig10-overlap.yaml")
+    s, g = pb.endpoints()
+    paper = safest_path(pb.zones, s, g, clearance=3.0).path
+    straight = Path([Straight([0, 0], [424, 0])])
+    out = []
+    for name, path, veh, kw in (
+            ("424 m straight, rpg-quad", straight, "rpg-quad", {}),
+            ("Fig. 10 safest path, rpg-quad", paper, "rpg-quad", {"corridor": 3.0}),
+            ("Fig. 10 safest path, swarmlab-quad at 8.5 m/s", paper,
+             {"preset": "swarmlab-quad", "max_speed": 8.5}, {"corridor": 3.0})):
+        med, res = median_time(lambda p=path, vh=veh, k=kw: sm.smooth(p, vh, v_max=v, **k),
+                               repeats=repeats)
+        t = np.linspace(0.0, res.duration, 20001)
+        peak = float(np.linalg.norm(res.polynomial.evaluate(t, 1)[:, :2], axis=1).max())
+        notes = {}
+        if path is straight:
+            vh = vehicle(veh)
+            a = min(vh.gravity * math.tan(vh.max_tilt),
+                    math.sqrt(vh.thrust_accel_max ** 2 - vh.gravity ** 2))
+            notes["ideal_s"] = round(path.length / v + v / a, 2)
+        out.append(row(f"cruise at 8 m/s: {name}", f"{res.polynomial.n_pieces} pieces", med,
+                       None, None, duration_s=round(res.duration, 2),
+                       peak_speed=round(peak, 2), iterations=res.iterations,
+                       status=res.status.value, **notes))
+    return out
 
 
 def main() -> None:
