@@ -2662,8 +2662,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     local_left = max(1, iters // 3)
     while it < iters and not infeasible_boundary:
         it += 1
-        # without a time weight every allocation is decided on the exact optimum: first
-        # from the last active set (cheap when it still holds), else OSQP and the finisher
+        # without a time weight every allocation is decided on the exact optimum (OSQP and
+        # the finisher; a compression trial first on the best allocation's active set)
         sol = None
         if comp is not None:
             # a compression trial: on the best allocation's active set; where that changed
@@ -2687,12 +2687,13 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         if sol is None:
             sol = qp.solve(dur, finish=False, eps=_ADMM_EPS if compress else 1e-3)
             qp_iters += sol.iterations
+            converged = sol.ok and sol.status.startswith("solved")
             if not sol.ok or (compress and not sol.certified):
                 # ADMM ran out of iterations: try to finish its point; without a time weight
                 # always: the limit ratios of the ADMM curve can be far off (its higher
                 # derivatives are not converged), the allocation is decided on the optimum
                 sol = qp.finish(sol)
-            if compress and not sol.exact and _ADMM_EPS > 1e-3:
+            if compress and converged and not sol.exact and _ADMM_EPS > 1e-3:
                 # the loose ADMM point was too far for the finisher: OSQP to 1e-3 first
                 sol = qp.solve(dur, finish=False)
                 qp_iters += sol.iterations
