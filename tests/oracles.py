@@ -55,7 +55,10 @@ def line_integral_oracle(kind: str, r: float, h: float, s0: float, s1: float) ->
         return g(flo + Fraction(t) * fw)
 
     width = float(fw)
-    pts = sorted({float((Fraction(p) - flo) / fw) for p in (-h, 0.0, h) if lo < p < hi})
+    # break points where the integrand has a kink; one within 1e-9 of an end only makes quad
+    # subdivide a sliver (it mis-integrates a subnormal-width first interval)
+    pts = sorted(t for t in {float((Fraction(p) - flo) / fw) for p in (-h, 0.0, h)
+                             if lo < p < hi} if 1e-9 < t < 1 - 1e-9)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IntegrationWarning)
         return width * quad(f, 0.0, 1.0, epsabs=0.0, epsrel=2e-14, limit=1000,

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from riskopt import exposure as ex
@@ -76,6 +76,7 @@ def test_closed_forms_match_quadrature(kind):
 @settings(max_examples=300, deadline=None)
 @given(r=st.floats(1e-3, 1e3), t=st.floats(0, 1), u0=st.floats(-1.5, 1.5),
        u1=st.floats(-1.5, 1.5), kind=st.sampled_from(sorted(FNS)))
+@example(r=119.5, t=0.0234375, u0=1.0, u1=-2.2250738585072014e-308, kind="linear")  # oracle
 def test_closed_forms_hypothesis(r, t, u0, u1, kind):
     h = r * t
     a = math.sqrt(max((r - h) * (r + h), 0.0))

@@ -1528,6 +1528,23 @@ class Planner:
                      self._polygons, self._terrain, per,
                      bool(self.start_velocity is not None))
 
+    def _reuse(self, spec: _Spec) -> _Spec:
+        """An already built spec that differs from ``spec`` only by at least as many risk
+        sub-samples (and RK4 steps), so that a warm start never rebuilds needlessly."""
+        okey = _options_key(self.options)
+        best = None
+        for cspec, ckey in (self._cache or {}):
+            if ckey != okey or cspec == spec:
+                if cspec == spec and ckey == okey:
+                    return spec
+                continue
+            if (replace(cspec, subsamples=spec.subsamples, steps=spec.steps) == spec
+                    and cspec.subsamples >= spec.subsamples and cspec.steps >= spec.steps):
+                if best is None or (cspec.subsamples, cspec.steps) < (best.subsamples,
+                                                                      best.steps):
+                    best = cspec
+        return spec if best is None else best
+
     def _nlp(self, spec: _Spec, stats: dict) -> _NLP:
         nlp = _get_nlp(spec, self.options, self._cache)
         if getattr(nlp, "_fresh", False):
@@ -2008,7 +2025,8 @@ class Planner:
                 lam_x = lam_x.copy()
                 lam_x[nlp.i_C + nlp.N] = 0.0
         else:
-            spec = self._spec(self.model.kind, self.nodes, w.per.value, traj0.duration)
+            spec = self._reuse(self._spec(self.model.kind, self.nodes, w.per.value,
+                                          traj0.duration))
             kappa, backoff, rotation = _FINAL_KAPPA, None, None
             nlp = self._nlp(spec, stats)
             X, U = _resample(traj0, self.model, self.nodes)
