@@ -110,10 +110,16 @@ Statuses (:class:`PlanStatus`)
 
 Cost and limitations
 --------------------
-- A quadrotor NLP with ``N = 100`` (13 states, 2 RK4 sub-steps) takes a few seconds to build
-  (symbolic derivatives of the expanded ``SX`` program) and about 30 ms per IPOPT iteration on
-  one core; its polish from the lifted point-mass solution takes 100-300 iterations.  The
-  point-mass NLP is 5-10 times cheaper.  ``examples/benchmarks/bench_nlp.py`` measures both.
+- Derivatives are structured (:mod:`riskopt.trajopt._structured`): the Lagrangian Hessian and
+  constraint Jacobian are assembled from per-interval kernels, compiled to C with the system's
+  compiler on first use and cached on disk (``RISKOPT_CACHE_DIR``; the first quadrotor plan
+  with a new vehicle compiles for about 6 s, later ones load in milliseconds).  A quadrotor
+  NLP with ``N = 100`` then builds in about a second and costs about 13 ms per IPOPT
+  iteration on one core, most of it MUMPS; without a compiler (``RISKOPT_COMPILE=0``) the same
+  kernels run on CasADi's virtual machine at about 25 ms per iteration.
+- The polish of a lifted exploration solution starts IPOPT at ``mu = 1e-3`` (the guess is
+  near the optimum), falling back to the default barrier if that fails: 100-300 iterations.
+  ``examples/benchmarks/bench_nlp.py`` measures both models.
 - The attitude may turn at most 0.3 rad per interval, which on coarse grids is below the
   vehicle's body-rate limits (slower attitude changes than it could fly; more nodes relax it).
 - Only multiple shooting is implemented (no direct collocation yet).
@@ -133,6 +139,7 @@ True
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
 import threading
@@ -198,6 +205,7 @@ _SEED_PRUNE = 2.5         # automatic seeds estimated worse than this times the 
 _SEED_KEEP = 3            # ... but the best three are always kept
 _SMOOTH_MAX_LENGTH = 2.0  # paths longer than this times |ST| get the fast flat seed
 _EXPLORE_MAX_M = 8
+_POLISH_MU = 1e-3         # IPOPT's initial barrier parameter for the polish of a lifted guess
 
 _CASADI_KEYS = {"expand", "print_time", "jit", "compiler", "jit_options", "error_on_fail",
                 "verbose", "record_time", "bound_consistency", "calc_lam_x", "calc_lam_p",
@@ -593,8 +601,31 @@ class _NLP:
         self.i_C = self.i_T + 1
         self._nlp = {"x": wvec, "p": P, "f": J, "g": G}
         opts = dict(self.options)
+        self.structured = bool(opts.pop("riskopt.structured", True))
+        if self.structured:
+            # per-interval kernels (compiled when a C compiler is available) instead of
+            # CasADi's derivatives of the whole expanded program: same matrices, much cheaper
+            from . import _structured
+
+            tag = "ms_" + hashlib.sha256(repr((spec.kind, spec.vehicle, spec.steps,
+                                               coords)).encode()).hexdigest()[:12]
+            hess, jac = _structured.build_derivatives(
+                model=model, quad=quad, N=N, nx=nx, nu=nu, steps_fn=f_step, path_fn=f_path,
+                herm_fn=f_herm, power_fn=f_power, risk_fn=f_risk, n_path=len(pcs),
+                n_mid=self.n_mid_per, n_herm=2 * len(coords), n_w=self.n_w, n_g=self.n_g,
+                i_T=self.i_T, i_C=self.i_C, free_q0=bool(spec.free_q0 and quad),
+                p_idx={"reg": _P_REG, "yaw": _P_YAW, "js": _P_JS, "we": _P_WE},
+                yaw_scale=N * model.vehicle.max_body_rate_z ** 2 if quad else 1.0,
+                u_scale=u_scale, n_p=_NP, compile_tag=tag)
+            fG = ca.Function("g", [wvec, P], [G])
+            Wj = ca.MX.sym("x", self.n_w)
+            Pj = ca.MX.sym("p", _NP)
+            opts["hess_lag"] = hess
+            opts["jac_g"] = ca.Function("nlp_jac_g", [Wj, Pj], [fG(Wj, Pj), jac(Wj, Pj)],
+                                        ["x", "p"], ["g", "jac_g_x"])
         self.solver = ca.nlpsol("riskopt_nlp", "ipopt", self._nlp, opts)
         self._warm_solver = None
+        self._polish_solver = None
         self.parts = ca.Function("parts", [wvec, P], [ca.sum2(rows), E, T]).expand()
         self.rows = ca.Function("rows", [wvec, P], [rows]).expand()
         self.build_time = _time.perf_counter() - t0
@@ -607,12 +638,35 @@ class _NLP:
         with _CASADI_LOCK:
             return self._make_warm()
 
+    def polish_solver(self):
+        """IPOPT started at a small barrier parameter, for a guess already near the optimum
+        (the lift of a converged exploration): fewer iterations than from ``mu = 0.1``."""
+        with _CASADI_LOCK:
+            if self._polish_solver is None:
+                ca = _casadi()
+                t0 = _time.perf_counter()
+                opts = dict(self.options)
+                opts.pop("expand", None)
+                opts.pop("riskopt.structured", None)
+                opts.setdefault("ipopt.mu_init", _POLISH_MU)
+                for key, name in (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"),
+                                  ("grad_f", "nlp_grad_f")):
+                    try:
+                        opts[key] = self.solver.get_function(name)
+                    except RuntimeError:  # pragma: no cover - older casadi
+                        pass
+                self._polish_solver = ca.nlpsol("riskopt_nlp_polish", "ipopt",
+                                                self.solver.oracle(), opts)
+                self.build_time += _time.perf_counter() - t0
+            return self._polish_solver
+
     def _make_warm(self):
         if self._warm_solver is None:
             ca = _casadi()
             t0 = _time.perf_counter()
             opts = dict(self.options)
             opts.pop("expand", None)
+            opts.pop("riskopt.structured", None)
             warm = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
                     "ipopt.warm_start_bound_push": 1e-6,
                     "ipopt.warm_start_slack_bound_push": 1e-6,
@@ -737,12 +791,19 @@ class _NLP:
 
     # -- solve -----------------------------------------------------------------------------
     def solve(self, w0: np.ndarray, p: np.ndarray, bounds: Mapping[str, np.ndarray], *,
-              lam_x: np.ndarray | None = None, lam_g: np.ndarray | None = None) -> _Raw:
+              lam_x: np.ndarray | None = None, lam_g: np.ndarray | None = None,
+              polish: bool = False) -> _Raw:
         warm = lam_x is not None and lam_g is not None and len(lam_x) == self.n_w \
             and len(lam_g) == self.n_g
         tb = _time.perf_counter()
-        fresh = warm and self._warm_solver is None
-        solver = self.warm_solver() if warm else self.solver
+        if warm:
+            fresh = self._warm_solver is None
+            solver = self.warm_solver()
+        elif polish:
+            fresh = self._polish_solver is None
+            solver = self.polish_solver()
+        else:
+            fresh, solver = False, self.solver
         built = _time.perf_counter() - tb if fresh else 0.0
         w0 = np.array(w0, dtype=float)
         with _CASADI_LOCK:
@@ -1975,7 +2036,10 @@ class Planner:
                 bc = self._bc(self.model, risk_budget=budget)
                 bounds = nlp.bounds(bc)
                 w0 = nlp.pack(X, U, a.time)
-                raw = nlp.solve(w0, p, bounds)
+                raw = nlp.solve(w0, p, bounds, polish=True)
+                if not raw.success:
+                    self._record(stats, raw)
+                    raw = nlp.solve(w0, p, bounds)      # from IPOPT's default barrier
                 self._record(stats, raw)
                 traj = self._trajectory(spec, raw.w)
                 risk, T, E, obj = self._evaluate(traj, w, is_budget)
