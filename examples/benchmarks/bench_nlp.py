@@ -14,6 +14,9 @@ Baseline, in the same run
     velocity, hover attitude and thrust), no seeds, no continuation -- cold (build included) for
     the cold row, and with the NLP already built for the warm row.
 
+The derivative kernels are compiled once per machine and vehicle (cached on disk); one
+extra row times the very first plan on an empty cache, compile included.
+
 Targets: cold plan <= 10 s, warm re-solve <= 0.5 s (medians).  The iterations, flight time,
 exact risk and objective of both are reported.
 
@@ -112,6 +115,34 @@ def bench_case(name: str, model: str, nodes: int, repeats: int) -> list[dict]:
     return rows
 
 
+def fresh_cache_row(name: str, nodes: int) -> dict:
+    """The very first quadrotor plan on a machine: the per-interval kernels are compiled."""
+    import os
+    import tempfile
+
+    from riskopt.trajopt import _structured
+
+    prob = problem(name)
+    old = os.environ.get("RISKOPT_CACHE_DIR")
+    with tempfile.TemporaryDirectory() as tmp:
+        os.environ["RISKOPT_CACHE_DIR"] = tmp
+        _structured._LOADED.clear()
+        try:
+            t0 = time.perf_counter()
+            res = Planner(prob, model="quadrotor", nodes=nodes).solve()
+            elapsed = time.perf_counter() - t0
+        finally:
+            if old is None:
+                os.environ.pop("RISKOPT_CACHE_DIR", None)
+            else:
+                os.environ["RISKOPT_CACHE_DIR"] = old
+            _structured._LOADED.clear()
+    return row(f"plan cold on a fresh kernel cache, quadrotor ({name})",
+               f"N={nodes}, k={len(prob.zones)}", elapsed, None, None,
+               build_s=f"{res.build_time:.2f} (C compile of the kernels included)",
+               status=res.status.value)
+
+
 def run(quick: bool = False) -> list[dict]:
     """Benchmark rows (see ``_common.row``); ``quick`` uses N = 40 and single runs.
 
@@ -120,7 +151,7 @@ def run(quick: bool = False) -> list[dict]:
     """
     nodes = 40 if quick else 100
     repeats = 1 if quick else 3
-    rows: list[dict] = []
+    rows: list[dict] = [fresh_cache_row(CASES[0], nodes)]
     for name in CASES:
         for model in ("quadrotor", "point-mass"):
             rows.extend(bench_case(name, model, nodes, repeats))

@@ -47,8 +47,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
     ap.add_argument("--only", nargs="*", default=None, help="benchmark module names")
     args = ap.parse_args(argv)
-    rows = []
+    rows: list[dict] = []
     t0 = time.perf_counter()
+    load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+
+    def write() -> str:
+        table = format_table(rows)
+        text = (f"# Benchmarks\n\nMachine: {machine()}; load average {load0:.2f} at the "
+                f"start.\n\n"
+                f"Command: `python examples/benchmarks/run_all.py{' --quick' if args.quick else ''}`"
+                f" ({time.perf_counter() - t0:.0f} s). Seconds are medians; ratio = baseline / "
+                f"riskopt, both measured in the same run.\n\n{table}\n")
+        tmp = args.out.with_suffix(".tmp")
+        tmp.write_text(text)
+        os.replace(tmp, args.out)         # a killed run keeps the benchmarks done so far
+        return text
+
     for name in args.only or BENCHMARKS:
         try:
             mod = importlib.import_module(name)
@@ -60,13 +74,8 @@ def main(argv: list[str] | None = None) -> int:
             continue
         print(f"running {name} ...", file=sys.stderr)
         rows.extend(mod.run(quick=args.quick))
-    table = format_table(rows)
-    text = (f"# Benchmarks\n\nMachine: {machine()}.\n\n"
-            f"Command: `python examples/benchmarks/run_all.py{' --quick' if args.quick else ''}`"
-            f" ({time.perf_counter() - t0:.0f} s). Seconds are medians; ratio = baseline / "
-            f"riskopt, both measured in the same run.\n\n{table}\n")
-    args.out.write_text(text)
-    print(text)
+        write()
+    print(write())
     missed = [r for r in rows if r.get("met") is False]
     return 1 if missed else 0
 
