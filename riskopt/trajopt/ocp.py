@@ -206,6 +206,8 @@ _SEED_KEEP = 3            # ... but the best three are always kept
 _SMOOTH_MAX_LENGTH = 2.0  # paths longer than this times |ST| get the fast flat seed
 _EXPLORE_MAX_M = 8
 _POLISH_MU = 1e-3         # IPOPT's initial barrier parameter for the polish of a lifted guess
+_WARM_MU = 1e-6          # ... and of a primal-dual warm start (24/22/30 iterations on companion-14
+                          # against 47/31/29 at 1e-5, quadrotor N = 100)
 
 _CASADI_KEYS = {"expand", "print_time", "jit", "compiler", "jit_options", "error_on_fail",
                 "verbose", "record_time", "bound_consistency", "calc_lam_x", "calc_lam_p",
@@ -667,7 +669,7 @@ class _NLP:
             opts = dict(self.options)
             opts.pop("expand", None)
             opts.pop("riskopt.structured", None)
-            warm = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
+            warm = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": _WARM_MU,
                     "ipopt.warm_start_bound_push": 1e-6,
                     "ipopt.warm_start_slack_bound_push": 1e-6,
                     "ipopt.warm_start_mult_bound_push": 1e-6}
