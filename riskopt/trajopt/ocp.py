@@ -638,52 +638,43 @@ class _NLP:
     def warm_solver(self):
         """IPOPT with ``warm_start_init_point`` (primal-dual warm start), sharing derivatives."""
         with _CASADI_LOCK:
-            return self._make_warm()
+            if self._warm_solver is None:
+                self._warm_solver = self._derived(
+                    "riskopt_nlp_warm", {"ipopt.warm_start_init_point": "yes",
+                                         "ipopt.mu_init": _WARM_MU,
+                                         "ipopt.warm_start_bound_push": 1e-6,
+                                         "ipopt.warm_start_slack_bound_push": 1e-6,
+                                         "ipopt.warm_start_mult_bound_push": 1e-6})
+            return self._warm_solver
 
     def polish_solver(self):
         """IPOPT started at a small barrier parameter, for a guess already near the optimum
         (the lift of a converged exploration): fewer iterations than from ``mu = 0.1``."""
         with _CASADI_LOCK:
             if self._polish_solver is None:
-                ca = _casadi()
-                t0 = _time.perf_counter()
-                opts = dict(self.options)
-                opts.pop("expand", None)
-                opts.pop("riskopt.structured", None)
-                opts.setdefault("ipopt.mu_init", _POLISH_MU)
-                for key, name in (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"),
-                                  ("grad_f", "nlp_grad_f")):
-                    try:
-                        opts[key] = self.solver.get_function(name)
-                    except RuntimeError:  # pragma: no cover - older casadi
-                        pass
-                self._polish_solver = ca.nlpsol("riskopt_nlp_polish", "ipopt",
-                                                self.solver.oracle(), opts)
-                self.build_time += _time.perf_counter() - t0
+                self._polish_solver = self._derived("riskopt_nlp_polish",
+                                                    {"ipopt.mu_init": _POLISH_MU})
             return self._polish_solver
 
-    def _make_warm(self):
-        if self._warm_solver is None:
-            ca = _casadi()
-            t0 = _time.perf_counter()
-            opts = dict(self.options)
-            opts.pop("expand", None)
-            opts.pop("riskopt.structured", None)
-            warm = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": _WARM_MU,
-                    "ipopt.warm_start_bound_push": 1e-6,
-                    "ipopt.warm_start_slack_bound_push": 1e-6,
-                    "ipopt.warm_start_mult_bound_push": 1e-6}
-            for key, val in warm.items():
-                opts.setdefault(key, val)
-            for key, name in (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"),
-                              ("grad_f", "nlp_grad_f")):
-                try:
-                    opts[key] = self.solver.get_function(name)
-                except RuntimeError:  # pragma: no cover - older casadi
-                    pass
-            self._warm_solver = ca.nlpsol("riskopt_nlp_warm", "ipopt", self.solver.oracle(), opts)
-            self.build_time += _time.perf_counter() - t0
-        return self._warm_solver
+    def _derived(self, name: str, defaults: Mapping[str, Any]):
+        """Another IPOPT instance on the same NLP and derivative functions (no rebuild), with
+        ``defaults`` for options the user did not set."""
+        ca = _casadi()
+        t0 = _time.perf_counter()
+        opts = dict(self.options)
+        opts.pop("expand", None)
+        opts.pop("riskopt.structured", None)
+        for key, val in defaults.items():
+            opts.setdefault(key, val)
+        for key, fname in (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"),
+                           ("grad_f", "nlp_grad_f")):
+            try:
+                opts[key] = self.solver.get_function(fname)
+            except RuntimeError:  # pragma: no cover - older casadi
+                pass
+        solver = ca.nlpsol(name, "ipopt", self.solver.oracle(), opts)
+        self.build_time += _time.perf_counter() - t0
+        return solver
 
     # -- layout ----------------------------------------------------------------------------
     def pack(self, X: np.ndarray, U: np.ndarray, T: float) -> np.ndarray:
