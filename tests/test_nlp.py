@@ -228,6 +228,22 @@ def test_warm_start_from_a_trajectory(symmetric):
     check_feasible(again, planner)
 
 
+def test_warm_re_solve_at_the_same_weights_keeps_its_status_and_multipliers(symmetric):
+    _, planner = symmetric
+    first = planner.solve({"risk": 10.0}, seeds=["safest"])
+    assert first.status.value == "optimal"
+    again = planner.solve({"risk": 10.0}, warm_start=first)
+    assert again.objective <= first.objective + 1e-12      # never worse than the warm start
+    assert again.status.value in ("optimal", "locally-optimal")   # not a fallback
+    assert "converged to the warm start" in again.message or again.objective < first.objective
+    assert again._warm is not None                         # a sweep can warm start from it
+    assert again.iterations <= 20
+    check_feasible(again, planner)
+    third = planner.solve({"risk": 5.0}, warm_start=again)
+    assert third.status.value != "failed"
+    check_feasible(third, planner)
+
+
 def test_quadrotor_goes_round_a_zone():
     p = Problem("quad-zone", [CircleZone([15, 0.5], 4.0)], start=[0, 0], goal=[30, 0],
                 terrain=Rectangle(0, 30, -15, 15), altitude=5.0)

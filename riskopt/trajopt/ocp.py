@@ -103,7 +103,9 @@ Statuses (:class:`PlanStatus`)
 ``suboptimal``         IPOPT stopped early (acceptable level, iteration limit) at a verified
                        trajectory that beats every seed
 ``budget-exceeded``    ``risk_budget`` solve whose exact risk is above the budget
-``fallback``           the best seed is returned (IPOPT failed everywhere, or nothing beat it)
+``fallback``           the best seed is returned (IPOPT failed everywhere, or nothing beat it;
+                       a warm re-solve that converges back to its warm start within a relative
+                       ``1e-6`` keeps IPOPT's status and returns the warm start's trajectory)
 ``failed``             no verified trajectory at all (even the seeds fail :func:`verify`); the
                        result holds the best attempt and its report says why
 =====================  ==============================================================================
@@ -205,6 +207,7 @@ _SEED_PRUNE = 2.5         # automatic seeds estimated worse than this times the 
 _SEED_KEEP = 3            # ... but the best three are always kept
 _SMOOTH_MAX_LENGTH = 2.0  # paths longer than this times |ST| get the fast flat seed
 _EXPLORE_MAX_M = 8
+_SAME_POINT = 1e-6        # relative objective gap under which a warm re-solve returned to its start
 _POLISH_MU = 1e-3         # IPOPT's initial barrier parameter for the polish of a lifted guess
 _WARM_MU = 1e-6          # ... and of a primal-dual warm start (24/22/30 iterations on companion-14
                           # against 47/31/29 at 1e-5, quadrotor N = 100)
@@ -2238,6 +2241,13 @@ class Planner:
                 fallback = (c, s)
                 break
         message = ""
+        kept = None
+        if (fallback is not None and best is not None and best.raw.success
+                and fallback[1].name == "warm-start" and budget is None
+                and best.objective <= fallback[0].objective * (1 + _SAME_POINT) + 1e-12):
+            # IPOPT converged back to the warm start (within tolerance): the warm start's own
+            # trajectory is returned (never worse), with the converged status and multipliers
+            kept, fallback = fallback, None
         if fallback is not None:
             c, s = fallback
             status = PlanStatus.FALLBACK
@@ -2267,6 +2277,12 @@ class Planner:
                     tb = _time.perf_counter()
                     nlp_best.warm_solver()
                     stats["build_time"] += _time.perf_counter() - tb
+            if kept is not None:
+                c, s = kept
+                traj, report = s.trajectory, s._report or self._verify(s.trajectory)
+                risk, T, E, obj = c.risk, c.time, c.energy, c.objective
+                message = ("IPOPT converged to the warm start (objective within "
+                           f"{_SAME_POINT:g}); returning the warm start's trajectory")
             warm = {"planner": self, "spec": best.spec, "w": best.raw.w, "lam_x": best.raw.lam_x,
                     "lam_g": best.raw.lam_g, "kappa": best.kappa, "backoff": best.backoff,
                     "rotation": best.rotation,
