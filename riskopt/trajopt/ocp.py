@@ -860,7 +860,7 @@ _CASADI_LOCK = threading.RLock()
 
 def _solver_options(user: Mapping[str, Any] | None) -> dict[str, Any]:
     opts: dict[str, Any] = {
-        "expand": True, "print_time": False, "error_on_fail": False,
+        "expand": True, "print_time": False, "error_on_fail": False, "calc_lam_p": False,
         "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.max_iter": 1000,
         "ipopt.tol": 1e-6, "ipopt.constr_viol_tol": 1e-6,
         "ipopt.linear_solver": "mumps",
