@@ -321,3 +321,16 @@ def test_given_start_velocity():
     assert res.trajectory.x[0, 3:6] == pytest.approx([0.0, 5.0, 0.0], abs=1e-9)
     assert res.status is not PlanStatus.FALLBACK                 # seeds start at rest
     check_feasible(res, planner)
+
+
+def test_point_mass_rk4_refinement_adds_sub_steps_not_rotation_limits():
+    """The study's 3-zone companion configuration: the first point-mass solution fails the
+    re-simulation (RK4 error on a coarse grid); the refinement must take more RK4 sub-steps
+    (the quadrotor's attitude-rate cap means nothing to a point mass) and end optimal, not
+    fall back to the smoothed seed."""
+    from riskopt.study import StudyConfig, run_configuration
+
+    cfg = {"blocks": 2, "radii": "fixed", "route": "companion", "seed": 2021}
+    (row,) = run_configuration(cfg, StudyConfig(strategies=(), nlp_weights=(1.0,)))
+    assert row["status"] == "optimal", row["status"]
+    assert row["verified"]

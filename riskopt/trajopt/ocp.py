@@ -2162,9 +2162,9 @@ class Planner:
                 spec = replace(spec, subsamples=min(2 * spec.subsamples, m_cap))
             rotation = a.rotation if a.rotation is not None else _ROTATION
             if dyn_bad:
-                # RK4 error: first turn the attitude less per interval (no rebuild), then use
-                # more sub-steps
-                if rotation > _ROTATION / 3:
+                # RK4 error: for the quadrotor first turn the attitude less per interval (no
+                # rebuild), then use more sub-steps (the point mass has no attitude)
+                if spec.kind == ModelKind.QUADROTOR.value and rotation > _ROTATION / 3:
                     rotation = rotation / 2
                 else:
                     spec = replace(spec, steps=min(2 * spec.steps, 8))
