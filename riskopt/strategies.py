@@ -78,7 +78,8 @@ class StrategyResult:
     time, length, energy : float
         Flight time (s), flown length (m), energy (J, momentum theory).
     battery_used : float
-        Battery percentage used (SwarmLab's battery model), %.
+        Battery percentage used by the flight (SwarmLab's battery model: state of charge at
+        take-off minus at arrival), %.
     counter_risk : float
         The companion code's risk counter (REFERENCE §1) on the flown trajectory.
     min_boundary_distance : float
@@ -234,7 +235,8 @@ def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]
     out["energy"] = traj.energy()
     try:
         bat = traj.battery()
-        out["battery_used"] = 100.0 - bat.final_percent
+        # charge used by this flight (the pack starts below 100 %: SwarmLab's Q0 > 0)
+        out["battery_used"] = float(bat.percent[0] - bat.final_percent)
     except ValidationError:  # a vehicle without a battery model
         out["battery_used"] = math.nan
     out["counter_risk"], out["min_boundary_distance"] = companion_risk(traj, zones)
