@@ -40,6 +40,13 @@ def atomic_write(path: str | os.PathLike, data: str | bytes, *, overwrite: bool 
     payload = data.encode("utf-8") if isinstance(data, str) else data
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
     try:
+        # mkstemp makes the file private (0600): give it the mode a plain open() would (or
+        # keep the mode of the file it replaces)
+        try:
+            mode = target.stat().st_mode & 0o7777
+        except OSError:
+            mode = 0o666 & ~_UMASK
+        os.chmod(tmp, mode)
         with os.fdopen(fd, "wb") as fh:
             fh.write(payload)
             fh.flush()
@@ -52,3 +59,12 @@ def atomic_write(path: str | os.PathLike, data: str | bytes, *, overwrite: bool 
             pass
         raise
     return target
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()   # read once, at import (setting it is process-wide, so not per write)

@@ -202,3 +202,21 @@ def test_writes_are_atomic(detour, tmp_path, monkeypatch):
     with pytest.raises(ValidationError, match="already exists"):
         ex.export(path, target, overwrite=False)
     assert target.read_text() == "precious\n"
+
+
+def test_atomic_write_gives_ordinary_permissions(tmp_path):
+    """mkstemp makes private files; the written file gets the mode open() would give it, and a
+    replaced file keeps its own mode."""
+    import os
+    import stat
+
+    from riskopt._io import _UMASK, atomic_write
+
+    new = atomic_write(tmp_path / "new.csv", "a\n")
+    assert stat.S_IMODE(new.stat().st_mode) == 0o666 & ~_UMASK
+    old = tmp_path / "old.csv"
+    old.write_text("x\n")
+    os.chmod(old, 0o640)
+    atomic_write(old, "y\n")
+    assert stat.S_IMODE(old.stat().st_mode) == 0o640
+    assert old.read_text() == "y\n"
