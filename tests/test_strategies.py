@@ -73,3 +73,15 @@ def test_strategy_names():
     assert Strategy.coerce("SAFEST") is Strategy.SAFEST
     with pytest.raises(UnknownNameError, match="did you mean 'paper'"):
         Strategy.coerce("papr", "strategy")
+
+
+def test_long_final_piece_keeps_rotor_thrusts_inside_limits():
+    """The study's 3-zone companion configuration, safest path at 8 m/s: a rotor thrust used to
+    dip below 0 N between the limit samples of the long final (braking) piece, so the flown
+    trajectory failed verify although the smoother reported optimal."""
+    from riskopt.study import _problem
+
+    prob = _problem({"blocks": 2, "radii": "fixed", "route": "companion", "seed": 2021})
+    res = run_strategy(prob, "safest", cruise_speed=8.0)
+    assert res.verified
+    assert res.trajectory.u.min() >= res.trajectory.model.vehicle.thrust_min

@@ -194,6 +194,7 @@ _ARC_FILL = 0.5          # sub-arcs keep at least (1 - fill) * corridor of room 
 _MAX_SUB_SWEEP = math.pi / 2
 _LIMIT_MARGIN = 0.03     # flat inputs are kept 3 % inside the vehicle limits
 _SAMPLES_PER_PIECE = 16
+_SAMPLE_DT = 0.05        # s: largest spacing of the limit samples on the longest piece
 _DEVIATION_SAMPLES = 32
 _MIN_PIECES = 4
 _MIN_NODES = 16          # trajectory nodes per piece, at least
@@ -2187,7 +2188,11 @@ def _limit_ratios(model: Model, cps: np.ndarray, dur: np.ndarray, altitude: floa
                                        dict[str, np.ndarray]]:
     """Per piece: worst ratio value/limit (m,), stretch factor (m,); worst ratio per limit, and
     per limit and piece ((m,) each), on ``_SAMPLES_PER_PIECE`` samples per piece."""
-    tau = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE)
+    # at least _SAMPLES_PER_PIECE per piece, and at most _SAMPLE_DT apart on the longest one
+    # (up to 4 times as many): a rotor thrust can dip between samples of a long final piece
+    n_tau = int(np.clip(math.ceil(float(np.max(dur, initial=0.0)) / _SAMPLE_DT) + 1,
+                        _SAMPLES_PER_PIECE, 4 * _SAMPLES_PER_PIECE))
+    tau = np.linspace(0.0, 1.0, n_tau)
     m = len(dur)
     d = _derivatives(cps, dur, tau, 4)                          # (5, m, nt, 2)
     ratios = _flat_ratios(model, _flat_derivs(d.reshape(5, -1, 2), altitude), yaw)
