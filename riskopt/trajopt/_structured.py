@@ -151,7 +151,7 @@ class _Scatter:
         return sp, mats
 
 
-def build_derivatives(*, model, quad: bool, N: int, nx: int, nu: int, steps_fn, path_fn,
+def build_derivatives(*, quad: bool, N: int, nx: int, nu: int, steps_fn, path_fn,
                       herm_fn, power_fn, risk_fn, n_path: int, n_mid: int, n_herm: int,
                       n_w: int, n_g: int, i_T: int, i_C: int, free_q0: bool, p_idx: dict,
                       yaw_scale: float, u_scale: np.ndarray, n_p: int, compile_tag: str):

@@ -615,7 +615,7 @@ class _NLP:
             tag = "ms_" + hashlib.sha256(repr((spec.kind, spec.vehicle, spec.steps,
                                                coords)).encode()).hexdigest()[:12]
             hess, jac = _structured.build_derivatives(
-                model=model, quad=quad, N=N, nx=nx, nu=nu, steps_fn=f_step, path_fn=f_path,
+                quad=quad, N=N, nx=nx, nu=nu, steps_fn=f_step, path_fn=f_path,
                 herm_fn=f_herm, power_fn=f_power, risk_fn=f_risk, n_path=len(pcs),
                 n_mid=self.n_mid_per, n_herm=2 * len(coords), n_w=self.n_w, n_g=self.n_g,
                 i_T=self.i_T, i_C=self.i_C, free_q0=bool(spec.free_q0 and quad),
@@ -1589,17 +1589,13 @@ class Planner:
         """An already built spec that differs from ``spec`` only by at least as many risk
         sub-samples (and RK4 steps), so that a warm start never rebuilds needlessly."""
         okey = _options_key(self.options)
-        best = None
-        for cspec, ckey in (self._cache or {}):
-            if ckey != okey or cspec == spec:
-                if cspec == spec and ckey == okey:
-                    return spec
-                continue
-            if (replace(cspec, subsamples=spec.subsamples, steps=spec.steps) == spec
-                    and cspec.subsamples >= spec.subsamples and cspec.steps >= spec.steps):
-                if best is None or (cspec.subsamples, cspec.steps) < (best.subsamples,
-                                                                      best.steps):
-                    best = cspec
+        built = [c for c, k in self._cache if k == okey]
+        if spec in built:
+            return spec
+        fits = [c for c in built
+                if replace(c, subsamples=spec.subsamples, steps=spec.steps) == spec
+                and c.subsamples >= spec.subsamples and c.steps >= spec.steps]
+        best = min(fits, key=lambda c: (c.subsamples, c.steps), default=None)
         return spec if best is None else best
 
     def _nlp(self, spec: _Spec, stats: dict) -> _NLP:

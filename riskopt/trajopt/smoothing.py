@@ -1010,6 +1010,17 @@ class _QP:
         return vec.reshape(self.m, 2, _NC).transpose(0, 2, 1)
 
     # matrices --------------------------------------------------------------------------
+    def _scaled_kkt(self, dur: np.ndarray):
+        """``(P, q, A, lo, hi, sc)`` for the direct KKT solves: ``P`` the full symmetric
+        Hessian (CSC) and ``q`` scaled by ``sc``, the inverse of the largest Hessian entry;
+        ``A`` in CSR."""
+        from scipy import sparse
+
+        P, q, A, lo, hi, p_data, _, _ = self.matrices(dur)
+        sc = 1.0 / float(np.max(np.abs(p_data)))
+        Pf = ((P + P.T - sparse.diags(P.diagonal())) * sc).tocsc()
+        return Pf, q * sc, A.tocsr(), lo, hi, sc
+
     def matrices(self, dur: np.ndarray):
         from scipy import sparse
 
@@ -1126,11 +1137,7 @@ class _QP:
         if active is None or len(active[0]) != self.n_rows:
             return None
         t0 = time.perf_counter()
-        P, q, A, lo, hi, p_data, _, _ = self.matrices(dur)
-        sc = 1.0 / float(np.max(np.abs(p_data)))
-        Pf = ((P + P.T - sparse.diags(P.diagonal())) * sc).tocsc()
-        q = q * sc
-        A = A.tocsr()
+        Pf, q, A, lo, hi, sc = self._scaled_kkt(dur)
         n = self.nv
         eq = ~self._ineq
         fin_u, fin_l = np.isfinite(hi), np.isfinite(lo)
@@ -1252,11 +1259,7 @@ class _QP:
         if self._active is None or len(self._active[0]) != self.n_rows or not self._sdiag:
             return None
         t0 = time.perf_counter()
-        P, q, A, lo, hi, p_data, _, _ = self.matrices(dur)
-        sc = 1.0 / float(np.max(np.abs(p_data)))
-        Pf = ((P + P.T - sparse.diags(P.diagonal())) * sc).tocsc()
-        q = q * sc
-        A = A.tocsr()
+        Pf, q, A, lo, hi, sc = self._scaled_kkt(dur)
         n = self.nv
         eq = ~self._ineq
         up, low = self._active
