@@ -1,4 +1,4 @@
-"""Run every benchmark and write one Markdown table (``examples/benchmarks/RESULTS.md``).
+"""Run every benchmark and write their Markdown tables (``examples/benchmarks/RESULTS.md``).
 
 Each benchmark times riskopt against a baseline run in the same process (medians of repeats),
 so the ratios are meaningful on a noisy machine; the absolute seconds are this machine's.
@@ -47,17 +47,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md")
     ap.add_argument("--only", nargs="*", default=None, help="benchmark module names")
     args = ap.parse_args(argv)
-    rows: list[dict] = []
+    sections: dict[str, list[dict]] = {}       # one table per benchmark script, own columns
     t0 = time.perf_counter()
     load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
 
     def write() -> str:
-        table = format_table(rows)
+        tables = "\n\n".join(f"## {name}\n\n{format_table(rs)}" for name, rs in sections.items())
         text = (f"# Benchmarks\n\nMachine: {machine()}; load average {load0:.2f} at the "
                 f"start.\n\n"
                 f"Command: `python examples/benchmarks/run_all.py{' --quick' if args.quick else ''}`"
                 f" ({time.perf_counter() - t0:.0f} s). Seconds are medians; ratio = baseline / "
-                f"riskopt, both measured in the same run.\n\n{table}\n")
+                f"riskopt, both measured in the same run.\n\n{tables}\n")
         tmp = args.out.with_suffix(".tmp")
         tmp.write_text(text)
         os.replace(tmp, args.out)         # a killed run keeps the benchmarks done so far
@@ -68,15 +68,15 @@ def main(argv: list[str] | None = None) -> int:
             mod = importlib.import_module(name)
         except ModuleNotFoundError as exc:
             print(f"skipping {name}: {exc}", file=sys.stderr)
-            rows.append({"benchmark": name, "size": "-", "median_s": float("nan"),
+            sections[name] = [{"benchmark": name, "size": "-", "median_s": float("nan"),
                          "baseline_s": None, "ratio": None, "target_s": None, "met": None,
-                         "note": f"not available: {exc}"})
+                         "note": f"not available: {exc}"}]
             continue
         print(f"running {name} ...", file=sys.stderr)
-        rows.extend(mod.run(quick=args.quick))
+        sections[name] = mod.run(quick=args.quick)
         write()
     print(write())
-    missed = [r for r in rows if r.get("met") is False]
+    missed = [r for rs in sections.values() for r in rs if r.get("met") is False]
     return 1 if missed else 0
 
 
