@@ -108,11 +108,18 @@ _COND = 1e3  # fall back to quadrature when the closed form loses more than ~3 d
 def _prepare(r: Any, h: Any, s0: Any, s1: Any):
     r = np.asarray(r, dtype=float)
     h = np.abs(np.asarray(h, dtype=float))
+    for name, arr in (("r", r), ("h", h)):
+        if not np.all(np.isfinite(arr)):
+            raise ValidationError(name, "must be finite", float(arr[~np.isfinite(arr)].flat[0]))
     if np.any(r <= 0):
         bad = r[r <= 0].reshape(-1)[0]
         raise ValidationError("r", "must be > 0", float(bad))
     lo = np.asarray(-np.inf if s0 is None else s0, dtype=float)
     hi = np.asarray(np.inf if s1 is None else s1, dtype=float)
+    for name, arr in (("s0", lo), ("s1", hi)):          # +-inf means "unbounded"; NaN is an error
+        if np.any(np.isnan(arr)):
+            raise ValidationError(name, "must be a number (or None for an unbounded end)",
+                                  float("nan"))
     r, h, lo, hi = np.broadcast_arrays(r, h, lo, hi)
     a = np.sqrt(np.clip((r - h) * (r + h), 0.0, None))
     inside = h < r
@@ -461,10 +468,7 @@ def _straight_batch(a: np.ndarray, b: np.ndarray, zones: ZoneSet, metric: Metric
         out_z.append(zones.circle_ids[ci[keep]])
         out_v.append(val[keep])
     poly = ~circ
-    if np.any(poly):
-        if metric is Metric.SEGMENT:
-            raise MetricError("metric", "'segment' (Lemma 1's area) is defined for circle zones "
-                              "only; use 'chord' or 'profile' with polygon zones", "segment")
+    if np.any(poly):                       # (path_exposure refused 'segment' with polygons)
         import shapely
 
         si, pi_ = seg_idx[poly], tree_idx[poly] - kc
@@ -624,18 +628,11 @@ def _arc_contributions(arc: Arc, zones: ZoneSet, metric: Metric) -> np.ndarray:
     kc = len(zones.circle_ids)
     codes = _code_for(metric, zones)
     for j in tree_idx:
-        if j < kc:
-            if metric is Metric.SEGMENT:
-                raise MetricError("metric", "'segment' (Lemma 1's area) is defined for straight "
-                                  "pieces only; use 'linear' (the default), 'chord' or "
-                                  "'quadratic' for arcs", "segment")
+        if j < kc:                         # (path_exposure refused 'segment' for arcs)
             per_zone[zones.circle_ids[j]] += _arc_zone_value(
                 arc, zones.centers[j], float(zones.radii[j]), float(zones.weights[j]),
                 int(codes[j]))
         else:
-            if metric is Metric.SEGMENT:
-                raise MetricError("metric", "'segment' is defined for circle zones only",
-                                  "segment")
             pz = zones.polygons[j - kc]
             per_zone[zones.polygon_ids[j - kc]] += pz.weight * _arc_polygon_length(
                 arc, pz.polygon)
@@ -705,6 +702,9 @@ def path_exposure(path: Any, zones: Any, *, metric: Metric | str = "linear",
     m = Metric.coerce(metric, "metric")
     pr = Per.coerce(per, "per")
     k = len(zs)
+    if m is Metric.SEGMENT and len(zs.polygon_ids):   # checked before any work: never a silent 0
+        raise MetricError("metric", "'segment' (Lemma 1's area) is defined for circle zones "
+                          "only; use 'chord' or 'profile' with polygon zones", "segment")
     if isinstance(path, (Straight, Arc)):
         pieces: tuple = (path,)
     elif isinstance(path, Path):
@@ -727,6 +727,10 @@ def path_exposure(path: Any, zones: Any, *, metric: Metric | str = "linear",
     else:
         raise RiskoptTypeError(f"path must be a Path, Straight, Arc or an (n, 2) array, "
                                f"got {type(path).__name__}")
+    if m is Metric.SEGMENT and any(isinstance(p, Arc) for p in pieces):
+        raise MetricError("metric", "'segment' (Lemma 1's area) is defined for straight pieces "
+                          "only; use 'linear' (the default), 'chord' or 'quadratic' for arcs",
+                          "segment")
     n = len(pieces)
     v = _speeds(speed, n, pr)
     per_piece = np.zeros(n)

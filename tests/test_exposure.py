@@ -169,6 +169,28 @@ def test_segment_metric_rejects_arcs_and_polygons():
     pz = ZoneSet([PolygonZone([[0, -1], [1, -1], [1, 1], [0, 1]])])
     with pytest.raises(MetricError, match="circle zones only"):
         ex.path_exposure([[-1, 0], [2, 0]], pz, metric="segment")
+    # refused before any work, not only when a zone is near the piece: never a silent 0.0
+    far = Arc([100, 100], 1.0, 0, 1.0)
+    for zones in (zs, ZoneSet([]), []):
+        with pytest.raises(MetricError, match="straight pieces only"):
+            ex.path_exposure(far, zones, metric="segment")
+        with pytest.raises(MetricError, match="straight pieces only"):
+            ex.path_exposure(Path([Straight([99, 100], [101, 100]), far]), zones,
+                             metric="segment")
+    with pytest.raises(MetricError, match="circle zones only"):
+        ex.path_exposure([[50, 50], [60, 50]], pz, metric="segment")
+
+
+@pytest.mark.parametrize("fn", [ex.segment_area, ex.linear_integral, ex.chord_length,
+                                ex.quadratic_integral])
+def test_closed_forms_reject_non_finite_input(fn):
+    for args, field in [((np.nan, 0.5), "r"), ((np.inf, 0.5), "r"), ((1.0, np.nan), "h"),
+                        ((1.0, -np.inf), "h"), (([1.0, 2.0], [0.1, np.nan]), "h"),
+                        ((1.0, 0.2, np.nan, 0.5), "s0"), ((1.0, 0.2, -0.5, np.nan), "s1")]:
+        with pytest.raises(ValidationError, match=rf"^{field} must be"):
+            fn(*args)
+    # infinite ends mean an unbounded line, the same as None
+    assert fn(1.0, 0.2, -np.inf, np.inf) == pytest.approx(fn(1.0, 0.2), rel=1e-15)
 
 
 def test_polygon_zone_exact_length():
