@@ -114,7 +114,22 @@ class ValidationError(RiskoptError, ValueError):
 
 
 class RiskoptTypeError(RiskoptError, TypeError):
-    """An argument has the wrong type (e.g. a string where a point was expected)."""
+    """An argument has the wrong type (e.g. a string where a point was expected).
+
+    Its message starts with the field's name, like a :class:`ValidationError`'s.
+
+    Examples
+    --------
+    >>> print(RiskoptTypeError("radius must be a number, got '1'").prefixed("zones[3]"))
+    zones[3].radius must be a number, got '1'
+    """
+
+    def prefixed(self, prefix: str) -> RiskoptTypeError:
+        """Return a copy whose message starts with ``prefix.`` (or ``prefix`` before ``[``)."""
+        text = str(self)
+        if not prefix:
+            return self
+        return type(self)(prefix + text if text.startswith("[") else f"{prefix}.{text}")
 
 
 class UnknownNameError(ValidationError, KeyError):

@@ -27,7 +27,7 @@ import json
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -362,22 +362,27 @@ def _clean(v: Any) -> Any:
     return v
 
 
-def _build(cls: type, data: Mapping[str, Any], where: str) -> Any:
-    valid = list(cls.__dataclass_fields__)
+def _build(cls: type, data: Any, where: str) -> Any:
+    fields = cls.__dataclass_fields__
+    valid = list(fields)
+    if not isinstance(data, Mapping):
+        raise ValidationError(where, "must be a mapping with keys " + ", ".join(valid), data)
     for key in data:
         if key not in valid:
             raise ValidationError(f"{where}.{key}", "is not a valid key; valid keys: "
-                                  + ", ".join(valid), hint=suggest(key, valid))
+                                  + ", ".join(valid), hint=suggest(str(key), valid))
+    for name, f in fields.items():
+        if name not in data and f.default is MISSING and f.default_factory is MISSING:
+            raise ValidationError(f"{where}.{name}", "is required")
     try:
         return cls(**data)
-    except ValidationError as err:
+    except (ValidationError, RiskoptTypeError) as err:
         raise err.prefixed(where) from None
-    except TypeError as err:
-        raise RiskoptTypeError(f"{where}: {err}") from None
 
 
 # ----------------------------------------------------------------------------- files
 
+PROBLEM_SUFFIXES = (".yaml", ".yml", ".json", ".toml")
 TOP_KEYS = ("name", "description", "units", "terrain", "zones", "start", "goal", "altitude",
             "vehicle", "objective", "origin")
 REQUIRED = ("name", "zones", "start", "goal")
@@ -408,10 +413,8 @@ def _zone(data: Any, where: str) -> CircleZone | PolygonZone:
         ctor = CircleZone
     try:
         return ctor(**data)
-    except ValidationError as err:
+    except (ValidationError, RiskoptTypeError) as err:
         raise err.prefixed(where) from None
-    except RiskoptTypeError as err:
-        raise RiskoptTypeError(f"{where}.{err}") from None
 
 
 def problem_from_dict(data: Mapping[str, Any]) -> Problem:
@@ -450,6 +453,8 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
         for nm, v in (("x", xs), ("y", ys)):
             if not isinstance(v, (list, tuple)) or len(v) != 2:
                 raise ValidationError(f"terrain.{nm}", "must be [min, max]", v)
+            for i, c in enumerate(v):
+                as_float(c, f"terrain.{nm}[{i}]")
         try:
             terrain = Rectangle(xs[0], xs[1], ys[0], ys[1])
         except ValidationError as err:
@@ -476,13 +481,23 @@ def _check_vehicle(spec: Any) -> None:
         return
     try:
         make_vehicle(spec)
-    except ValidationError as err:
+    except (ValidationError, RiskoptTypeError) as err:
+        if str(getattr(err, "field", err)).startswith("vehicle"):  # already names the field
+            raise
         raise err.prefixed("vehicle") from None
 
 
 def _read_mapping(path: Path) -> Any:
     suffix = path.suffix.lower()
-    text = path.read_text(encoding="utf-8")
+    if suffix not in PROBLEM_SUFFIXES:
+        raise ProblemFileError(path, "has an unknown suffix: expected .yaml, .yml, .json or .toml")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProblemFileError(path, f"is not UTF-8 text (byte {exc.start}: {exc.reason})") \
+            from None
+    except OSError as exc:
+        raise ProblemFileError(path, f"cannot be read: {exc.strerror}") from None
     if suffix in (".yaml", ".yml"):
         import yaml
 
@@ -504,7 +519,7 @@ def _read_mapping(path: Path) -> Any:
             return tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ProblemFileError(path, f"is not valid TOML: {exc}") from None
-    raise ProblemFileError(path, "has an unknown suffix: expected .yaml, .yml, .json or .toml")
+    raise AssertionError(suffix)  # unreachable: PROBLEM_SUFFIXES was checked
 
 
 def load_problem(path: str | Path) -> Problem:

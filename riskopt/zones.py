@@ -232,6 +232,20 @@ class PolygonZone:
 Zone = CircleZone | PolygonZone
 
 
+def _per_zone(value: Any, k: int, field: str) -> np.ndarray:
+    """``value`` as k floats (a scalar or a length-1 array is repeated)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise RiskoptTypeError(f"{field} must be a number or an array of {k} numbers, "
+                               f"got {value!r}") from exc
+    try:
+        return np.broadcast_to(arr, (k,))
+    except ValueError:
+        raise ValidationError(field, f"must be a scalar or have shape ({k},) like centers",
+                              f"shape {arr.shape}") from None
+
+
 class ZoneSet:
     """An immutable collection of zones with vectorized queries and a spatial index.
 
@@ -307,8 +321,8 @@ class ZoneSet:
         """
         c = as_points(centers, "centers")
         k = len(c)
-        r = np.broadcast_to(np.asarray(radii, dtype=float), (k,))
-        w = np.broadcast_to(np.asarray(1.0 if weights is None else weights, dtype=float), (k,))
+        r = _per_zone(radii, k, "radii")
+        w = _per_zone(1.0 if weights is None else weights, k, "weights")
         for name, arr in (("radius", r), ("weight", w)):
             bad = np.flatnonzero(~(np.isfinite(arr) & (arr > 0)))
             if bad.size:

@@ -60,6 +60,17 @@ BASE = {"name": "t", "zones": [{"center": [0, 0], "radius": 1.0}], "start": [-5,
     ({"start": {"x": "x_min"}}, r"start can be a free side only with a terrain"),
     ({"altitude": 0}, r"altitude must be > 0, got 0.0"),
     ({"origin": {"lat": 100, "lon": 0}}, r"origin.lat must be in \[-90, 90\], got 100.0"),
+    ({"origin": {"lat": 1}}, r": origin.lon is required$"),
+    ({"origin": {"lat": "north", "lon": 0}}, r": origin.lat must be a number, got 'north'"),
+    ({"objective": "fast"}, r": objective must be a mapping with keys risk, .*got 'fast'"),
+    ({"objective": {"time": "x"}}, r": objective.time must be a number, got 'x'"),
+    ({"terrain": {"x": ["a", 10], "y": [0, 1]}}, r": terrain.x\[0\] must be a number, got 'a'"),
+    ({"terrain": {"x": [10, 0], "y": [0, 1]}}, r": terrain.x_max must be > x_min"),
+    ({"vehicle": {"preset": "rpg-quad", "arm_length": -1}},
+     r": vehicle.arm_length must be > 0, got -1.0"),
+    ({"vehicle": {"preset": "rpg-quad", "bogus": 1}}, r": vehicle key must be one of"),
+    ({"vehicle": "rpgquad"}, r": vehicle must be one of .*did you mean 'rpg-quad'"),
+    ({"vehicle": 3}, r": vehicle must be a preset name or a mapping, got 3"),
 ])
 def test_file_errors_name_file_and_field(tmp_path, change, message):
     data = {**BASE, **change}

@@ -56,6 +56,18 @@ def test_zoneset_density_matches_sum_and_query():
     assert zs.inflated(0.5).radii.tolist() == pytest.approx((zs.radii + 0.5).tolist())
 
 
+def test_from_circles_rejects_mismatched_or_bad_arrays():
+    with pytest.raises(ValidationError, match=r"^radii must be a scalar or have shape \(2,\)"):
+        ZoneSet.from_circles([[0, 0], [1, 1]], [1.0, 2.0, 3.0])
+    with pytest.raises(ValidationError, match=r"^weights must be a scalar or have shape \(1,\)"):
+        ZoneSet.from_circles([[0, 0]], 1.0, [[1.0, 2.0]])
+    with pytest.raises(RiskoptTypeError, match=r"^radii must be a number"):
+        ZoneSet.from_circles([[0, 0]], "wide")
+    with pytest.raises(ValidationError, match=r"^zones\[1\].weight must be > 0, got -1.0"):
+        ZoneSet.from_circles([[0, 0], [1, 1]], 1.0, [1.0, -1.0])
+    assert len(ZoneSet.from_circles([[0, 0], [5, 5]], [1.0])) == 2   # length 1 is repeated
+
+
 def test_from_circles_equals_explicit():
     a = ZoneSet.from_circles([[0, 0], [3, 4]], [1.0, 2.0], [1.0, 0.5], ["linear", "uniform"])
     b = ZoneSet([CircleZone([0, 0], 1.0), CircleZone([3, 4], 2.0, 0.5, "uniform")])
