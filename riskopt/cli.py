@@ -43,30 +43,48 @@ def _out(text: str = "") -> None:
 
 
 def _validate_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("files", nargs="+", metavar="FILE", help="problem files (.yaml, .json, .toml)")
+    p.add_argument("files", nargs="+", metavar="FILE",
+                   help="problem files (.yaml, .yml, .json, .toml); other files given, such as "
+                        "a README matched by a glob, are listed as skipped")
     p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    p.epilog = ("examples:\n  riskopt validate problems/*\n"
+                "  riskopt validate mission.yaml --json\n\n"
+                "Every error names the file and the field, e.g. "
+                "'bad.yaml: zones[3].radius must be > 0, got -2.0'.")
 
 
 @command("validate", "check problem files; exit 0 when all are valid, 2 otherwise")(_validate_args)
 def _validate(args: argparse.Namespace) -> int:
-    from .problem import load_problem
+    from pathlib import Path
+
+    from .problem import PROBLEM_SUFFIXES, load_problem
 
     results = []
     for f in args.files:
+        if Path(f).suffix.lower() not in PROBLEM_SUFFIXES:
+            results.append({"file": f, "ok": None, "skipped": "not a problem file (suffix "
+                            f"{Path(f).suffix or 'none'}; expected {', '.join(PROBLEM_SUFFIXES)})"})
+            continue
         try:
             prob = load_problem(f)
             results.append({"file": f, "ok": True, "name": prob.name, "zones": len(prob.zones)})
         except RiskoptError as err:
             results.append({"file": f, "ok": False, "error": str(err)})
+    checked = [r for r in results if r["ok"] is not None]
     if args.json:
         _out(json.dumps(results, indent=2))
     else:
         for r in results:
             if r["ok"]:
-                _out(f"ok      {r['file']}  ({r['name']}, {r['zones']} zones)")
+                n = r["zones"]
+                _out(f"ok      {r['file']}  ({r['name']}, {n} zone{'' if n == 1 else 's'})")
+            elif r["ok"] is None:
+                _out(f"skipped {r['file']}: {r['skipped']}")
             else:
                 _out(f"INVALID {r['error']}")
-    return EXIT_OK if all(r["ok"] for r in results) else EXIT_BAD_INPUT
+        if not checked:
+            _out("no problem file among the files given")
+    return EXIT_OK if checked and all(r["ok"] for r in checked) else EXIT_BAD_INPUT
 
 
 # ----------------------------------------------------------------------------- exposure
@@ -147,7 +165,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (help_text, add_arguments, _run) in COMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
+        p = sub.add_parser(name, help=help_text, description=help_text,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
         add_arguments(p)
     return parser
 

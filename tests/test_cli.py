@@ -16,10 +16,25 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_validate_all_shipped_problems(capsys):
-    files = [str(p) for p in sorted((ROOT / "problems").glob("*.yaml"))]
-    assert main(["validate", *files]) == 0
+    # what the shell gives for `riskopt validate problems/*`: the README too, listed as skipped
+    everything = sorted((ROOT / "problems").iterdir())
+    files = [p for p in everything if p.suffix in (".yaml", ".json", ".toml")]
+    assert len(files) >= 8 and len(everything) > len(files)
+    assert main(["validate", *map(str, everything)]) == 0
     out = capsys.readouterr().out
     assert out.count("ok ") == len(files)
+    assert "skipped " in out and "README.md: not a problem file" in out
+    assert main(["validate", str(ROOT / "problems" / "README.md")]) == 2
+    assert "no problem file among the files given" in capsys.readouterr().out
+    assert main(["validate", str(ROOT / "problems" / "paper-fig8-detour.yaml"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)[0]["zones"] == 1
+
+
+def test_validate_unreadable_file_exits_2(tmp_path, capsys):
+    f = tmp_path / "latin1.yaml"
+    f.write_bytes(b"name: caf\xe9\nzones: []\nstart: [0, 0]\ngoal: [1, 0]\n")
+    assert main(["validate", str(f)]) == 2
+    assert f"{f}: is not UTF-8 text" in capsys.readouterr().out
 
 
 def test_validate_bad_file_exits_2(tmp_path, capsys):
