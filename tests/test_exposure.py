@@ -297,3 +297,24 @@ def test_mixed_path_equals_sum_of_pieces():
                                boundaries=circle_boundaries(zs.centers, zs.radii))
            + density_line_integral(dens, np.array([[3, 4], [0, 4]])))
     assert total == pytest.approx(ora, rel=1e-8)
+
+
+def test_benchmark_script_quick_run_agrees_with_the_naive_loop():
+    """examples/benchmarks/bench_exposure.py (small sizes): ours equals the naive double loop."""
+    import importlib.util
+    from pathlib import Path as FsPath
+
+    here = FsPath(__file__).resolve().parents[1] / "examples" / "benchmarks"
+    spec = importlib.util.spec_from_file_location("bench_exposure", here / "bench_exposure.py")
+    mod = importlib.util.module_from_spec(spec)
+    import sys
+
+    sys.path.insert(0, str(here))
+    try:
+        spec.loader.exec_module(mod)
+        rows = mod.run(quick=True)
+    finally:
+        sys.path.remove(str(here))
+    assert len(rows) == 2
+    assert all(r["agree"] is True and r["total"] > 0 for r in rows)
+    assert rows[0]["total"] == rows[1]["total"]

@@ -5,7 +5,8 @@ Baseline, in the same run: a naive double loop over every (segment, zone) pair i
 with the scalar closed form.  The naive loop runs on a subset of the segments and is scaled up
 linearly to the full polyline (stated in the output); on that subset both give the same value.
 
-Target: the full case in <= 0.5 s.  Run: ``python examples/benchmarks/bench_exposure.py``.
+Target: the full case in <= 0.5 s, timed both with the zone set's STRtree already built and cold
+(zone set and index built inside the timing).  Run: ``python examples/benchmarks/bench_exposure.py``.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import format_table, median_time, row
 
-from riskopt import path_exposure
+from riskopt import ZoneSet, path_exposure
 from riskopt.scenarios import sparse_family
 
 
@@ -63,16 +64,24 @@ def make_case(k: int = 10_000, n: int = 10_000, seed: int = 0):
 def run(quick: bool = False) -> list[dict]:
     k = n = 2_000 if quick else 10_000
     zones, pts = make_case(k, n)
-    ours_s, rep = median_time(lambda: path_exposure(pts, zones), repeats=3 if quick else 5)
+    repeats = 3 if quick else 5
+    # cold: the zone set (and its STRtree, built on first use) made anew each time
+    cold_s, cold = median_time(lambda: path_exposure(
+        pts, ZoneSet.from_circles(zones.centers, zones.radii)), repeats=repeats)
+    ours_s, rep = median_time(lambda: path_exposure(pts, zones), repeats=repeats)
     subset = 20 if quick else 100
     t0 = time.perf_counter()
     naive_sub = naive_linear(pts[: subset + 1], zones.centers, zones.radii)
     naive_s = (time.perf_counter() - t0) * (n - 1) / subset
     ours_sub = path_exposure(pts[: subset + 1], zones).total
-    agree = abs(naive_sub - ours_sub) <= 1e-9 * max(1.0, abs(ours_sub))
-    return [row("exposure polyline x zones", f"{n} vertices x {k} zones", ours_s, naive_s, 0.5,
-                note=f"naive on {subset} segments, scaled x{(n - 1) / subset:.0f}; "
-                     f"values agree on the subset: {agree}; total {rep.total:.6g}")]
+    agree = bool(abs(naive_sub - ours_sub) <= 1e-9 * max(1.0, abs(ours_sub)))
+    note = f"naive on {subset} segments, scaled x{(n - 1) / subset:.0f}"
+    size = f"{n} vertices x {k} zones"
+    return [row("exposure polyline x zones, zone index built", size, ours_s, naive_s, 0.5,
+                agree=agree, total=rep.total, note=note),
+            row("exposure polyline x zones, cold (zone set and index built in the timing)", size,
+                cold_s, naive_s, 0.5, agree=agree and bool(cold.total == rep.total), total=cold.total,
+                note=note)]
 
 
 if __name__ == "__main__":
