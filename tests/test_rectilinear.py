@@ -258,7 +258,8 @@ def test_enclosures_contain_values_and_derivatives(metric):
     for fam in fams:
         lo, hi = _random_cells(rng, n, box.y_min, box.y_max)
         tl, tu = fam.values(lo, z), fam.values(hi, z)
-        lbt, gl, gh, conc = fam.enclose(lo, hi, np.arange(n), z, tl, tu)
+        lbt, gl, gh, conc, deficit = fam.enclose(lo, hi, np.arange(n), z, tl, tu)
+        deficit = np.zeros(n) if deficit is None else deficit
         for t in rng.uniform(0, 1, (3, n)):
             x = lo + t * (hi - lo)
             v = fam.values(x, z)
@@ -273,8 +274,8 @@ def test_enclosures_contain_values_and_derivatives(metric):
             fin = np.isfinite(gl) & np.isfinite(gh) & ok
             assert np.all(fd[fin] >= gl[fin] - slack[fin])
             assert np.all(fd[fin] <= gh[fin] + slack[fin])
-            # concave terms lie above their secant
-            sec = tl + t * (tu - tl)
+            # concave terms lie above their secant (less the deficit of near-concave ones)
+            sec = tl + t * (tu - tl) - deficit
             assert np.all(v[conc] >= sec[conc] - 1e-12 * (1 + v[conc]))
     # 2-D boxes of crossings
     fam = rl._Crossing(terms, box)
@@ -303,6 +304,62 @@ def test_enclosures_contain_values_and_derivatives(metric):
     far = ~relevant
     ya, yb = 0.5 * (al[far] + au[far]), 0.5 * (bl[far] + bu[far])
     assert np.all(fam.values(ya, yb, z[far]) == 0.0)
+
+
+def test_ray_chord_secant_bound_on_cells():
+    """The rotating line's chord terms of zones in s_x <= x <= x_max are near-concave in the exit
+    height: on a cell with chords at both ends and slopes |t| <= 1/sqrt(2), the term is at least
+    its secant less the deficit max(0, (f1/g1 - f0/g0)(g1 - g0)) / 4, g = cos(angle)
+    (_Ray.enclose).  Checked against a dense evaluation on many seeded cells, steep ones too, and
+    the bound must be second order: the deficit is at most a quarter of |f1 - f0| |Δg| / g."""
+    rng = np.random.default_rng(7)
+    checked = 0
+    for trial in range(16):
+        if trial < 12:
+            # tall terrains give steep lines (|t| > 1/sqrt(2)), where the flag must be off
+            box = Rectangle(0.0, float(rng.uniform(2, 8)), 0.0, float(rng.uniform(0.5, 12)))
+            k = 30
+            c = np.column_stack([rng.uniform(-0.5, box.x_max + 0.5, k),
+                                 rng.uniform(-0.5, box.y_max + 0.5, k)])
+            r = rng.uniform(0.05, 1.0, k)
+            start = np.array([rng.uniform(0, 0.4 * box.x_max), rng.uniform(0, box.y_max)])
+        else:
+            # where the chord is not concave in t (the pure secant fails): disks just right of
+            # S (X close to r) and slopes up to about 1/sqrt(2), beyond it for the last two
+            half = 2.8 if trial < 14 else 6.0
+            box = Rectangle(0.0, 4.0, -half, half)
+            k = 30
+            r = rng.uniform(0.3, 1.0, k)
+            c = np.column_stack([r * (1 + 10 ** rng.uniform(-9, -1, k)), rng.uniform(-1, 1, k)])
+            start = np.array([0.0, 0.0])
+        zs = ZoneSet.from_circles(c, r, rng.uniform(0.5, 2.0, k))
+        terms = rl._Terms(zs, rl.Metric.CHORD)
+        fam = rl._Ray(terms, box, start)
+        n = 3000
+        z = rng.integers(0, k, n)
+        lo, hi = _random_cells(rng, n, box.y_min, box.y_max)
+        tl, tu = fam.values(lo, z), fam.values(hi, z)
+        lbt, gl, gh, conc, deficit = fam.enclose(lo, hi, np.arange(n), z, tl, tu)
+        slope = np.maximum(np.abs(lo - start[1]), np.abs(hi - start[1])) / (box.x_max - start[0])
+        assert not np.any(conc & (slope > math.sqrt(0.5)))
+        assert not np.any(conc & ~fam.full[z])
+        assert np.all(deficit[~conc] == 0.0) and np.all(deficit >= 0.0)
+        m = np.flatnonzero(conc)
+        t = np.linspace(0.0, 1.0, 65)
+        x = lo[m, None] + t * (hi[m] - lo[m])[:, None]
+        v = fam.values(x.ravel(), np.repeat(z[m], len(t))).reshape(x.shape)
+        sec = tl[m, None] + t * (tu[m] - tl[m])[:, None] - deficit[m, None]
+        assert np.all(v >= sec - 1e-12 * (1 + v))
+        assert np.all(v >= lbt[m, None] - 1e-12 * (1 + v))
+        # second order: the deficit is small next to the change of the term over the cell
+        g0 = np.cos(np.arctan2(lo[m] - start[1], box.x_max - start[0]))
+        g1 = np.cos(np.arctan2(hi[m] - start[1], box.x_max - start[0]))
+        # (f1/g1 - f0/g0) = (f1 - f0)/g1 + f0 (g0 - g1)/(g0 g1)
+        dg = np.abs(g1 - g0)
+        assert np.all(deficit[m] <= 0.25 * (np.abs(tu[m] - tl[m]) * dg / g1
+                                            + tl[m] * dg ** 2 / (g0 * g1)) * (1 + 1e-12))
+        checked += m.size
+    assert checked > 1000   # the near-concave case is exercised
 
 
 def test_lower_bound_holds_when_the_budget_runs_out():

@@ -46,7 +46,9 @@ meets it:
   the cell, ``F(c) >= max(F(l) + G_lo (c - l), F(u) + G_hi (c - u))`` (the mean-value form about
   the centre in 2-D); cancellation between the terms makes this second order near a minimum;
 - terms known to be concave on the cell contribute their secant (chords on parallel lines: the
-  length of parallel sections of a convex set is concave, Brunn-Minkowski).
+  length of parallel sections of a convex set is concave, Brunn-Minkowski), and need no
+  derivative enclosure; chords of the rotating line are concave up to a second-order deficit,
+  subtracted (see ``_Ray.enclose``).
 
 Cells whose bound is above the best exposure found (less the tolerance) are discarded; the others
 are split (in 1-D at a kink or singularity of one of their terms when one lies near the middle,
@@ -70,8 +72,12 @@ Shapes of the profile (DESIGN.md §4), and how they are used
   smaller of its end values.
 - ``linear`` (and ``quadratic``): no global shape (``linear`` terms change from concave to convex
   at ``h = 0.55243 r``); the derivative enclosures give the rigorous branch and bound.
-- For the rotating line (:func:`best_ray`) and for general crossings no shape is assumed for any
-  metric: the derivative enclosures do all the work.
+- For the rotating line (:func:`best_ray`), ``chord`` terms of zones lying in ``s_x <= x <=
+  x_max`` are ``2 sqrt(Q(t)) / sqrt(1 + t²)`` in the slope ``t`` of the line, ``Q`` a concave
+  quadratic: on a cell with chords at both ends (and ``|t| <= 1/sqrt(2)``) such a term is at
+  least its secant less ``max(0, Δsqrt(Q) Δ(1 + t²)^(-1/2)) / 2`` (weight 1), a second-order
+  deficit (``_Ray.enclose`` has the proof).  Otherwise, and for general crossings, no shape is
+  assumed: the derivative enclosures do all the work.
 
 Complexity
 ----------
@@ -491,7 +497,17 @@ class _Parallel:
         return self.t.value(z, h, s0, s1)
 
     def enclose(self, cl, cu, pc, z, tl, tu):
-        """Per pair (cell ``pc``, zone ``z``): lower bound, derivative enclosure, concavity."""
+        """Per pair (cell ``pc``, zone ``z``): lower bound, derivative enclosure, concavity and
+        its deficit (None: concave terms lie above their secant).
+
+        Concave pairs (chords with a chord at both ends of the cell) need no derivative
+        enclosure: their bound is the secant, and their minimum is at an end of the cell."""
+        code = self.t.codes(z)
+        concave = (code == _CHO) & (tl > 0) & (tu > 0)
+        lbt, gl, gh = _split(concave, np.minimum(tl, tu), self._generic, cl, cu, pc, z, tl, tu)
+        return lbt, gl, gh, concave, None
+
+    def _generic(self, cl, cu, pc, z, tl, tu):
         t = self.t
         l, u = cl[pc], cu[pc]
         relx = t.px[z] - self.x0
@@ -517,9 +533,7 @@ class _Parallel:
         lbt, g = t.enclose(z, dl, du, s0l, s0u, s1l, s1u, derivs)
         if self.horizontal:
             lbt = np.minimum(tl, tu)  # exact: unimodal terms, fixed piece
-        code = t.codes(z)
-        concave = (code == _CHO) & (tl > 0) & (tu > 0)
-        return lbt, g[0][0], g[0][1], concave
+        return lbt, g[0][0], g[0][1]
 
 
 class _Ray:
@@ -537,6 +551,9 @@ class _Ray:
         self.dist = np.hypot(relx, rely)
         self.phi = np.arctan2(rely, relx)
         self.cos_phi, self.sin_phi = np.cos(self.phi), np.sin(self.phi)
+        # zones whose chord is the full line chord for every exit: the disk lies in
+        # sx <= x <= x1 (so Q below is concave, see _Ray.enclose)
+        self.full = (relx >= terms.r) & (terms.px + terms.r <= self.x1)
         with np.errstate(divide="ignore", invalid="ignore"):
             kink = np.where(relx > 0, self.sy + self.wp * rely / relx, np.nan)
         if not isinstance(terms.code, int) or terms.code == _CHO:
@@ -556,7 +573,53 @@ class _Ray:
         return t.value(z, h, -foot, length - foot)
 
     def enclose(self, cl, cu, pc, z, tl, tu):
-        """Per pair (cell ``pc``, zone ``z``): lower bound, derivative enclosure, concavity."""
+        r"""Per pair (cell ``pc``, zone ``z``): lower bound, derivative enclosure, near-concavity
+        (a flag and the deficit below the secant, see :func:`_bb1d`).
+
+        *Chords of full zones are almost concave.*  Write the line from ``S`` by its slope
+        ``t = (y - s_y) / w_p`` (affine in the exit height ``y``) and ``(X, Y)`` for the centre
+        relative to ``S``.  Its distance to the centre is ``|X t - Y| / sqrt(1 + t²)``, so the
+        chord of the whole line is ``f(t) = 2 sqrt(Q(t)) g(t)`` with
+        ``Q(t) = r² (1 + t²) - (X t - Y)² = (r² - X²) t² + 2 X Y t + r² - Y²`` and
+        ``g(t) = (1 + t²)^(-1/2)``; it is the chord of the segment when the disk lies in
+        ``s_x <= x <= x_max`` (``self.full``; the segment stays in the convex terrain).  Then
+        ``X >= r``, so ``Q`` is a concave quadratic and ``φ = sqrt(Q)`` is concave where
+        ``Q >= 0`` (sqrt is concave and increasing); ``g`` is concave for ``t² <= 1/2``
+        (``g'' = (2 t² - 1) (1 + t²)^(-5/2)``).  On a cell ``[t0, t1]`` with chords at both ends
+        (``Q(t0), Q(t1) > 0``, hence ``Q > 0`` on the cell) and ``t0², t1² <= 1/2``, let ``L`` and
+        ``G`` be the secants of ``φ`` and ``g``: ``φ >= L >= 0`` and ``g >= G > 0``, so
+        ``f >= 2 L G``.  ``2 L G`` is a quadratic equal to ``f`` at both ends, hence
+        ``2 L G = S_f - 2 L' G' (t - t0) (t1 - t)`` with ``S_f`` the secant of ``f``, and as
+        ``(t - t0)(t1 - t) <= (t1 - t0)² / 4``::
+
+            f(t) >= S_f(t) - max(0, Δφ Δg) / 2,   Δφ = φ(t1) - φ(t0),  Δg = g(t1) - g(t0).
+
+        With ``f_i = 2 w φ_i g_i`` (weight ``w``) the deficit is
+        ``max(0, (f_1 / g_1 - f_0 / g_0) (g_1 - g_0)) / 4``: second order in the cell's width
+        (and tiny for near-horizontal lines, where ``Δg ≈ -t Δt``), against the first-order
+        bound of the generic enclosure.  Such pairs need no derivative enclosure, and their
+        minimum over the cell is at least ``min(f_0, f_1)`` less the deficit.
+        """
+        n = len(z)
+        code = self.t.codes(z)
+        deficit = np.zeros(n)
+        if isinstance(code, int) and code != _CHO:
+            concave = np.zeros(n, dtype=bool)
+        else:
+            lim = self.wp * math.sqrt(0.5)
+            flat = (np.abs(cl - self.sy) <= lim) & (np.abs(cu - self.sy) <= lim)
+            concave = (code == _CHO) & self.full[z] & flat[pc] & (tl > 0) & (tu > 0)
+        m = np.flatnonzero(concave)
+        if m.size:
+            ga, gb = (self.wp / np.hypot(self.wp, c - self.sy) for c in (cl, cu))  # per cell
+            ga, gb = ga[pc[m]], gb[pc[m]]
+            fa, fb = tl[m], tu[m]
+            deficit[m] = 0.25 * np.maximum((fb / gb - fa / ga) * (gb - ga), 0.0)
+        low = np.maximum(np.minimum(tl, tu) - deficit, 0.0)
+        lbt, gl, gh = _split(concave, low, self._generic, cl, cu, pc, z, tl, tu)
+        return lbt, gl, gh, concave, deficit
+
+    def _generic(self, cl, cu, pc, z, tl, tu):
         t = self.t
         wp = self.wp
         # per cell: the angles of the lines and what depends on them only
@@ -590,7 +653,21 @@ class _Ray:
             return (dsl, dsh), (sa[m] + dsl, sb[m] + dsh)
 
         lbt, g = t.enclose(z, dl, du, s0l, s0u, s1l, s1u, [((ddl, ddh), ends)])
-        return lbt, g[0][0], g[0][1], np.zeros(len(z), dtype=bool)
+        return lbt, g[0][0], g[0][1]
+
+
+def _split(special, low, generic, cl, cu, pc, z, tl, tu):
+    """``(lbt, g_lo, g_hi)`` per pair: ``low`` and an infinite (unused) derivative enclosure
+    where ``special``, else ``generic(cl, cu, pc, z, tl, tu)`` on the other pairs only."""
+    if not np.any(special):
+        return generic(cl, cu, pc, z, tl, tu)
+    n = len(z)
+    lbt = low.copy()
+    gl, gh = np.full(n, -np.inf), np.full(n, np.inf)
+    o = np.flatnonzero(~special)
+    if o.size:
+        lbt[o], gl[o], gh[o] = generic(cl, cu, pc[o], z[o], tl[o], tu[o])
+    return lbt, gl, gh
 
 
 def _trig_range(a, b, fa, fb, peak):
@@ -795,7 +872,7 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int) 
             complete = True
             break
         width = cu - cl
-        lbt, gl, gh, conc = fam.enclose(cl, cu, pc, pz, tl, tu)
+        lbt, gl, gh, conc, deficit = fam.enclose(cl, cu, pc, pz, tl, tu)
         fin = (np.abs(gl) < 1e100) & (np.abs(gh) < 1e100)
         gl, gh = np.where(fin, gl, 0.0), np.where(fin, gh, 0.0)
         loss_s = np.where(fin, 0.25 * width[pc] * (gh - gl), np.inf)
@@ -812,6 +889,8 @@ def _bb1d(fam, lo: float, hi: float, *, tol: float, mid: float, max_evals: int) 
         cv_l = bc(pc, np.where(conc, tl, 0.0), ncell)
         cv_u = bc(pc, np.where(conc, tu, 0.0), ncell)
         r_sum = bc(pc, np.where(rest, lbt, 0.0), ncell)
+        if deficit is not None:   # near-concave terms: secant minus a constant deficit
+            r_sum -= bc(pc, np.where(conc, deficit, 0.0), ncell)
         per_term = bc(pc, lbt, ncell)
         lb = _cell_bound(cl, cu, fs_l, fs_u, g_lo, g_hi, cv_l, cv_u, r_sum)
         lb = np.maximum(lb, per_term)
