@@ -198,7 +198,11 @@ def _attitude(traj: Any, state: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def _cumulative_risk(traj: Any, times: np.ndarray, zones: Any, per: str) -> np.ndarray:
-    """Exposure accumulated up to each time: exact exposure of the dense polyline, cumulated."""
+    """Exposure accumulated up to each time: exact exposure of the dense polyline, cumulated.
+
+    Each zone's own profile (metric ``"profile"``, as the NLP's exact risk), so that its
+    derivative is the ``risk_rate`` column (``zones.density`` times the ground speed, or the
+    density itself per time)."""
     from .exposure import path_exposure
 
     try:
@@ -212,12 +216,12 @@ def _cumulative_risk(traj: Any, times: np.ndarray, zones: Any, per: str) -> np.n
         dt = np.diff(dense_t)
         still = seg <= 1e-12
         speed = np.where(still, 1.0, seg / dt)
-        rep = path_exposure(xy, zones, per="time", speed=speed)
+        rep = path_exposure(xy, zones, metric="profile", per="time", speed=speed)
         pieces = rep.per_piece.copy()
         mid = 0.5 * (xy[:-1] + xy[1:])
         pieces[still] = zones.density(mid[still]) * dt[still] if np.any(still) else 0.0
     else:
-        pieces = path_exposure(xy, zones).per_piece
+        pieces = path_exposure(xy, zones, metric="profile").per_piece
     cum = np.concatenate([[0.0], np.cumsum(pieces)])
     return np.interp(times, dense_t, cum)
 
@@ -331,11 +335,31 @@ def _write_table(cols: dict[str, np.ndarray]) -> str:
     return buf.getvalue()
 
 
-def _units(names: list[str]) -> dict[str, str]:
+def _risk_units(zones: Any, per: str) -> tuple[str, str]:
+    """Units of the ``risk_rate`` and ``cumulative_risk`` columns.
+
+    The risk density (:meth:`~riskopt.zones.ZoneSet.density`) is ``weight x metres`` for circle
+    zones with a ``linear`` or ``quadratic`` profile and the bare ``weight`` (dimensionless) for
+    ``uniform`` circles and polygons; the risk integrates it per metre of ground track
+    (``per="distance"``: rate = density x ground speed) or per second (``per="time"``)."""
+    from .zones import CircleZone, Profile
+
+    kinds = {"m" if isinstance(z, CircleZone) and z.profile is not Profile.UNIFORM else "1"
+             for z in (zones if zones is not None else [])}
+    if kinds == {"m"}:
+        return ("m^2/s", "m^2") if per == "distance" else ("m", "m*s")
+    if kinds == {"1"}:
+        return ("m/s", "m") if per == "distance" else ("1", "s")
+    # mixed profiles: the density's own unit differs between zones
+    return (("density*m/s", "density*m") if per == "distance" else ("density", "density*s"))
+
+
+def _units(names: list[str], zones: Any = None, per: str = "distance") -> dict[str, str]:
     u = {"t": "s", "s": "m", "x": "m", "y": "m", "z": "m", "vx": "m/s", "vy": "m/s", "vz": "m/s",
          "ax": "m/s^2", "ay": "m/s^2", "az": "m/s^2", "qw": "1", "qx": "1", "qy": "1", "qz": "1",
          "wx": "rad/s", "wy": "rad/s", "wz": "rad/s", "T0": "N", "T1": "N", "T2": "N", "T3": "N",
          "fx": "m/s^2", "fy": "m/s^2", "fz": "m/s^2", "power": "W", "cumulative_energy": "J"}
+    u["risk_rate"], u["cumulative_risk"] = _risk_units(zones, per)
     return {n: u.get(n, "") for n in names}
 
 
@@ -353,15 +377,15 @@ def _metadata(traj_or_path: Any, problem: Any, zones: Any, per: str) -> dict[str
         meta["metrics"] = {"duration_s": traj_or_path.duration, "length_m": traj_or_path.length,
                            "energy_J": traj_or_path.energy()}
         if zones is not None:
-            meta["metrics"]["risk"] = traj_or_path.exposure(zones, "linear", per).total
-            meta["metrics"]["risk_metric"] = f"linear, per {per}"
+            meta["metrics"]["risk"] = traj_or_path.exposure(zones, "profile", per).total
+            meta["metrics"]["risk_metric"] = f"profile (each zone's own density), per {per}"
     elif isinstance(traj_or_path, Path):
         meta["metrics"] = {"length_m": traj_or_path.length}
         if zones is not None:
             from .exposure import path_exposure
 
-            meta["metrics"]["risk"] = path_exposure(traj_or_path, zones).total
-            meta["metrics"]["risk_metric"] = "linear, per distance"
+            meta["metrics"]["risk"] = path_exposure(traj_or_path, zones, metric="profile").total
+            meta["metrics"]["risk_metric"] = "profile (each zone's own density), per distance"
     return meta
 
 
@@ -578,12 +602,20 @@ def _eval_pieces(dur: np.ndarray, coef: np.ndarray, ts: np.ndarray, t0: float) -
     return np.einsum("mk,mkd->md", powers, coef[i])
 
 
-def _yaw_of(traj: Any) -> np.ndarray | None:
+def _yaw_of(traj: Any, convention: str = "zyx") -> np.ndarray | None:
+    """Yaw at the nodes (unwrapped), ENU, rad; None for a model without attitude.
+
+    ``"zyx"``: the Z-Y-X Euler yaw (heading of body ``x``; PX4's setpoint yaw).  ``"zxy"``: the
+    yaw of Mellinger's construction (``x_c = (cos yaw, sin yaw, 0)``, body ``y`` = ``z_b x x_c``
+    normalised), which the Crazyflie's controller and :func:`~riskopt.trajopt.flat_state` use:
+    a constant flat yaw stays constant here while the vehicle tilts."""
     if traj.model.nx < 13:
         return None
-    q = traj.x[:, 6:10]
-    yaw = np.arctan2(2 * (q[:, 0] * q[:, 3] + q[:, 1] * q[:, 2]),
-                     1 - 2 * (q[:, 2] ** 2 + q[:, 3] ** 2))
+    w, x, y, z = (traj.x[:, 6 + i] for i in range(4))
+    if convention == "zxy":
+        yaw = np.arctan2(2 * (w * z - x * y), 1 - 2 * (x ** 2 + z ** 2))
+    else:
+        yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y ** 2 + z ** 2))
     return np.unwrap(yaw)
 
 
@@ -597,6 +629,7 @@ def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
                      "pieces (4096 bytes)")
     check_t = np.linspace(traj.t[0], traj.t[-1], 2001)
     truth = traj.sample(check_t)[:, 0:3]
+    yaw = _yaw_of(traj, "zxy")
     rep = _poly_from_result(original)
     coef = dur = None
     if rep is not None:
@@ -604,13 +637,17 @@ def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
         dd = np.asarray(rep.durations, dtype=float)
         if c.ndim == 3 and c.shape[1] <= 8 and len(dd) <= max_pieces:
             full = np.zeros((len(dd), 8, 4))
-            dims = min(c.shape[2], 3)
+            dims = min(c.shape[2], 4)
             full[:, :c.shape[1], :dims] = c[:, :, :dims]
             if dims == 2:
                 full[:, 0, 2] = float(np.median(truth[:, 2]))
-            coef, dur = full, dd
-            notes.append("pieces copied from the smooth representation")
-    yaw = _yaw_of(traj)
+            if dims < 4 and yaw is not None and np.ptp(yaw) > 1e-9:
+                full = None      # a turning yaw the pieces do not carry: fit all four instead
+            elif dims < 4 and yaw is not None:
+                full[:, 0, 3] = float(yaw[0])
+            if full is not None:
+                coef, dur = full, dd
+                notes.append("pieces copied from the smooth representation")
     if coef is None:
         n = min(max_pieces, max(1, math.ceil(traj.duration / 1.0)))
         while True:
@@ -621,8 +658,11 @@ def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
                 break
             n = min(max_pieces, 2 * n)
         notes.append(f"fitted {n} degree-7 pieces (least squares, C3 at the joints)")
-    err = float(np.max(np.linalg.norm(_eval_pieces(dur, coef, check_t, traj.t[0])[:, 0:3]
-                                      - truth, axis=1)))
+    fit = _eval_pieces(dur, coef, check_t, traj.t[0])
+    err = float(np.max(np.linalg.norm(fit[:, 0:3] - truth, axis=1)))
+    if yaw is not None:
+        yaw_err = float(np.max(np.abs(fit[:, 3] - np.interp(check_t, traj.t, yaw))))
+        notes.append(f"yaw within {yaw_err:.2g} rad of the trajectory's (Mellinger convention)")
     if err > tolerance:
         raise ExportError(f"the Crazyflie fit with {len(dur)} pieces deviates {err:.3g} m from "
                           f"the trajectory (tolerance {tolerance:g} m); pass max_pieces > "
@@ -736,8 +776,20 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     ``ax, ay, az`` (m/s², from the dynamics); ``qw, qx, qy, qz`` (attitude; for the point mass,
     the thrust direction with zero yaw); ``wx, wy, wz`` (body rates, rad/s; NaN for the point
     mass); the inputs (``T0..T3`` in N, or ``fx, fy, fz`` in m/s²); with zones ``risk_rate``
-    (dR/dt) and ``cumulative_risk`` (exact exposure of the dense ground track up to t, linear
-    density); ``power`` (W) and ``cumulative_energy`` (J).  A path gives ``s, x, y, z``.
+    (dR/dt: the zones' density times the ground speed per distance, the density per time) and
+    ``cumulative_risk`` (exact exposure of the dense ground track up to t, each zone's own
+    profile); ``power`` (W) and ``cumulative_energy`` (J).  A path gives ``s, x, y, z``.
+
+    The density is ``weight x metres`` inside linear and quadratic circle zones and the bare
+    weight inside uniform circles and polygons, so with linear zones ``risk_rate`` is in m²/s
+    and ``cumulative_risk`` in m² per distance (m and m·s per time); the JSON ``units`` state
+    them (``density*m`` and the like when the profiles are mixed).
+
+    Crazyflie: a smoothing result's pieces (``x, y, z, yaw``) are copied as they are; otherwise
+    degree-7 pieces are fitted to the trajectory.  The yaw written is the heading the
+    Crazyflie's controller takes (Mellinger's: ``x_c = (cos yaw, sin yaw, 0)``, body ``y``
+    perpendicular to it), PX4's yaw is the Z-Y-X Euler yaw its setpoints take; the two differ
+    while the vehicle is tilted.  ``max_deviation`` of the report is the fit's position error.
 
     Examples
     --------
@@ -798,7 +850,11 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
             text = _write_table(cols)
         else:
             meta = _metadata(obj, problem, zones, per)
-            meta["units"] = _units(list(cols))
+            meta["units"] = _units(list(cols), zones, per)
+            if zones is not None and "risk_rate" in cols:
+                meta["risk_density"] = ("weight x metres inside the zone for linear and "
+                                        "quadratic circle zones, the weight for uniform "
+                                        f"circles and polygons; integrated per {per}")
             text = json.dumps({**meta, "columns": {k: [None if not math.isfinite(float(v))
                                                         else float(v) for v in np.asarray(c)]
                                                     for k, c in cols.items()}}) + "\n"
@@ -835,7 +891,17 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
 
 
 def read_csv(file: str | FsPath) -> dict[str, np.ndarray]:
-    """Read a CSV written by :func:`export` (csv, crazyflie or px4): column name -> array."""
+    """Read a CSV written by :func:`export` (csv, crazyflie or px4): column name -> array.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from riskopt.geometry import Straight
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> cols = read_csv(export(Straight([0, 0], [3, 4]), d / "line.csv", altitude=10).path)
+    >>> list(cols), float(cols["s"][-1]), float(cols["z"][0])
+    (['s', 'x', 'y', 'z'], 5.0, 10.0)
+    """
     with open(file, newline="", encoding="utf-8") as fh:
         rows = list(csv.reader(fh))
     if not rows:
@@ -847,7 +913,21 @@ def read_csv(file: str | FsPath) -> dict[str, np.ndarray]:
 
 
 def read_json(file: str | FsPath) -> dict[str, Any]:
-    """Read a JSON export: metadata plus ``columns`` as arrays (None -> NaN)."""
+    """Read a JSON export: metadata plus ``columns`` as arrays (None -> NaN).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from riskopt.geometry import Straight
+    >>> from riskopt.zones import ZoneSet
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> zones = ZoneSet.from_circles([[5, 0]], [1.0])
+    >>> data = read_json(export(Straight([0, 0], [10, 0]), d / "line.json", zones=zones).path)
+    >>> data["generator"], data["metrics"]["risk"], data["units"]["x"]
+    ('riskopt', 1.0, 'm')
+    >>> float(data["columns"]["x"][-1])
+    10.0
+    """
     data = json.loads(FsPath(file).read_text(encoding="utf-8"))
     data["columns"] = {k: np.array([np.nan if v is None else v for v in c], dtype=float)
                        for k, c in data.get("columns", {}).items()}
@@ -855,7 +935,20 @@ def read_json(file: str | FsPath) -> dict[str, Any]:
 
 
 def read_plan(file: str | FsPath) -> dict[str, Any]:
-    """Read a QGroundControl ``.plan`` (JSON) and check its top-level layout."""
+    """Read a QGroundControl ``.plan`` (JSON) and check its top-level layout.
+
+    Raises :class:`~riskopt.errors.ValidationError` naming a missing top-level key.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from riskopt.geometry import Straight
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> plan = read_plan(export(Straight([0, 0], [100, 0]), d / "m.plan",
+    ...                         origin=(45.0, -75.0, 70.0)).path)
+    >>> plan["mission"]["plannedHomePosition"], len(plan["mission"]["items"])
+    ([45.0, -75.0, 70.0], 3)
+    """
     data = json.loads(FsPath(file).read_text(encoding="utf-8"))
     for key in ("fileType", "version", "groundStation", "mission", "geoFence", "rallyPoints"):
         if key not in data:
@@ -865,7 +958,23 @@ def read_plan(file: str | FsPath) -> dict[str, Any]:
 
 def read_wpl(file: str | FsPath) -> list[dict[str, Any]]:
     """Read a ``QGC WPL 110`` file: one dict per item (index, current, frame, command, params,
-    lat, lon, alt, autocontinue)."""
+    lat, lon, alt, autocontinue).
+
+    The first item (index 0) is the home position; a line without 12 tab-separated fields
+    raises :class:`~riskopt.errors.ValidationError`.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from riskopt.geometry import Straight
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> items = read_wpl(export(Straight([0, 0], [100, 0]), d / "m.waypoints",
+    ...                         origin=(45.0, -75.0, 70.0)).path)
+    >>> [(it["index"], it["command"]) for it in items]
+    [(0, 16), (1, 22), (2, 16), (3, 21)]
+    >>> items[0]["lat"], items[0]["alt"]
+    (45.0, 70.0)
+    """
     lines = FsPath(file).read_text(encoding="utf-8").splitlines()
     if not lines or lines[0].strip() != "QGC WPL 110":
         raise ValidationError("file", "must start with 'QGC WPL 110'", lines[:1])
@@ -883,7 +992,20 @@ def read_wpl(file: str | FsPath) -> list[dict[str, Any]]:
 
 def read_crazyflie(file: str | FsPath) -> tuple[np.ndarray, np.ndarray]:
     """Read a Crazyflie polynomial CSV: durations (m,) and coefficients (m, 8, 4) ascending in
-    local time for x, y, z, yaw."""
+    local time for x, y, z, yaw.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from riskopt.trajopt.smoothing import smooth
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> res = smooth([[0, 0], [10, 0]], "rpg-quad", corridor=0.5, yaw=0.3)
+    >>> dur, coef = read_crazyflie(export(res, d / "f.crazyflie.csv").path)
+    >>> coef.shape[1:], bool(abs(dur.sum() - res.duration) < 1e-9)
+    ((8, 4), True)
+    >>> coef[:, 0, 3].tolist() == [0.3] * len(dur)           # yaw^0 of every piece
+    True
+    """
     cols = read_csv(file)
     names = list(cols)
     if len(names) != 33 or names[0] != "Duration":
@@ -895,5 +1017,20 @@ def read_crazyflie(file: str | FsPath) -> tuple[np.ndarray, np.ndarray]:
 
 
 def read_px4(file: str | FsPath) -> dict[str, np.ndarray]:
-    """Read a PX4 setpoint CSV (NED): column name -> array (timestamp in microseconds)."""
+    """Read a PX4 setpoint CSV (NED): column name -> array (timestamp in microseconds).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from riskopt.trajectory import Trajectory
+    >>> from riskopt.trajopt import PointMass
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> t = np.linspace(0, 2, 5)
+    >>> x = np.zeros((5, 6)); x[:, 0] = 3 * t; x[:, 2] = 10; x[:, 3] = 3    # east at 3 m/s
+    >>> traj = Trajectory(t, x, np.tile([0, 0, 9.81], (4, 1)), PointMass("crazyflie"))
+    >>> sp = read_px4(export(traj, d / "s.px4.csv", dt=0.5).path)
+    >>> sp["timestamp"][:3].tolist(), [float(sp[k][-1]) for k in ("y", "z", "vy")]  # NED
+    ([0.0, 500000.0, 1000000.0], [6.0, -10.0, 3.0])
+    """
     return read_csv(file)

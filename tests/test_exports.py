@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -150,6 +151,81 @@ def test_crazyflie_matches_trajectory(cruise, tmp_path):
     with pytest.raises(ExportError, match="max_pieces"):
         quad = _hover_then_move()
         ex.export(quad, tmp_path / "q.crazyflie.csv", max_pieces=1, tolerance=1e-9)
+
+
+@pytest.fixture(scope="module")
+def smoothed():
+    """A smoothing result with a constant yaw of 0.3 rad (degree-7 pieces in x, y, z, yaw)."""
+    from riskopt.trajopt.smoothing import smooth
+
+    return smooth([[0, 0], [10, 0], [10, 6]], "rpg-quad", corridor=0.5, yaw=0.3)
+
+
+def test_crazyflie_export_copies_the_pieces(smoothed, tmp_path):
+    """All four dimensions are copied: yaw^0 is the smoothing's yaw, as PX4 and the fit say."""
+    rep = ex.export(smoothed, tmp_path / "s.crazyflie.csv")
+    assert "pieces copied from the smooth representation" in rep.notes
+    dur, coef = ex.read_crazyflie(rep.path)
+    np.testing.assert_array_equal(dur, smoothed.polynomial.durations)
+    np.testing.assert_array_equal(coef, smoothed.polynomial.coefficients)   # x, y, z and yaw
+    np.testing.assert_array_equal(coef[:, 0, 3], 0.3)
+    assert rep.max_deviation < 1e-6
+    # the fit from the bare trajectory carries the same (Mellinger) yaw, although the vehicle
+    # tilts and its Z-Y-X Euler yaw wanders
+    fitted = ex.export(smoothed.trajectory, tmp_path / "t.crazyflie.csv")
+    assert any(n.startswith("fitted") for n in fitted.notes)
+    f_dur, f_coef = ex.read_crazyflie(fitted.path)
+    ts = np.linspace(0.0, smoothed.duration, 201)
+    np.testing.assert_allclose(ex._eval_pieces(f_dur, f_coef, ts, 0.0)[:, 3], 0.3, atol=1e-6)
+    assert np.ptp(ex._yaw_of(smoothed.trajectory, "zyx")) > 0.01
+    # PX4 (NED): yaw is pi/2 - the ENU yaw, here at the level start
+    px4 = ex.read_px4(ex.export(smoothed, tmp_path / "s.px4.csv").path)
+    assert px4["yaw"][0] == pytest.approx(math.pi / 2 - 0.3, abs=1e-9)
+
+
+def test_crazyflie_pieces_without_yaw_get_the_trajectory_yaw(smoothed, tmp_path):
+    @dataclass
+    class _Poly:
+        durations: np.ndarray
+        coefficients: np.ndarray
+
+    @dataclass
+    class _Result:
+        trajectory: Trajectory
+        polynomial: _Poly
+
+    three = _Result(smoothed.trajectory, _Poly(smoothed.polynomial.durations,
+                                               smoothed.polynomial.coefficients[:, :, :3]))
+    dur, coef = ex.read_crazyflie(ex.export(three, tmp_path / "c.crazyflie.csv").path)
+    np.testing.assert_array_equal(coef[:, :, :3], smoothed.polynomial.coefficients[:, :, :3])
+    np.testing.assert_allclose(coef[:, 0, 3], 0.3, atol=1e-12)
+
+
+def test_json_risk_units_and_rate_integrates_to_cumulative(cruise, tmp_path):
+    from riskopt.zones import PolygonZone
+
+    linear = ZoneSet([CircleZone([10, 3], 5.0)])
+    uniform = ZoneSet([CircleZone([10, 3], 5.0, profile="uniform")])
+    square = ZoneSet([PolygonZone([[8, -2], [12, -2], [12, 2], [8, 2]], weight=0.5)])
+    expect = {("linear", "distance"): ("m^2/s", "m^2"), ("linear", "time"): ("m", "m*s"),
+              ("uniform", "distance"): ("m/s", "m"), ("uniform", "time"): ("1", "s"),
+              ("square", "distance"): ("m/s", "m")}
+    sets = {"linear": linear, "uniform": uniform, "square": square}
+    for (name, per), units in expect.items():
+        js = ex.read_json(ex.export(cruise, tmp_path / f"{name}-{per}.json", zones=sets[name],
+                                    per=per, dt=0.01).path)
+        assert (js["units"]["risk_rate"], js["units"]["cumulative_risk"]) == units
+        c = js["columns"]
+        # risk_rate is d(cumulative_risk)/dt, whatever the zone's profile
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * (c["risk_rate"][1:]
+                                                          + c["risk_rate"][:-1])
+                                                   * np.diff(c["t"]))])
+        np.testing.assert_allclose(integral, c["cumulative_risk"], atol=0.02 * max(
+            c["cumulative_risk"][-1], 1e-9))
+        assert c["cumulative_risk"][-1] == pytest.approx(js["metrics"]["risk"], rel=1e-9)
+    mixed = ZoneSet([CircleZone([10, 3], 5.0), PolygonZone([[30, -1], [32, -1], [32, 1]])])
+    js = ex.read_json(ex.export(cruise, tmp_path / "mixed.json", zones=mixed).path)
+    assert js["units"]["cumulative_risk"] == "density*m" and "risk_density" in js
 
 
 def _hover_then_move():
