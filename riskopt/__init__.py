@@ -77,6 +77,28 @@ from .zones import CircleZone, PolygonZone, Profile, ZoneSet
 
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 
+#: submodules reachable as attributes (``riskopt.plot.plot_pareto(...)``), imported on first use
+#: so that ``import riskopt`` stays light (matplotlib, Dask and the study load only when used)
+_LAZY_SUBMODULES = frozenset({
+    "cli", "commands", "demo", "errors", "exports", "exposure", "geo", "geometry", "plan",
+    "planners", "plot", "problem", "scenarios", "strategies", "study", "sweep", "trajectory",
+    "trajopt", "zones",
+})
+
+
+def __getattr__(name: str):
+    if name in _LAZY_SUBMODULES:
+        import importlib
+
+        module = importlib.import_module(f"{__name__}.{name}")
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | _LAZY_SUBMODULES)
+
 __all__ = [
     "__version__",
     # errors
