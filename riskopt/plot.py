@@ -9,6 +9,7 @@ state, no display needed); save it with ``fig.savefig("out.png")``.
 * :func:`plot_pareto` — a Pareto front: risk against time, coloured by energy, knee marked.
 * :func:`plot_fig11` — the paper's Fig. 11 panels (risk exposure, cumulative risk, battery
   over time) for two strategies side by side.
+* :func:`save_figure` — write a figure to PNG (or any format matplotlib knows) atomically.
 """
 
 from __future__ import annotations
@@ -18,7 +19,54 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plot_terrain", "plot_risk", "plot_controls", "plot_pareto", "plot_fig11"]
+__all__ = ["plot_terrain", "plot_risk", "plot_controls", "plot_pareto", "plot_fig11",
+           "save_figure"]
+
+
+def save_figure(fig: Any, path: Any, *, dpi: int = 110, overwrite: bool = True, **kwargs: Any):
+    """Write ``fig`` to ``path`` atomically (rendered in memory, then a temporary file renamed).
+
+    ``Figure.savefig`` writes straight into the target, so an interrupted or failing render
+    leaves a truncated file; this leaves the old file (if any) untouched instead.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : path-like
+        The format comes from the suffix (``.png``, ``.svg``, ``.pdf``, ...).
+    dpi : int, keyword-only
+    overwrite : bool, keyword-only
+        With ``False`` an existing file raises :class:`~riskopt.errors.ValidationError`.
+    **kwargs
+        Passed to ``savefig`` (``bbox_inches``, ``transparent``, ...).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from riskopt import ZoneSet
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> p = save_figure(plot_terrain(ZoneSet.from_circles([[0, 0]], [1.0])), d / "z.png", dpi=40)
+    >>> p.read_bytes()[:4], [f.name for f in d.iterdir()]
+    (b'\x89PNG', ['z.png'])
+    """
+    import io
+    from pathlib import Path as FsPath
+
+    from ._io import atomic_write
+    from .errors import ValidationError
+
+    target = FsPath(path)
+    if not overwrite and target.exists():
+        raise ValidationError("path", "already exists (pass overwrite/--force to replace it)",
+                              str(target))
+    fmt = kwargs.pop("format", None) or (target.suffix[1:].lower() or "png")
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=dpi, **kwargs)
+    return atomic_write(target, buf.getvalue(), overwrite=overwrite)
 
 
 def _figure(w: float = 7.0, h: float = 5.0):
@@ -188,10 +236,28 @@ def plot_risk(trajectories: Any, zones: Any, *, per: str = "distance"):
     Returns
     -------
     matplotlib.figure.Figure
+        Two axes sharing time: the risk rate (top) and the cumulative risk (bottom), one line
+        per trajectory in each; the axis labels give the units (see :func:`riskopt.export`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from riskopt import PointMass, Trajectory, ZoneSet
+    >>> t = np.linspace(0, 10, 11)
+    >>> x = np.zeros((11, 6)); x[:, 0] = 2 * t; x[:, 2] = 5; x[:, 3] = 2      # 2 m/s east
+    >>> traj = Trajectory(t, x, np.tile([0, 0, 9.81], (10, 1)), PointMass("crazyflie"))
+    >>> fig = plot_risk({"east": traj}, ZoneSet.from_circles([[10, 0]], [3.0]))
+    >>> top, bottom = fig.axes
+    >>> len(top.lines), round(float(bottom.lines[0].get_ydata()[-1]), 6)    # through the centre: r²
+    (1, 9.0)
+    >>> bottom.get_ylabel()
+    'cumulative risk, m^2'
     """
+    from .exports import _risk_units
     from .zones import as_zoneset
 
     zs = as_zoneset(zones)
+    rate_unit, cum_unit = _risk_units(zs, per)
     fig = _figure(7, 5)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     for label, obj in _items(trajectories if isinstance(trajectories, (Mapping, list, tuple))
@@ -200,8 +266,8 @@ def plot_risk(trajectories: Any, zones: Any, *, per: str = "distance"):
         tt, rate, cum = _risk_series(tr, zs, per)
         ax1.plot(tt, rate, label=label)
         ax2.plot(tt, cum, label=label)
-    ax1.set_ylabel("risk rate (per s)")
-    ax2.set_ylabel(f"cumulative risk (per {per})")
+    ax1.set_ylabel(f"risk rate, {rate_unit}")
+    ax2.set_ylabel(f"cumulative risk, {cum_unit}")
     ax2.set_xlabel("time, s")
     ax1.legend(fontsize="small")
     return fig
@@ -210,9 +276,26 @@ def plot_risk(trajectories: Any, zones: Any, *, per: str = "distance"):
 def plot_controls(trajectory: Any):
     """Speed, and rotor thrusts (quadrotor) or thrust acceleration (point mass), over time.
 
+    Parameters
+    ----------
+    trajectory : Trajectory or a result with one
+
     Returns
     -------
     matplotlib.figure.Figure
+        Two axes sharing time: the speed with the vehicle's limit (top), one line per input
+        with the thrust bounds of a quadrotor (bottom).
+
+    Examples
+    --------
+    >>> from riskopt import Quadrotor, Trajectory
+    >>> q = Quadrotor("crazyflie")
+    >>> hover = Trajectory([0.0, 2.0], [q.hover_state()] * 2, [q.hover_input()], q)
+    >>> speed, thrust = plot_controls(hover).axes
+    >>> [ln.get_label() for ln in thrust.lines[:4]], thrust.get_ylabel()
+    (['T0', 'T1', 'T2', 'T3'], 'rotor thrust, N')
+    >>> float(max(speed.lines[0].get_ydata()))                                # hovering
+    0.0
     """
     tr = _trajectory(trajectory)
     fig = _figure(7, 5)
@@ -248,9 +331,21 @@ def plot_pareto(front: Any, *, ax: Any = None):
     front : ParetoFront, or a sequence of results with ``risk``, ``time`` and ``energy``
         A front's ``knee()`` is marked when it has one.
 
+    ax : matplotlib Axes, keyword-only, optional
+        Draw into it instead of a new figure.
+
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as P
+    >>> pts = [P(time=10, risk=5, energy=100), P(time=12, risk=2, energy=110),
+    ...        P(time=20, risk=1, energy=160)]
+    >>> ax = plot_pareto(pts).axes[0]
+    >>> ax.get_xlabel(), ax.get_ylabel(), ax.collections[0].get_offsets().shape
+    ('flight time, s', 'exact risk', (3, 2))
     """
     pts = list(getattr(front, "points", front))
     t = np.array([p.time for p in pts], dtype=float)
@@ -284,9 +379,33 @@ def plot_fig11(first: Any, second: Any, zones: Any, *, labels: tuple[str, str] =
 
     Rows: risk exposure (rate), cumulative risk, battery (%) over time; one column per strategy.
 
+    Parameters
+    ----------
+    first, second : Trajectory or a result with one (a strategy's, a plan's, a smoothing's)
+    zones : ZoneSet
+    labels : (str, str), keyword-only
+        Column titles (each followed by the flight time, risk and battery used).
+    per : {"distance", "time"}, keyword-only
+
     Returns
     -------
     matplotlib.figure.Figure
+        Six axes, row by row (``fig.axes[0]`` and ``[1]`` are the risk rates).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from riskopt import PointMass, Trajectory, ZoneSet
+    >>> def east(y):
+    ...     t = np.linspace(0, 10, 11)
+    ...     x = np.zeros((11, 6)); x[:, 0] = 2 * t; x[:, 1] = y; x[:, 2] = 5; x[:, 3] = 2
+    ...     return Trajectory(t, x, np.tile([0, 0, 9.81], (10, 1)), PointMass("crazyflie"))
+    >>> fig = plot_fig11(east(0.0), east(4.0), ZoneSet.from_circles([[10, 0]], [3.0]),
+    ...                  labels=("through", "beside"))
+    >>> len(fig.axes), fig.axes[0].get_title().startswith("through: 10.0 s, risk 9")
+    (6, True)
+    >>> float(max(fig.axes[3].lines[0].get_ydata()))                  # beside: no risk
+    0.0
     """
     from .zones import as_zoneset
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 from dataclasses import dataclass
 
 import matplotlib
@@ -50,12 +52,48 @@ def test_terrain_and_paths(traj, tmp_path):
 
 def test_risk_controls_fig11(traj, tmp_path):
     zones = load_problem("problems/paper-fig10-overlap.yaml").zones
-    _png_ok(plot.plot_risk({"a": traj}, zones), tmp_path, "risk")
-    _png_ok(plot.plot_controls(traj), tmp_path, "controls")
-    _png_ok(plot.plot_fig11(traj, traj, zones), tmp_path, "fig11")
+    exact = traj.exposure(zones).total
+    assert exact > 0
+
+    fig = plot.plot_risk({"a": traj, "b": traj}, zones)
+    rate_ax, cum_ax = fig.axes
+    assert len(rate_ax.lines) == len(cum_ax.lines) == 2
+    t, cum = cum_ax.lines[0].get_data()
+    assert (t[0], t[-1]) == (traj.t[0], traj.t[-1])
+    assert np.all(np.diff(cum) >= -1e-12) and cum[0] == 0.0
+    assert cum[-1] == pytest.approx(exact, rel=1e-3)
+    assert rate_ax.lines[0].get_ydata().min() >= 0 and rate_ax.lines[0].get_ydata().max() > 0
+    assert (rate_ax.get_ylabel(), cum_ax.get_ylabel()) == ("risk rate, m^2/s",
+                                                           "cumulative risk, m^2")
+    _png_ok(fig, tmp_path, "risk")
+
+    speed_ax, input_ax = plot.plot_controls(traj).axes
+    np.testing.assert_allclose(speed_ax.lines[0].get_ydata(), 15 * math.sqrt(2), rtol=1e-9)
+    assert [ln.get_label() for ln in input_ax.lines] == ["fx", "fy", "fz"]
+    np.testing.assert_allclose(input_ax.lines[2].get_ydata(), 9.81)
+    _png_ok(speed_ax.figure, tmp_path, "controls")
+
+    fig = plot.plot_fig11(traj, traj, zones, labels=("one", "two"))
+    assert len(fig.axes) == 6
+    rate1, rate2, cum1, cum2, bat1, bat2 = fig.axes
+    assert rate1.get_title().startswith("one: 20.0 s") and rate2.get_title().startswith("two:")
+    assert cum1.lines[0].get_ydata()[-1] == pytest.approx(exact, rel=1e-3)
+    battery = bat1.lines[0].get_ydata()
+    bat = traj.battery()
+    np.testing.assert_array_equal(battery, bat.percent)
+    assert np.all(np.diff(battery) <= 1e-12) and battery[-1] < battery[0] <= 100.0
+    assert f"battery {bat.final_percent:.2f} %" in rate1.get_title()
+    _png_ok(fig, tmp_path, "fig11")
+
     q = Quadrotor("crazyflie")
     hover = Trajectory([0.0, 1.0], [q.hover_state()] * 2, [q.hover_input()], q)
-    _png_ok(plot.plot_controls(hover), tmp_path, "controls_quad")
+    speed_ax, thrust_ax = plot.plot_controls(hover).axes
+    assert thrust_ax.get_ylabel() == "rotor thrust, N"
+    assert [ln.get_label() for ln in thrust_ax.lines[:4]] == ["T0", "T1", "T2", "T3"]
+    np.testing.assert_allclose(thrust_ax.lines[0].get_ydata(), q.hover_input()[0])
+    assert len(thrust_ax.lines) == 6                       # four rotors and the two bounds
+    np.testing.assert_allclose(speed_ax.lines[0].get_ydata(), 0.0, atol=1e-12)
+    _png_ok(speed_ax.figure, tmp_path, "controls_quad")
 
 
 @dataclass(frozen=True)
@@ -79,4 +117,52 @@ def test_pareto(tmp_path):
 
 
 def test_zones_only(tmp_path):
-    _png_ok(plot.plot_terrain(ZoneSet.from_circles([[0, 0]], [1.0])), tmp_path, "zones")
+    from matplotlib.patches import Circle
+
+    fig = plot.plot_terrain(ZoneSet.from_circles([[0, 0]], [1.0]))
+    ax = fig.axes[0]
+    assert len(fig.axes) == 2                                  # the map and its colour bar
+    assert ax.get_title() == "zones" and not ax.lines          # no path, no terrain box
+    circles = [p for p in ax.patches if isinstance(p, Circle)]
+    assert len(circles) == 1 and circles[0].get_radius() == 1.0
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    assert x0 < -1 < 1 < x1 and y0 < -1 < 1 < y1 and x1 - x0 < 2.2   # the zone, padded 3 %
+    dens = ax.images[0].get_array()
+    assert dens.max() == pytest.approx(1.0, abs=0.02) and dens.min() > 0    # masked outside
+    _png_ok(fig, tmp_path, "zones")
+
+
+def test_save_figure_is_atomic(tmp_path, monkeypatch):
+    import os
+
+    from riskopt.errors import ValidationError
+
+    fig = plot.plot_terrain(ZoneSet.from_circles([[0, 0]], [1.0]))
+    target = tmp_path / "z.png"
+    assert plot.save_figure(fig, target, dpi=40) == target
+    good = target.read_bytes()
+    assert good[:8] == b"\x89PNG\r\n\x1a\n"
+
+    def boom(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", boom)
+    with pytest.raises(OSError, match="disk full"):
+        plot.save_figure(fig, target, dpi=80)
+    monkeypatch.undo()
+    assert target.read_bytes() == good and [p.name for p in tmp_path.iterdir()] == ["z.png"]
+    with pytest.raises(ValidationError, match="already exists"):
+        plot.save_figure(fig, target, overwrite=False)
+
+
+def test_plot_is_an_attribute_of_the_package():
+    """``riskopt.plot`` works after ``import riskopt``, and loads matplotlib only when drawing."""
+    code = ("import sys, riskopt; f = riskopt.plot.plot_terrain; "
+            "assert 'matplotlib' not in sys.modules; "
+            "assert riskopt.study.__name__ == 'riskopt.study' and 'plot' in dir(riskopt); "
+            "f(riskopt.ZoneSet.from_circles([[0, 0]], [1.0])); "
+            "assert 'matplotlib' in sys.modules; print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "ok"
