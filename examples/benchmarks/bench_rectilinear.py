@@ -19,12 +19,20 @@ Targets (2-core machine): best_offset <= 0.05 s, 0.5 s, 5 s for k = 10^3, 10^4, 
 k = 10^4 at least 20x faster than the naive grid; best_ray within 2x of best_offset; certified
 best_crossing <= 2 s (k = 100) and <= 20 s (k = 1000).
 
-Run: ``python examples/benchmarks/bench_rectilinear.py`` (``--quick`` for a short run); the
-module's ``run(quick)`` returns the rows for ``run_all.py``.
+Every row carries the ``tol`` it was certified to; ``gap <= tol * max(1, exposure)`` with status
+``optimal`` is the exactness check (tests/test_rectilinear.py runs the quick mode and asserts it).
+
+Run: ``python examples/benchmarks/bench_rectilinear.py [--quick] [--metrics m1,m2,...]``.
+``--quick``: k = 10^3, 10^4, segment only, 3 repeats, the naive grids capped at 10^7 line-zone
+evaluations (fewer lines, time scaled, stated) and the crossing section at k = 100 only.
+``--metrics``: run these metrics at every size of the one-dimensional section (default: segment,
+and at k = 10^4 segment, linear and chord).  The module's ``run(quick, repeats=None,
+metrics=None)`` returns the rows for ``run_all.py``.
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -37,18 +45,19 @@ from _common import format_table, median_time, row
 from riskopt.exposure import crossing
 from riskopt.geometry import Rectangle
 from riskopt.planners import best_crossing, best_offset, best_ray
+from riskopt.scenarios import strip_family
 from riskopt.zones import ZoneSet
 
 TERRAIN = Rectangle(0.0, 100.0, 0.0, 1.0)
 OFFSET_TARGETS = {1_000: 0.05, 10_000: 0.5, 100_000: 5.0}
 CROSSING_TARGETS = {100: 2.0, 1_000: 20.0}
+TOL_1D, TOL_2D = 1e-9, 1e-6     # the functions' default tolerances, passed explicitly
+METRICS = ("segment", "linear", "chord")
 
 
 def strip(k: int, seed: int = 0) -> ZoneSet:
-    """The "strip" family."""
-    rng = np.random.default_rng(seed)
-    centres = np.column_stack([rng.uniform(0, 100, k), rng.uniform(-0.1, 1.1, k)])
-    return ZoneSet.from_circles(centres, rng.uniform(0.005, 0.05, k))
+    """The "strip" family (:func:`riskopt.scenarios.strip_family`; its terrain is TERRAIN)."""
+    return strip_family(k, seed=seed)[0]
 
 
 def naive_lines(zones: ZoneSet, a: np.ndarray, b: np.ndarray, metric: str) -> np.ndarray:
@@ -95,25 +104,34 @@ def _timed_naive(fn, n_full: int, n_sub: int):
     return (time.perf_counter() - t0) * n_full / n_sub, float(vals.min())
 
 
-def run(quick: bool = False) -> list[dict]:
+def run(quick: bool = False, *, repeats: int | None = None,
+        metrics: list[str] | None = None) -> list[dict]:
+    """The benchmark rows.  ``repeats`` overrides the number of timed runs per row (after one
+    warm-up); ``metrics`` the metrics of the one-dimensional section (at every size)."""
     rows: list[dict] = []
     sizes = [1_000, 10_000] if quick else [1_000, 10_000, 100_000]
     start = np.array([0.0, 0.5])
     n_grid = 10_000
+    budget = 10 ** 7 if quick else 10 ** 8      # line-zone evaluations of a naive grid
     for k in sizes:
         zones = strip(k)
-        reps = 3 if (quick or k >= 100_000) else 7
-        metrics = ["segment"] if (quick or k != 10_000) else ["segment", "linear", "chord"]
-        for metric in metrics:
+        reps = repeats or (3 if (quick or k >= 100_000) else 7)
+        if metrics is not None:
+            mets = list(metrics)
+        else:
+            mets = ["segment"] if (quick or k != 10_000) else list(METRICS)
+        for metric in mets:
             # --- Algorithm 1
-            t_off, res = median_time(lambda z=zones, m=metric: best_offset(z, TERRAIN, metric=m),
+            t_off, res = median_time(lambda z=zones, m=metric: best_offset(z, TERRAIN, metric=m,
+                                                                           tol=TOL_1D),
                                      repeats=reps)
-            n_sub = n_grid if k * n_grid <= 10 ** 8 else max(200, 10 ** 8 // k // (4 if quick
-                                                                                    else 2))
+            n_sub = n_grid if k * n_grid <= budget else max(200, budget // k // (1 if quick
+                                                                                 else 2))
             naive_s, naive_min = _timed_naive(lambda n, z=zones, m=metric: naive_offsets(z, n, m),
                                               n_grid, n_sub)
             rows.append(row("best_offset", k, t_off, naive_s, OFFSET_TARGETS[k], metric=metric,
-                            gap=res.gap, exposure=res.exposure, status=res.status.value,
+                            gap=res.gap, tol=TOL_1D, exposure=res.exposure,
+                            status=res.status.value,
                             **{"naive - ours": naive_min - res.exposure},
                             note=_naive_note(n_sub, n_grid, "offsets")))
             if k == 10_000 and metric == "segment":
@@ -121,24 +139,25 @@ def run(quick: bool = False) -> list[dict]:
                 rows[-1]["note"] += "; target also: ratio >= 20"
             # --- Theorem 4
             t_ray, rr = median_time(lambda z=zones, m=metric: best_ray(z, TERRAIN, start,
-                                                                       metric=m), repeats=reps)
+                                                                       metric=m, tol=TOL_1D),
+                                    repeats=reps)
             naive_s, naive_min = _timed_naive(
                 lambda n, z=zones, m=metric: naive_ray(z, start, n, m), n_grid, n_sub)
             rows.append(row("best_ray", k, t_ray, naive_s, 2 * t_off, metric=metric, gap=rr.gap,
-                            exposure=rr.exposure, status=rr.status.value,
+                            tol=TOL_1D, exposure=rr.exposure, status=rr.status.value,
                             **{"naive - ours": naive_min - rr.exposure},
                             note=f"target: 2 x best_offset; start (0, 0.5); "
                                  f"{_naive_note(n_sub, n_grid, 'exit heights')}"))
     # --- Corollary 3, certified, and the paper's scheme
     for k in ([100] if quick else [100, 1_000]):
         zones = strip(k)
-        t_cr, opt = median_time(lambda z=zones: best_crossing(z, TERRAIN),
-                                repeats=3 if quick else 5)
+        t_cr, opt = median_time(lambda z=zones: best_crossing(z, TERRAIN, tol=TOL_2D),
+                                repeats=repeats or (3 if quick else 5))
         n_side = 100
         naive_s, naive_min = _timed_naive(lambda n, z=zones: naive_crossings(z, n, "segment"),
                                           n_side, n_side)
         rows.append(row("best_crossing certified", k, t_cr, naive_s, CROSSING_TARGETS[k],
-                        metric="segment", gap=opt.gap, exposure=opt.exposure,
+                        metric="segment", gap=opt.gap, tol=TOL_2D, exposure=opt.exposure,
                         status=opt.status.value, **{"naive - ours": naive_min - opt.exposure},
                         note=f"naive: {n_side} x {n_side} grid of (y_in, y_out); "
                              f"evaluations {opt.evaluations}; horizontal optimum "
@@ -147,11 +166,13 @@ def run(quick: bool = False) -> list[dict]:
             area = TERRAIN.area
             for n in (4, 16, 64, 256):
                 t_n, res = median_time(lambda z=zones, n=n: best_crossing(z, TERRAIN,
-                                                                          n_directions=n),
-                                       repeats=1 if n >= 64 else 3, warmup=0)
+                                                                          n_directions=n,
+                                                                          tol=TOL_2D),
+                                       repeats=repeats or (1 if n >= 64 else 3), warmup=0)
                 gap_opt = res.exposure - opt.exposure
                 rows.append(row(f"best_crossing n_directions={n}", k, t_n, None, None,
-                                metric="segment", gap=res.gap, exposure=res.exposure,
+                                metric="segment", gap=res.gap, tol=TOL_2D,
+                                exposure=res.exposure,
                                 status=res.status.value,
                                 **{"V_n - V_opt": gap_opt, "A/n": area / n,
                                    "bound holds": bool(res.exposure - opt.lower_bound
@@ -166,5 +187,21 @@ def _naive_note(n_sub: int, n_full: int, what: str) -> str:
             f" (its minimum is over the subset)")
 
 
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
+    ap.add_argument("--metrics", default=None,
+                    help=f"comma-separated, from {', '.join(METRICS)}: run these at every size")
+    args = ap.parse_args(argv)
+    metrics = None
+    if args.metrics:
+        metrics = [m.strip() for m in args.metrics.split(",") if m.strip()]
+        bad = sorted(set(metrics) - set(METRICS))
+        if bad:
+            ap.error(f"unknown metric(s) {', '.join(bad)}; choose from {', '.join(METRICS)}")
+    print(format_table(run(quick=args.quick, metrics=metrics)))
+    return 0
+
+
 if __name__ == "__main__":
-    print(format_table(run(quick="--quick" in sys.argv)))
+    raise SystemExit(main())
