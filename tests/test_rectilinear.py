@@ -7,7 +7,10 @@ for the derivative enclosures behind the certificates.
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import sys
+from pathlib import Path as FsPath
 
 import numpy as np
 import pytest
@@ -24,6 +27,7 @@ from riskopt.planners import (
     best_ray,
 )
 from riskopt.planners import rectilinear as rl
+from riskopt.scenarios import strip_family
 from riskopt.zones import CircleZone, PolygonZone, ZoneSet
 
 METRICS = ["segment", "linear", "chord", "quadratic"]
@@ -373,9 +377,9 @@ def test_lower_bound_holds_when_the_budget_runs_out():
     assert res.exposure == pytest.approx(path_exposure(res.path, zs, metric="segment").total,
                                          rel=1e-12)
     # the same for the one-dimensional searches (a dense instance: no zero-risk gap)
-    dense = strip(400, seed=1)
-    for solve in (lambda b: best_offset(dense, STRIP, metric="linear", max_evaluations=b),
-                  lambda b: best_ray(dense, STRIP, [0, 0.5], metric="linear",
+    dense, strip = strip_family(400, seed=1)
+    for solve in (lambda b: best_offset(dense, strip, metric="linear", max_evaluations=b),
+                  lambda b: best_ray(dense, strip, [0, 0.5], metric="linear",
                                      max_evaluations=b)):
         cut, full = solve(1), solve(None)
         assert cut.status is RectilinearStatus.GAP_LIMIT
@@ -447,32 +451,64 @@ def test_linear_term_has_no_global_shape():
 # ----------------------------------------------------------------------------- Corollary 3
 
 
-def strip(k: int, seed: int = 0) -> ZoneSet:
-    """The benchmark family "strip" (examples/benchmarks/bench_rectilinear.py)."""
-    rng = np.random.default_rng(seed)
-    c = np.column_stack([rng.uniform(0, 100, k), rng.uniform(-0.1, 1.1, k)])
-    return ZoneSet.from_circles(c, rng.uniform(0.005, 0.05, k))
+BENCH = FsPath(__file__).resolve().parents[1] / "examples" / "benchmarks"
 
 
-STRIP = Rectangle(0, 100, 0, 1)
+def _bench_rectilinear():
+    """examples/benchmarks/bench_rectilinear.py as a module (it puts its folder on sys.path)."""
+    saved = list(sys.path)
+    try:
+        spec = importlib.util.spec_from_file_location("bench_rectilinear",
+                                                      BENCH / "bench_rectilinear.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path[:] = saved
+    return mod
 
 
 def test_direction_scheme_against_certified_optimum_on_strip():
-    zs = strip(150, seed=3)
-    opt = best_crossing(zs, STRIP)
+    """The paper's claim |V_opt - V| <= A / n for best_crossing(n_directions=n), on the
+    benchmark's own instance (strip family, k = 1000, seed 0, A = 100) and its n (about 3 s)."""
+    bench = _bench_rectilinear()
+    zs, strip = strip_family(1_000, seed=0)
+    np.testing.assert_array_equal(zs.centers, bench.strip(1_000).centers)
+    np.testing.assert_array_equal(zs.radii, bench.strip(1_000).radii)
+    assert strip == bench.TERRAIN
+    opt = best_crossing(zs, strip)
     check_certificate(opt, zs, "segment", 1e-6)
     for n in (4, 16, 64, 256):
-        res = best_crossing(zs, STRIP, n_directions=n)
+        res = best_crossing(zs, strip, n_directions=n)
         assert res.status is RectilinearStatus.OPTIMAL
         assert res.exposure >= opt.lower_bound
-        # the paper's claim |V_opt - V| <= A / n holds on this family (A = 100 here)
-        assert res.exposure - opt.lower_bound <= STRIP.area / n
+        # the paper's claim holds on this family (A = 100 here)
+        assert res.exposure - opt.lower_bound <= strip.area / n
         ya, yb = res.parameter
-        assert STRIP.y_min <= ya <= STRIP.y_max and STRIP.y_min <= yb <= STRIP.y_max
+        assert strip.y_min <= ya <= strip.y_max and strip.y_min <= yb <= strip.y_max
     # one direction is the horizontal one: Algorithm 1
-    one = best_crossing(zs, STRIP, n_directions=1)
+    one = best_crossing(zs, strip, n_directions=1)
     assert one.parameter[0] == one.parameter[1]
-    assert one.exposure == pytest.approx(best_offset(zs, STRIP).exposure, abs=1e-6)
+    assert one.exposure == pytest.approx(best_offset(zs, strip).exposure, abs=1e-6)
+
+
+def test_benchmark_script_quick_run_is_exact():
+    """bench_rectilinear.py --quick: every row is certified (status optimal, gap within its tol),
+    the certified answer is never worse than the naive grid by more than tol, and the paper's
+    A / n bound holds in its rows.  No timing is asserted."""
+    bench = _bench_rectilinear()
+    rows = bench.run(quick=True, repeats=1)
+    names = {(r["benchmark"], r["size"]) for r in rows}
+    assert {("best_offset", 1_000), ("best_ray", 10_000), ("best_crossing certified", 100),
+            ("best_crossing n_directions=256", 100)} <= names
+    for r in rows:
+        scale = max(1.0, r["exposure"])
+        assert r["status"] == "optimal", r
+        assert 0.0 <= r["gap"] <= r["tol"] * scale, r
+        if r.get("naive - ours") is not None:
+            assert r["naive - ours"] >= -r["tol"] * scale, r
+        if "bound holds" in r:
+            assert r["bound holds"] is True and r["V_n - V_opt"] >= -r["tol"] * scale, r
+        assert r["median_s"] > 0
 
 
 def test_direction_scheme_bound_fails_in_general():
