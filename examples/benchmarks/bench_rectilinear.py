@@ -9,7 +9,8 @@ y ~ U(-0.1, 1.1), radii ~ U(0.005, 0.05), weight 1, seed 0 (zones straddle the l
   k = 10^5 the naive grid runs on a subset of the offsets and is scaled up linearly (stated).
   The "naive - ours" column is the naive grid's best exposure minus the certified one (>= 0).
 - ``best_ray`` (Theorem 4, start (0, 0.5)) on the same sizes, with the same kind of baseline over
-  10^4 exit heights; target: within 2x of ``best_offset``.
+  10^4 exit heights; target: within 2x of ``best_offset``, the two timed interleaved (run by
+  run) so that their ratio sees the same load.
 - ``best_crossing`` certified (tol 1e-6) for k = 100 and 1000; baseline: a naive 100 x 100 grid
   of (y_in, y_out) over all zones.
 - ``best_crossing(n_directions=n)``, n = 4, 16, 64, 256, at k = 1000: the paper's scheme, with
@@ -33,6 +34,7 @@ metrics=None)`` returns the rows for ``run_all.py``.
 from __future__ import annotations
 
 import argparse
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -104,6 +106,20 @@ def _timed_naive(fn, n_full: int, n_sub: int):
     return (time.perf_counter() - t0) * n_full / n_sub, float(vals.min())
 
 
+def _interleaved(fns, repeats: int):
+    """Median wall times of each of ``fns`` and their results, the runs interleaved (one warm-up
+    each, then ``f_1, f_2, ...`` ``repeats`` times), so a ratio between them sees the same load
+    on a shared machine."""
+    results = [f() for f in fns]
+    times: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeats):
+        for j, f in enumerate(fns):
+            t0 = time.perf_counter()
+            results[j] = f()
+            times[j].append(time.perf_counter() - t0)
+    return [statistics.median(t) for t in times], results
+
+
 def run(quick: bool = False, *, repeats: int | None = None,
         metrics: list[str] | None = None) -> list[dict]:
     """The benchmark rows.  ``repeats`` overrides the number of timed runs per row (after one
@@ -121,10 +137,11 @@ def run(quick: bool = False, *, repeats: int | None = None,
         else:
             mets = ["segment"] if (quick or k != 10_000) else list(METRICS)
         for metric in mets:
-            # --- Algorithm 1
-            t_off, res = median_time(lambda z=zones, m=metric: best_offset(z, TERRAIN, metric=m,
-                                                                           tol=TOL_1D),
-                                     repeats=reps)
+            # --- Algorithm 1 and Theorem 4, timed interleaved (the target is their ratio)
+            (t_off, t_ray), (res, rr) = _interleaved(
+                [lambda z=zones, m=metric: best_offset(z, TERRAIN, metric=m, tol=TOL_1D),
+                 lambda z=zones, m=metric: best_ray(z, TERRAIN, start, metric=m, tol=TOL_1D)],
+                reps)
             n_sub = n_grid if k * n_grid <= budget else max(200, budget // k // (1 if quick
                                                                                  else 2))
             naive_s, naive_min = _timed_naive(lambda n, z=zones, m=metric: naive_offsets(z, n, m),
@@ -137,10 +154,6 @@ def run(quick: bool = False, *, repeats: int | None = None,
             if k == 10_000 and metric == "segment":
                 rows[-1]["met"] = bool(rows[-1]["met"] and rows[-1]["ratio"] >= 20)
                 rows[-1]["note"] += "; target also: ratio >= 20"
-            # --- Theorem 4
-            t_ray, rr = median_time(lambda z=zones, m=metric: best_ray(z, TERRAIN, start,
-                                                                       metric=m, tol=TOL_1D),
-                                    repeats=reps)
             naive_s, naive_min = _timed_naive(
                 lambda n, z=zones, m=metric: naive_ray(z, start, n, m), n_grid, n_sub)
             rows.append(row("best_ray", k, t_ray, naive_s, 2 * t_off, metric=metric, gap=rr.gap,
