@@ -47,6 +47,38 @@ def _ro(arr: np.ndarray) -> np.ndarray:
     return arr
 
 
+_AVOID_TOL = 1e-12
+"""Zone-aware sampling: a sub-arc entering a zone deeper than this times the scale is a crossing
+(not refined), and a zone inside the arc's disk grown by it is ignored."""
+_AVOID_MIN_DEV = 1e-13
+"""Zone-aware sampling: sub-arcs are not bisected below this deviation times the scale."""
+_AVOID_BUDGET = 20_000
+"""Zone-aware sampling: most bisections per arc (a safety stop)."""
+
+
+def _seg_dist(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Distance from each point ``p[i]`` to the segment ``a[i] -> b[i]``, shape (n,)."""
+    d = b - a
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.einsum("ij,ij->i", p - a, d) / np.where(dd > 0, dd, 1.0)
+    t = np.clip(t, 0.0, 1.0)
+    q = a + t[:, None] * d
+    return np.hypot(p[:, 0] - q[:, 0], p[:, 1] - q[:, 1])
+
+
+def _avoid_zones(avoid: object, side: str):
+    from .zones import as_zoneset
+
+    if side != "outside":
+        raise ValidationError("side", "must be 'outside' with avoid (inscribed chords cut into "
+                              "the zone each arc goes round)", side)
+    zs = as_zoneset(avoid)
+    if len(zs.polygon_ids):
+        raise ValidationError("avoid", "must contain only circle zones",
+                              f"{len(zs.polygon_ids)} polygon zone(s)")
+    return zs
+
+
 @dataclass(frozen=True, eq=False)
 class Straight:
     """A straight piece from ``a`` to ``b``.
@@ -103,8 +135,10 @@ class Straight:
         """The same piece run backwards."""
         return Straight(self.b, self.a)
 
-    def sample(self, max_deviation: float = 0.0, *, side: str = "outside") -> np.ndarray:
-        """The two end points, shape (2, 2): a straight piece is its own polyline."""
+    def sample(self, max_deviation: float = 0.0, *, side: str = "outside",
+               avoid: object = None) -> np.ndarray:
+        """The two end points, shape (2, 2): a straight piece is its own polyline (``side`` and
+        ``avoid`` change nothing: the polyline is the exact piece)."""
         return np.vstack([self.a, self.b])
 
     def bounds(self) -> tuple[float, float, float, float]:
@@ -200,7 +234,8 @@ class Arc:
         """The same arc run backwards."""
         return Arc(self.center, self.radius, self.end_angle, -self.sweep)
 
-    def sample(self, max_deviation: float, *, side: str = "outside") -> np.ndarray:
+    def sample(self, max_deviation: float, *, side: str = "outside",
+               avoid: object = None) -> np.ndarray:
         """A polyline within ``max_deviation`` metres of the arc, shape (m, 2).
 
         Parameters
@@ -212,6 +247,9 @@ class Arc:
             ``>= radius`` from the centre (its edges are tangent to the circle), so a path that
             skirts a zone along its boundary keeps zero risk.  ``"inside"``: inscribed chords
             (vertices on the circle).
+        avoid : ZoneSet or iterable of CircleZone, optional, keyword-only
+            Zones the polyline must not enter where the arc itself does not: see
+            :meth:`Path.sample` (requires ``side="outside"``).
 
         Examples
         --------
@@ -227,6 +265,10 @@ class Arc:
         r = self.radius
         if side not in ("outside", "inside"):
             raise ValidationError("side", "must be 'outside' or 'inside'", side)
+        if avoid is not None:
+            zs = _avoid_zones(avoid, side)
+            if len(zs.radii):
+                return self._sample_avoiding(dev, zs)
         # chord half-angle h: outside deviation r (1/cos h - 1), inside r (1 - cos h)
         if side == "outside":
             h = math.acos(min(1.0, 1.0 / (1.0 + dev / r)))
@@ -243,6 +285,101 @@ class Arc:
         rr = r / math.cos(step / 2)
         verts = self.center + rr * np.stack([np.cos(mid), np.sin(mid)], axis=1)
         return np.vstack([self.start, verts, self.end])
+
+    def _sample_avoiding(self, dev: float, zs) -> np.ndarray:
+        """Circumscribed polyline refined so that it enters no zone of ``zs`` the arc does not
+        enter (see :meth:`Path.sample`)."""
+        r, c = self.radius, self.center
+        total = abs(self.sweep)
+        sgn = 1.0 if self.sweep >= 0 else -1.0
+        x0, y0, x1, y1 = self.bounds()
+        _, ti = zs.query_boxes(np.array([[x0 - dev, y0 - dev, x1 + dev, y1 + dev]]))
+        ti = ti[ti < len(zs.circle_ids)]
+        if total == 0 or ti.size == 0:
+            return self.sample(dev)
+        cc, rc = zs.centers[ti], zs.radii[ti]
+        scale = max(1.0, abs(x0), abs(y0), abs(x1), abs(y1),
+                    float(np.max(np.abs(cc) + rc[:, None])))
+        tol = _AVOID_TOL * scale
+        rho = np.hypot(cc[:, 0] - c[0], cc[:, 1] - c[1])
+        # a zone inside the arc's disk (grown by tol) cannot be entered by a circumscribed polyline
+        far = rho + rc > r + tol
+        cc, rc, rho = cc[far], rc[far], rho[far]
+        if rc.size == 0:
+            return self.sample(dev)
+        phi = np.mod((np.arctan2(cc[:, 1] - c[1], cc[:, 0] - c[0]) - self.start_angle) * sgn,
+                     TWO_PI)                                   # closest angle, from the start
+        # split at the closest point of each nearby zone outside the disk: the polyline then lies
+        # in the half-plane bounded by the tangent there, which such a zone does not enter
+        gap = rho - r - rc
+        split = (gap >= -tol) & (gap <= dev) & (phi > 0) & (phi < total)
+        h_max = min(max(math.acos(min(1.0, 1.0 / (1.0 + dev / r))), 1e-6), math.pi / 4)
+        knots = np.unique(np.concatenate([[0.0, total], phi[split]]))
+        parts = [np.linspace(a, b, max(1, math.ceil((b - a) / (2 * h_max))) + 1)[:-1]
+                 for a, b in zip(knots[:-1], knots[1:])]
+        lo = np.concatenate(parts)
+        hi = np.append(lo[1:], total)
+        keep_pt = np.isin(hi, knots)                          # tent ends kept as vertices
+        dev_min = _AVOID_MIN_DEV * scale
+        ends = self._tent_points
+        done_lo, done_hi, done_keep = [], [], []
+        budget = _AVOID_BUDGET
+        while lo.size:
+            pa, v, pb = ends(lo, hi)
+            half = 0.5 * (hi - lo)
+            tent_dev = r * (1.0 / np.cos(half) - 1.0)
+            ii, jj = np.meshgrid(np.arange(lo.size), np.arange(rc.size), indexing="ij")
+            ii, jj = ii.ravel(), jj.ravel()
+            d_tent = np.minimum(_seg_dist(pa[ii], v[ii], cc[jj]), _seg_dist(v[ii], pb[ii], cc[jj]))
+            bad = d_tent < rc[jj]
+            ii, jj = ii[bad], jj[bad]
+            # the exact sub-arc's distance to the zone: refine only where the arc stays out
+            inside = (phi[jj] >= lo[ii]) & (phi[jj] <= hi[ii])
+            d_arc = np.where(inside, np.abs(rho[jj] - r),
+                             np.minimum(np.hypot(*(pa[ii] - cc[jj]).T),
+                                        np.hypot(*(pb[ii] - cc[jj]).T)))
+            ok = (d_arc - rc[jj] >= -tol) & (tent_dev[ii] > dev_min)
+            refine = np.zeros(lo.size, dtype=bool)
+            refine[ii[ok]] = True
+            n_ref = int(refine.sum())
+            if n_ref > budget:                               # safety stop (never reached in tests)
+                refine[np.flatnonzero(refine)[budget:]] = False
+                n_ref = budget
+            budget -= n_ref
+            done_lo.append(lo[~refine])
+            done_hi.append(hi[~refine])
+            done_keep.append(keep_pt[~refine])
+            mid = 0.5 * (lo[refine] + hi[refine])
+            lo = np.concatenate([lo[refine], mid])
+            hi = np.concatenate([mid, hi[refine]])
+            keep_pt = np.concatenate([np.zeros(n_ref, dtype=bool), keep_pt[refine]])
+        lo, hi = np.concatenate(done_lo), np.concatenate(done_hi)
+        keep_pt = np.concatenate(done_keep)
+        order = np.argsort(lo, kind="stable")
+        lo, hi, keep_pt = lo[order], hi[order], keep_pt[order]
+        _, v, pb = ends(lo, hi)
+        pts = np.empty((2 * lo.size, 2))
+        pts[0::2] = v
+        pts[1::2] = pb
+        mask = np.ones(2 * lo.size, dtype=bool)
+        mask[1::2] = keep_pt
+        out = np.vstack([self.start[None, :], pts[mask]])
+        out[-1] = self.end
+        return out
+
+    def _tent_points(self, lo: np.ndarray, hi: np.ndarray):
+        """Start point, outer vertex and end point of the circumscribed tent over each
+        sub-arc ``[lo, hi]`` (angles travelled from the start)."""
+        r, c = self.radius, self.center
+        sgn = 1.0 if self.sweep >= 0 else -1.0
+        a0 = self.start_angle + sgn * lo
+        a1 = self.start_angle + sgn * hi
+        am = self.start_angle + sgn * 0.5 * (lo + hi)
+        rr = r / np.cos(0.5 * (hi - lo))
+        pa = c + r * np.stack([np.cos(a0), np.sin(a0)], axis=1)
+        pb = c + r * np.stack([np.cos(a1), np.sin(a1)], axis=1)
+        v = c + rr[:, None] * np.stack([np.cos(am), np.sin(am)], axis=1)
+        return pa, v, pb
 
     def contains_angle(self, angle: np.ndarray) -> np.ndarray:
         """Whether the polar angle(s) lie on the arc (inclusive)."""
@@ -384,12 +521,57 @@ class Path:
     def __add__(self, other: Path) -> Path:
         return Path(self.pieces + other.pieces)
 
-    def sample(self, max_deviation: float, *, side: str = "outside") -> np.ndarray:
+    def sample(self, max_deviation: float, *, side: str = "outside",
+               avoid: object = None) -> np.ndarray:
         """A polyline within ``max_deviation`` metres of the path, shape (m, 2).
 
-        Arcs are sampled circumscribed by default (see :meth:`Arc.sample`), so the polyline of a
-        path that follows zone boundaries stays outside the zones.  Straight pieces keep their
-        end points exactly.
+        Parameters
+        ----------
+        max_deviation : float, metres, > 0
+            Largest distance from a point of the polyline to the path.
+        side : {"outside", "inside"}, keyword-only
+            How arcs are sampled (see :meth:`Arc.sample`): circumscribed (default; the polyline
+            stays on or outside each arc's circle) or inscribed chords.  Straight pieces keep their
+            end points exactly either way.
+        avoid : ZoneSet or iterable of CircleZone, optional, keyword-only
+            Zones the polyline must stay out of wherever the path itself does.  None (default):
+            plain sampling.  Requires ``side="outside"``; polygon zones are refused.
+
+        Returns
+        -------
+        ndarray, shape (m, 2)
+            Starts at :attr:`start` and ends at :attr:`end`.
+
+        Notes
+        -----
+        Without ``avoid`` the circumscribed polyline of an arc stays outside the arc's own
+        circle, but its outward bulge (up to ``max_deviation``) can enter a *neighbouring* zone
+        that the exact arc passes closer than ``max_deviation``.
+
+        With ``avoid``, each arc is sampled as circumscribed "tents" (two half-edges tangent to
+        the circle at the ends of a sub-arc, meeting at an outer vertex), and then:
+
+        1. the arc is split at the point nearest to each zone outside its disk that lies within
+           ``max_deviation`` of its circle, and that point is a vertex: the whole polyline then
+           lies in the half-plane bounded by the tangent there, which such a zone (exactly
+           tangent included) does not enter;
+        2. every half-edge is tested exactly against the nearby zones (distance from the zone's
+           centre to the segment below the radius; candidates from the zone set's STRtree);
+           a tent that enters a zone which its exact sub-arc does not enter (by more than
+           ``1e-12 * scale``) is bisected, and the halves tested again.  A tent within ``g`` of
+           its sub-arc cannot enter a zone at distance ``> g`` from the sub-arc, so positive gaps
+           close after ``O(log(max_deviation / gap))`` bisections, locally.
+
+        Bisection stops when a tent deviates less than ``1e-13 * scale`` from its sub-arc
+        (``scale`` = ``max(1, largest coordinate magnitude of the arc and its nearby zones)``).
+        A tent still entering a zone then does so only through a zero gap with rounding noise
+        (an arc ending exactly on another circle, or tangent to it), and by at most
+        ``2e-12 * scale`` metres (penetration depth, the sub-arc's own tolerance plus the final
+        deviation); its linear exposure is then far below 1e-20 m².  Zones inside the arc's disk
+        grown by ``1e-12 * scale`` (the arc's own zone, a zone inside the clearance) are never
+        entered by a circumscribed polyline and are not tested.  Parts of the path that enter a
+        zone are sampled as without ``avoid``; straight pieces are exact.  A safety stop of 20000
+        bisections per arc bounds the work (reached only by pathological input).
 
         Examples
         --------
@@ -398,10 +580,28 @@ class Path:
         >>> pts = p.sample(1e-3)
         >>> pts.shape[1], bool(np.all(np.hypot(*pts[1:].T) >= 1 - 1e-12))
         (2, True)
+
+        An arc round the middle one of three zones 0.01 m apart (it keeps 0.01 m from the west
+        one): the plain polyline's bulge enters the west zone, the zone-aware one does not, and
+        has a vertex where the gap is narrowest.
+
+        >>> from riskopt.zones import ZoneSet
+        >>> from riskopt.exposure import path_exposure
+        >>> zs = ZoneSet.from_circles([[0, 0], [2.01, 0], [-2.01, 0]], [1.0, 1.0, 1.0])
+        >>> p = Path([Arc([0, 0], 1.0, -2.8, -0.68)])           # west side, clockwise
+        >>> path_exposure(p.sample(0.1), zs).total > 0
+        True
+        >>> pts = p.sample(0.1, avoid=zs)
+        >>> path_exposure(pts, zs).total
+        0.0
+        >>> bool(np.any(np.all(np.abs(pts - [-1.0, 0.0]) < 1e-12, axis=1)))
+        True
         """
-        chunks = [self.pieces[0].sample(max_deviation, side=side)]
+        if avoid is not None:
+            avoid = _avoid_zones(avoid, side)
+        chunks = [self.pieces[0].sample(max_deviation, side=side, avoid=avoid)]
         for piece in self.pieces[1:]:
-            chunks.append(piece.sample(max_deviation, side=side)[1:])
+            chunks.append(piece.sample(max_deviation, side=side, avoid=avoid)[1:])
         return np.vstack(chunks)
 
     @property

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from riskopt.errors import GeometryError, RiskoptTypeError, ValidationError
+from riskopt.exposure import path_exposure
 from riskopt.geometry import (
     Arc,
     Path,
@@ -20,6 +21,7 @@ from riskopt.geometry import (
     segment_circle_intersections,
     tangents_from_point,
 )
+from riskopt.zones import CircleZone, PolygonZone, ZoneSet
 
 
 def test_path_length_and_continuity():
@@ -137,3 +139,139 @@ def test_rectangle_zero_height_and_contains():
     t = Rectangle(0, 10, 2, 2)
     assert t.height == 0 and t.area == 0
     assert t.contains([5, 2]) and not t.contains([5, 2.1])
+
+
+# ----------------------------------------------------------------------------- zone-aware sampling
+
+
+def dist_to_path(pts, path):
+    """Distance from each point to the exact path (arcs and straights)."""
+    best = np.full(len(pts), np.inf)
+    for pc in path:
+        if isinstance(pc, Arc):
+            rel = pts - pc.center
+            on = pc.contains_angle(np.arctan2(rel[:, 1], rel[:, 0]))
+            d = np.where(on, np.abs(np.hypot(*rel.T) - pc.radius),
+                         np.minimum(np.hypot(*(pts - pc.start).T), np.hypot(*(pts - pc.end).T)))
+        else:
+            seg = pc.b - pc.a
+            t = np.clip((pts - pc.a) @ seg / max(seg @ seg, 1e-300), 0, 1)
+            d = np.hypot(*(pts - pc.a - t[:, None] * seg).T)
+        best = np.minimum(best, d)
+    return best
+
+
+def max_penetration(pts, c, r):
+    """Largest depth by which a polyline segment enters a disk (<= 0: none enters)."""
+    a, b = pts[:-1], pts[1:]
+    d = b - a
+    out = -np.inf
+    for cc, rr in zip(c, r):
+        t = np.clip(np.einsum("ij,ij->i", cc - a, d) / np.maximum(np.einsum("ij,ij->i", d, d),
+                                                                  1e-300), 0, 1)
+        out = max(out, float((rr - np.hypot(*(a + t[:, None] * d - cc).T)).max()))
+    return out
+
+
+def test_sample_avoid_counterexample_three_zones():
+    zs = ZoneSet.from_circles([[0, 0], [2.01, 0], [-2.01, 0]], [1.0, 1.0, 1.0])
+    S, T = np.array([0.0, -3.0]), np.array([0.0, 3.0])
+    # the shortest path round the middle zone, west side: tangent, arc, tangent
+    alpha = math.acos(1 / 3)
+    a0 = -math.pi / 2 - alpha
+    arc = Arc([0, 0], 1.0, a0, -(math.pi - 2 * alpha))
+    p = Path([Straight(S, arc.start), arc, Straight(arc.end, T)])
+    assert path_exposure(p, zs).total == 0.0
+    assert path_exposure(p.sample(0.1), zs).total > 1e-3          # the plain bulge enters
+    for dev in (0.5, 0.1, 0.01, 1e-4):
+        pts = p.sample(dev, avoid=zs)
+        assert path_exposure(pts, zs).total <= 1e-20
+        assert max_penetration(pts, zs.centers, zs.radii) <= 1e-15
+        assert dist_to_path(pts, p).max() <= dev * (1 + 1e-9)
+        np.testing.assert_array_equal(pts[0], S)
+        np.testing.assert_array_equal(pts[-1], T)
+        if dev > 0.01:   # the bulge could reach the west zone: a vertex where the gap is narrowest
+            assert np.min(np.hypot(*(pts - [-1.0, 0.0]).T)) < 1e-12
+
+
+def test_sample_avoid_none_or_no_zones_is_plain_sampling():
+    arc = Arc([1.0, 2.0], 1.5, 0.3, -2.0)
+    p = Path([Straight([0, 0], arc.start), arc])
+    far = ZoneSet.from_circles([[50.0, 50.0]], [1.0])
+    for dev in (0.3, 1e-3):
+        plain = p.sample(dev)
+        np.testing.assert_array_equal(p.sample(dev, avoid=None), plain)
+        np.testing.assert_array_equal(p.sample(dev, avoid=ZoneSet([])), plain)
+        np.testing.assert_array_equal(p.sample(dev, avoid=far), plain)
+        np.testing.assert_array_equal(p.sample(dev, avoid=[CircleZone([50, 50], 1.0)]), plain)
+    with pytest.raises(ValidationError, match="side must be 'outside' with avoid"):
+        p.sample(0.1, side="inside", avoid=far)
+    with pytest.raises(ValidationError, match="avoid must contain only circle zones"):
+        p.sample(0.1, avoid=[PolygonZone([[0, 0], [1, 0], [0, 1]])])
+
+
+@pytest.mark.parametrize("gap", [0.0, 1e-15, 1e-9, 1e-3])
+def test_sample_avoid_tangent_and_near_tangent_neighbours(gap):
+    """A neighbour touching (or nearly) the arc inside its span, at an end, or crossing its
+    circle beyond its end (a vertex of the union): no sampled segment enters it."""
+    rng = np.random.default_rng(int(gap * 1e15) % 1000)
+    for _ in range(40):
+        r = 10 ** rng.uniform(-1, 1)
+        start = rng.uniform(-math.pi, math.pi)
+        sweep = rng.choice([-1, 1]) * rng.uniform(0.2, 2 * math.pi - 0.2)
+        arc = Arc(rng.uniform(-5, 5, 2), r, start, sweep)
+        rj = 10 ** rng.uniform(-1, 1)
+        where = rng.uniform(0, 1) if rng.uniform() < 0.6 else float(rng.choice([0.0, 1.0]))
+        ang = start + sweep * where
+        u = np.array([math.cos(ang), math.sin(ang)])
+        zones = [(arc.center + u * (r + rj + gap), rj)]
+        # a zone crossing the circle beyond the arc's end, with the end on its boundary
+        beyond = arc.end_angle + np.sign(sweep) * 0.3
+        v = np.array([math.cos(beyond), math.sin(beyond)])
+        cj = arc.center + v * (r + 0.5 * rj)
+        zones.append((cj, float(np.hypot(*(cj - arc.end)))))
+        c = np.array([z[0] for z in zones])
+        rr = np.array([z[1] for z in zones])
+        zs = ZoneSet.from_circles(c, rr)
+        p = Path([arc])
+        if path_exposure(p, zs).total > 0:
+            continue
+        for dev in (0.3 * r, 1e-2 * r, 1e-4 * r):
+            pts = p.sample(dev, avoid=zs)
+            scale = max(1.0, float(np.abs(c).max() + rr.max()), float(np.abs(pts).max()))
+            assert max_penetration(pts, c, rr) <= 2e-12 * scale
+            assert path_exposure(pts, zs).total <= 1e-12
+            assert dist_to_path(pts, p).max() <= dev * (1 + 1e-9)
+            assert len(pts) <= len(p.sample(dev)) + 200
+
+
+def test_sample_avoid_leaves_crossings_alone_and_terminates():
+    """Where the arc itself runs through a zone, nothing can be done: sampled as usual."""
+    arc = Arc([0.0, 0.0], 2.0, 0.0, math.pi)
+    zs = ZoneSet.from_circles([[0.0, 2.0], [0.0, 0.0]], [0.5, 2.0])   # crossed; its own zone
+    plain = Path([arc]).sample(1e-3)
+    pts = Path([arc]).sample(1e-3, avoid=zs)
+    assert len(pts) <= len(plain) + 4
+    assert path_exposure(pts, zs).total == pytest.approx(path_exposure(Path([arc]), zs).total,
+                                                         rel=1e-3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(r=st.floats(0.1, 10), start=st.floats(-4, 4), sweep=st.floats(-6.2, 6.2),
+       dev=st.floats(1e-4, 0.5), seed=st.integers(0, 2**31))
+def test_sample_avoid_random_zones_outside_the_arc(r, start, sweep, dev, seed):
+    arc = Arc([0.5, -0.5], r, start, sweep)
+    rng = np.random.default_rng(seed)
+    c = arc.center + rng.uniform(-3 * r, 3 * r, (12, 2))
+    rho = np.hypot(*(c - arc.center).T)
+    # radii so that each zone stays outside the arc's circle, some tangent, some with a gap
+    rr = np.clip(rho - r, 0.0, None) * rng.choice([1.0, 1 - 1e-9, 0.9, 0.5], 12)
+    keep = rr > 1e-3 * r
+    zs = ZoneSet.from_circles(c[keep], rr[keep]) if keep.any() else ZoneSet([])
+    dev = dev * r
+    pts = Path([arc]).sample(dev, avoid=zs)
+    if keep.any():
+        scale = max(1.0, float(np.abs(c).max() + rr.max()) + r)
+        assert max_penetration(pts, c[keep], rr[keep]) <= 2e-12 * scale
+    assert path_exposure(pts, zs).total <= 1e-12
+    assert dist_to_path(pts, Path([arc])).max() <= dev * (1 + 1e-9)
