@@ -140,6 +140,36 @@ def min_clearance(pts, c, r):
                   - r[None, :]).min())
 
 
+def dist_to_path(pts, path):
+    """Distance from each point to the exact path (arcs and straights)."""
+    best = np.full(len(pts), np.inf)
+    for pc in path:
+        if isinstance(pc, Arc):
+            rel = pts - pc.center
+            on = pc.contains_angle(np.arctan2(rel[:, 1], rel[:, 0]))
+            d = np.where(on, np.abs(np.hypot(*rel.T) - pc.radius),
+                         np.minimum(np.hypot(*(pts - pc.start).T), np.hypot(*(pts - pc.end).T)))
+        else:
+            seg = pc.b - pc.a
+            t = np.clip((pts - pc.a) @ seg / max(seg @ seg, 1e-300), 0, 1)
+            d = np.hypot(*(pts - pc.a - t[:, None] * seg).T)
+        best = np.minimum(best, d)
+    return best
+
+
+def near_tangent_disks(rng, k, side, gaps=(0.0, 1e-12, 1e-3, 0.01, 0.05)):
+    """Random chains of 3 disks, each (nearly) tangent to the previous one, with the given gaps
+    (narrow passages that shortest paths squeeze through)."""
+    c = rng.uniform(1, side - 1, (k, 2))
+    r = rng.uniform(0.5, 2.5, k)
+    for i in range(1, k):
+        if i % 3:
+            u = rng.normal(size=2)
+            g = gaps[int(rng.integers(len(gaps)))]
+            c[i] = c[i - 1] + u / np.hypot(*u) * (r[i - 1] + r[i] + g)
+    return c, r
+
+
 def check_path(res, S, T):
     p = res.path
     assert isinstance(p, Path)
@@ -345,6 +375,45 @@ def test_sampled_polylines_of_zero_risk_paths_stay_outside(seed):
         for piece in res.path.arcs:
             pts = piece.sample(0.1)
             assert np.all(np.hypot(*(pts - piece.center).T) >= piece.radius * (1 - 1e-12))
+
+
+def test_result_sample_avoids_neighbouring_zones_counterexample():
+    zs = ZoneSet.from_circles([[0, 0], [2.01, 0], [-2.01, 0]], [1.0, 1.0, 1.0])
+    res = safest_path(zs, [0, -3], [0, 3])
+    assert res.status is CurvilinearStatus.ZERO_RISK and res.exposure == 0.0
+    assert res.zones is zs
+    assert path_exposure(res.path.sample(0.1), zs).total > 6e-3        # the audit's 6.9e-3
+    for dev in (0.5, 0.1, 0.01, 1e-3):
+        pts = res.sample(dev)
+        np.testing.assert_array_equal(pts, res.path.sample(dev, avoid=zs))
+        assert path_exposure(pts, zs).total <= 1e-12
+        assert min_clearance(pts, zs.centers, zs.radii) >= -1e-12
+        assert dist_to_path(pts, res.path).max() <= dev * (1 + 1e-9)
+
+
+def test_avoid_aware_samples_of_zero_risk_results_have_zero_exposure():
+    """safest_path and boundary-mode bug_path among disks with (nearly) tangent neighbours:
+    every zero-risk result samples to a zero-risk polyline within max_deviation of the path."""
+    rng = np.random.default_rng(700)
+    side = 20.0
+    checked = plain_entered = 0
+    for _ in range(48):
+        c, r = near_tangent_disks(rng, int(rng.integers(6, 30)), side)
+        S, T = endpoints(rng, side, c, r)
+        zs = ZoneSet.from_circles(c, r)
+        for res in (safest_path(zs, S, T), bug_path(zs, S, T, mode="boundary")):
+            if res.status is not CurvilinearStatus.ZERO_RISK or res.exposure > 0:
+                continue
+            for dev in (0.3, 0.05, 1e-3):
+                pts = res.sample(dev)
+                assert path_exposure(pts, zs).total <= 1e-12
+                assert min_clearance(pts, c, r) >= -1e-12 * side
+                assert dist_to_path(pts, res.path).max() <= dev * (1 + 1e-9)
+                np.testing.assert_allclose(pts[[0, -1]], [S, T], atol=1e-12)
+                checked += 1
+                plain_entered += path_exposure(res.path.sample(dev), zs).total > 1e-12
+    assert checked >= 80
+    assert plain_entered >= 5          # the family does defeat the plain circumscribed sampling
 
 
 def test_union_vertex_notches_sample_outside_both_disks():
@@ -566,6 +635,53 @@ def test_crossing_graph_close_to_a_dense_graph(seed):
         assert res.status is CurvilinearStatus.WEIGHTED
         dense = dense_graph_cost(c, r, S, T, w, zs, 48, terrain)
         assert res.cost(w) <= dense * 1.005
+        # the certificate: a proven lower bound on the continuous optimum
+        st = res.stats
+        assert st["cost"] == pytest.approx(res.cost(w), rel=1e-12)
+        assert float(np.hypot(*(T - S))) <= st["lower_bound"] <= min(res.cost(w), dense)
+        assert st["gap"] == pytest.approx(res.cost(w) - st["lower_bound"], rel=1e-9, abs=1e-12)
+        assert 0 <= st["relative_gap"] < 0.06
+
+
+def test_lower_bound_is_tight_for_a_radial_exit_and_below_every_path():
+    zs = ZoneSet.from_circles([[5.0, 0.0]], [2.0], weights=[1.5])
+    # from the centre straight out: the bound w * w_j * r² / 2 is the exposure itself
+    for w in (0.1, 1.0, 30.0):
+        res = safest_path(zs, [5, 0], [10, 0], risk_weight=w)
+        assert res.stats["lower_bound"] == pytest.approx(5 + w * 1.5 * 2.0, rel=1e-12)
+        assert res.stats["relative_gap"] <= 1e-12
+    # S and T inside the same zone: the out-and-back bound, below the dense graph's optimum
+    c, r = np.array([[5.0, 0.0]]), np.array([2.0])
+    zs1 = ZoneSet.from_circles(c, r)
+    terrain = Rectangle(0, 10, -5, 5)
+    for S, T in (([5.9, 0.0], [4.2, 0.3]), ([5.0, 1.0], [5.0, -1.2])):
+        S, T = np.array(S), np.array(T)
+        for w in (0.3, 3.0, 30.0):
+            res = safest_path(zs1, S, T, risk_weight=w, terrain=terrain)
+            lb = res.stats["lower_bound"]
+            d = np.hypot(*(c[0] - np.array([S, T])).T)
+            radial = float(np.hypot(*(T - S))) + w * abs((r[0] - d[0]) ** 2 - (r[0] - d[1]) ** 2) / 2
+            assert radial <= lb <= min(res.cost(w), dense_graph_cost(c, r, S, T, w, zs1, 32,
+                                                                     terrain)) + 1e-9
+    # random zones, end points (some inside), weights: below the result and random polylines
+    rng = np.random.default_rng(5)
+    for trial in range(12):
+        k = int(rng.integers(1, 5))
+        c = rng.uniform(2, 8, (k, 2))
+        r = rng.uniform(0.5, 3, k)
+        zsr = ZoneSet.from_circles(c, r, rng.uniform(0.5, 2, k))
+        terrain = Rectangle(0, 10, 0, 10) if trial % 2 else None
+        S, T = rng.uniform(0, 10, (2, 2))
+        if trial % 3 == 0:
+            S, T = c[0] + rng.uniform(-0.4, 0.4, (2, 2)) * r[0]
+        w = 10 ** rng.uniform(-1, 1.5)
+        res = safest_path(zsr, S, T, risk_weight=w, terrain=terrain)
+        lb = res.stats["lower_bound"]
+        assert lb <= res.cost(w) * (1 + 1e-12)
+        for _ in range(50):
+            P = np.vstack([S, rng.uniform(0, 10, (int(rng.integers(0, 3)), 2)), T])
+            cost = np.hypot(*np.diff(P, axis=0).T).sum() + w * path_exposure(P, zsr).total
+            assert lb <= cost * (1 + 1e-12)
 
 
 def test_tradeoff_is_monotone_and_bounded():
@@ -587,6 +703,7 @@ def test_tradeoff_is_monotone_and_bounded():
     for w, f in zip([1e-3, 0.01, 0.1, 0.3, 1.0, 3.0, 10.0, 1e3], front):
         assert f.cost(w) <= 20.0 + w * e_st + 1e-9
         assert f.cost(w) <= safe.length + 1e-9
+        assert 20.0 <= f.stats["lower_bound"] <= f.cost(w)
     default = safest_tradeoff(zs, S, T)
     assert len(default) == 13
 

@@ -30,21 +30,26 @@ Three planners from a start ``S`` to a goal ``T`` among circular zones, all retu
     found by A* on the tangent visibility graph (built lazily, one circle at a time, pruned with
     an upper bound from the boundary-following path; see *Notes* there).  When none exists (S or
     T inside a zone, zones closing the terrain, T enclosed), or when ``risk_weight`` is given, it
-    minimises ``length + risk_weight * exposure`` over the graph extended with crossing edges;
-    :func:`safest_tradeoff` sweeps the weight.
+    minimises ``length + risk_weight * exposure`` over the graph extended with crossing edges,
+    and certifies the result with a proven lower bound on the continuous optimum
+    (``stats["lower_bound"]``, ``stats["relative_gap"]``); :func:`safest_tradeoff` sweeps the
+    weight.
 
 ``clearance`` grows every circle by that many metres for the geometry (the path keeps at least
 that distance from every zone); exposure is always measured against the zones as given.
 ``terrain`` (a :class:`~riskopt.geometry.Rectangle`) must contain S and T; paths stay inside it.
 
-**Sampling.**  ``result.path.sample(max_deviation)`` (circumscribed) of a zero-risk path stays
-outside the zone each arc goes round, and outside every zone at distance ``>= max_deviation``
-from the path; at the union's vertices both circles curve away from the free side, so
-boundary-following paths sample safely there too.  The polyline can enter a zone only where the
-exact path passes within ``max_deviation`` of it (e.g. through a gap narrower than that between two
-zones).  With ``clearance >= max_deviation`` the sampled polyline of a path that keeps the clearance
-(every zero-risk boundary or safest path; paper-mode paths when the grown disks are disjoint) is
-zero-risk.
+**Sampling.**  ``result.sample(max_deviation)`` (that is, ``result.path.sample(max_deviation,
+avoid=zones)``) gives a polyline within ``max_deviation`` of the path that enters no zone the
+path does not enter, so the polyline of a zero-risk result is zero-risk (up to a documented
+rounding-level penetration, see :meth:`~riskopt.geometry.Path.sample`): arcs are sampled
+circumscribed, split at their point nearest to each neighbouring zone, and refined locally where a
+sampled segment still enters a zone.  The plain ``result.path.sample(max_deviation)``
+(circumscribed) stays outside the zone each arc goes round, but can enter a neighbouring zone
+where the exact path passes within ``max_deviation`` of it (e.g. through a gap narrower than that
+between two zones); it is zero-risk when ``clearance >= max_deviation`` and the path keeps the
+clearance (every zero-risk boundary or safest path; paper-mode paths when the grown disks are
+disjoint).
 
 Statuses (:class:`CurvilinearStatus`):
 
@@ -161,7 +166,12 @@ class CurvilinearResult:
     detours : tuple of Detour
     status : CurvilinearStatus
     stats : dict
-        Planner statistics (method, graph sizes, bounds, the risk weight used, ...).
+        Planner statistics (method, graph sizes, bounds, the risk weight used, ...).  For the
+        crossing graph of :func:`safest_path` also ``cost``, ``lower_bound``, ``gap`` and
+        ``relative_gap``: the a-posteriori optimality certificate (see its *Notes*).
+    zones : ZoneSet or None
+        The zones the path was planned against (as given, without the clearance); used by
+        :meth:`sample`.  Not compared.
     """
 
     path: Path
@@ -171,6 +181,37 @@ class CurvilinearResult:
     detours: tuple[Detour, ...]
     status: CurvilinearStatus
     stats: dict = field(default_factory=dict, compare=False)
+    zones: ZoneSet | None = field(default=None, compare=False, repr=False)
+
+    def sample(self, max_deviation: float) -> np.ndarray:
+        """A polyline within ``max_deviation`` metres of the path that enters no zone the path
+        does not enter: ``path.sample(max_deviation, avoid=zones)``.
+
+        So the polyline of a zero-risk result has zero risk (up to rounding: a penetration depth
+        of at most ``2e-12`` times the coordinate scale, see :meth:`~riskopt.geometry.Path.sample`).
+        To keep a clearance ``c`` as well, use ``path.sample(d, avoid=zones.inflated(c))``.
+        Without known zones (``zones`` is None) this is the plain circumscribed sampling.
+
+        Parameters
+        ----------
+        max_deviation : float, metres, > 0
+
+        Returns
+        -------
+        ndarray, shape (m, 2)
+
+        Examples
+        --------
+        >>> from riskopt.zones import ZoneSet
+        >>> from riskopt.exposure import path_exposure
+        >>> zs = ZoneSet.from_circles([[0, 0], [2.01, 0], [-2.01, 0]], [1.0, 1.0, 1.0])
+        >>> res = safest_path(zs, [0, -3], [0, 3])
+        >>> res.exposure, path_exposure(res.path.sample(0.1), zs).total > 1e-3
+        (0.0, True)
+        >>> path_exposure(res.sample(0.1), zs).total < 1e-20
+        True
+        """
+        return self.path.sample(max_deviation, avoid=self.zones)
 
     def cost(self, risk_weight: float) -> float:
         """``length + risk_weight * exposure``.
@@ -197,6 +238,7 @@ class _Problem:
     terrain: Rectangle | None
     scale: float
     r_max: float
+    cache: dict = field(default_factory=dict)
 
 
 def _prepare(zones: Any, start: Any, goal: Any, clearance: Any, terrain: Any) -> _Problem:
@@ -243,7 +285,8 @@ def _finish(pb: _Problem, pieces: list, detours: list, status: CurvilinearStatus
     if status is None:
         tol = 1e-12 * max(1.0, pb.r_max ** 2)
         status = CurvilinearStatus.ZERO_RISK if total <= tol else CurvilinearStatus.THROUGH_ZONE
-    return CurvilinearResult(path, path.length, total, per_zone, tuple(detours), status, stats)
+    return CurvilinearResult(path, path.length, total, per_zone, tuple(detours), status, stats,
+                             pb.zones)
 
 
 # ============================================================================ chords of ST
@@ -771,6 +814,123 @@ def _graph_result(pb: _Problem, gp, status: CurvilinearStatus, stats: dict) -> C
     return _finish(pb, list(gp.pieces), detours, status, stats)
 
 
+# ============================================================================ lower bound
+
+
+_SLAB_COLUMNS = 512
+"""Strips of the terrain's cross-section bound (see :func:`_slab_floor`)."""
+
+
+def _zone_floors(pb: _Problem) -> tuple[np.ndarray, np.ndarray]:
+    r"""Per zone, a lower bound on the linear exposure of *every* path from S to T, and whether
+    the zone contains S or T.
+
+    With ``d(s)`` the distance of the path's point to the zone's centre, ``|d'| <= 1``, so for
+    ``Psi(d) = (r - d)_+^2 / 2`` (``-Psi' = (r - d)_+`` the density) the exposure of a piece
+    running from ``d0`` to ``d1`` is ``>= |Psi(d0) - Psi(d1)|``.  A path reaching at most
+    ``t = max d`` has exposure ``>= A(t) = Psi(d_S) + Psi(d_T) - 2 Psi(t)`` (out to ``t`` and
+    back) and ``>= B(t) = (r - t) |ST|`` (density ``>= r - t`` all along); ``A`` increases and
+    ``B`` decreases in ``t``, so ``min_t max(A, B)`` over ``t in [max(d_S, d_T), r]`` is a bound:
+    ``|ST| s*`` at the crossing ``s* = r - t``, root of ``s² + |ST| s = Psi(d_S) + Psi(d_T)``,
+    or ``|Psi(d_S) - Psi(d_T)|`` when the crossing lies beyond ``t = max(d_S, d_T)``.
+    """
+    zs = pb.zones
+    c, r = zs.centers, zs.radii
+    if not len(r):
+        return np.zeros(0), np.zeros(0, dtype=bool)
+    dS = np.hypot(*(c - pb.S).T)
+    dT = np.hypot(*(c - pb.T).T)
+    psS = 0.5 * np.clip(r - dS, 0.0, None) ** 2
+    psT = 0.5 * np.clip(r - dT, 0.0, None) ** 2
+    L = float(math.hypot(*(pb.T - pb.S)))
+    s_max = np.clip(r - np.maximum(dS, dT), 0.0, None)
+    tot = psS + psT
+    s_star = 2 * tot / (L + np.sqrt(L * L + 4 * tot)) if L > 0 else np.sqrt(tot)
+    floor = np.where(s_star < s_max, L * s_star, np.abs(psS - psT))
+    return zs.weights * floor, (dS < r) | (dT < r)
+
+
+def _slab_floor(pb: _Problem, axis: int, keep: np.ndarray) -> float:
+    r"""``∫ m(x) dx`` over the strip between S and T along ``axis`` (0: x), a lower bound with
+    ``m(x)`` the smallest linear density (zones ``keep``) on the terrain's cross-section at ``x``.
+
+    Per column ``[x0, x1]`` (``_SLAB_COLUMNS`` of them), a zone's density at ``(x, y)`` is at least
+    ``w (r - hypot(a, y - c_y))_+`` with ``a = max(|x0 - c_x|, |x1 - c_x|)``; the sum of these over
+    the zones is concave between the points where a term vanishes, so its minimum over
+    ``y in [y_min, y_max]`` is at one of those points or an end: exact, no sampling in ``y``.
+    """
+    tr = pb.terrain
+    zs = pb.zones
+    lo_hi = ((tr.x_min, tr.x_max), (tr.y_min, tr.y_max))
+    lo, hi = sorted((float(pb.S[axis]), float(pb.T[axis])))
+    ylo, yhi = lo_hi[1 - axis]
+    if hi <= lo or not np.any(keep):
+        return 0.0
+    xs = np.linspace(lo, hi, _SLAB_COLUMNS + 1)
+    boxes = np.zeros((_SLAB_COLUMNS, 4))
+    boxes[:, axis], boxes[:, 2 + axis] = xs[:-1], xs[1:]
+    boxes[:, 1 - axis], boxes[:, 3 - axis] = ylo, yhi
+    col, zi = zs.query_boxes(boxes)          # circle zones only: tree index = zone index
+    ok = keep[zi]
+    col, zi = col[ok], zi[ok]
+    cx, cy = zs.centers[zi, axis], zs.centers[zi, 1 - axis]
+    a = np.maximum(np.abs(xs[col] - cx), np.abs(xs[col + 1] - cx))
+    r, w = zs.radii[zi], zs.weights[zi]
+    live = a < r
+    col, cy, a, r, w = col[live], cy[live], a[live], r[live], w[live]
+    if not col.size:
+        return 0.0
+    half = np.sqrt((r - a) * (r + a))
+    order = np.argsort(col, kind="stable")
+    col, cy, a, r, w, half = col[order], cy[order], a[order], r[order], w[order], half[order]
+    starts = np.searchsorted(col, np.arange(_SLAB_COLUMNS), side="left")
+    ends = np.searchsorted(col, np.arange(_SLAB_COLUMNS), side="right")
+    m = np.zeros(_SLAB_COLUMNS)
+    full = np.flatnonzero(ends > starts)
+    for i in full.tolist():
+        sl = slice(starts[i], ends[i])
+        yb = np.concatenate([[ylo, yhi], np.clip(cy[sl] - half[sl], ylo, yhi),
+                             np.clip(cy[sl] + half[sl], ylo, yhi)])
+        dens = w[sl][None, :] * np.clip(r[sl][None, :] - np.hypot(a[sl][None, :],
+                                                                    yb[:, None] - cy[sl][None, :]),
+                                        0.0, None)
+        m[i] = float(dens.sum(axis=1).min())
+    return float(np.dot(m, np.diff(xs)))
+
+
+def _lower_bound(pb: _Problem, w: float) -> float:
+    r"""A proven lower bound on ``min over all paths of length + w * exposure`` (linear metric,
+    paths in the terrain): the largest of
+
+    * ``|ST| + w sum_j F_j`` with ``F_j`` from :func:`_zone_floors`;
+    * with a terrain, per axis: ``|S_x - T_x| + w ∫ m(x) dx + w sum_{j in A} F_j`` (``m`` from
+      :func:`_slab_floor` without the zones ``A`` that contain S or T), and the same with every
+      zone in ``m`` and no ``F_j``.  (``phi(x)``, ``phi' = 1 + w m(x)``, has gradient at most
+      ``1 + w`` density in the terrain, so ``∫ (1 + w ρ) ds >= phi(T_x) - phi(S_x)``.)
+    """
+    if "floors" not in pb.cache:
+        F, in_st = _zone_floors(pb)
+        slabs = []
+        if pb.terrain is not None and len(F):
+            for axis in (0, 1):
+                d = abs(float(pb.T[axis] - pb.S[axis]))
+                slabs.append((d, _slab_floor(pb, axis, np.ones(len(F), dtype=bool)), 0.0))
+                if np.any(in_st):
+                    slabs.append((d, _slab_floor(pb, axis, ~in_st), math.fsum(F[in_st].tolist())))
+        pb.cache["floors"] = (math.fsum(F.tolist()), slabs)
+    f_all, slabs = pb.cache["floors"]
+    L = float(math.hypot(*(pb.T - pb.S)))
+    return max([L + w * f_all] + [d + w * (m + f) for d, m, f in slabs])
+
+
+def _certify(res: CurvilinearResult, pb: _Problem, w: float) -> CurvilinearResult:
+    lb = _lower_bound(pb, w)
+    cost = res.cost(w)
+    res.stats.update({"cost": cost, "lower_bound": lb, "gap": max(cost - lb, 0.0),
+                      "relative_gap": max(cost - lb, 0.0) / cost if cost > 0 else 0.0})
+    return res
+
+
 def _weighted(pb: _Problem, disks: Disks, w: float, status: CurvilinearStatus, stats: dict,
               upper: float = math.inf) -> CurvilinearResult:
     S, T = pb.S, pb.T
@@ -789,7 +949,8 @@ def _weighted(pb: _Problem, disks: Disks, w: float, status: CurvilinearStatus, s
         raise RuntimeError("internal error: the weighted graph lost the edge S -> T")
     arcs = [(int(sub.zone[i]), sw, ln) for i, sw, ln in gp.arcs]
     gp.arcs = arcs
-    return _graph_result(pb, gp, status, {**stats, "risk_weight": w, "upper_bound": ub})
+    res = _graph_result(pb, gp, status, {**stats, "risk_weight": w, "upper_bound": ub})
+    return _certify(res, pb, w)
 
 
 def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
@@ -846,14 +1007,35 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
     16-point Gauss-Legendre on the exact in/out angles, relative error about 1e-12).  A* with the
     bound ``length(ST) + w * exposure(ST)`` keeps it exact over this graph.
 
-    *How far from optimal.*  The result is the optimum over the graph, so an upper bound on the
-    continuous optimum of ``length + w * exposure``, which it can exceed: inside a zone the
-    continuous optimum bends (it trades length for lower density, like refraction) and its
-    crossing points need not be graph nodes.  It is never worse than ST, than the shortest
-    zero-risk path (so it tends to it as ``w`` grows) or than following the union's boundary.
-    On walls of 2-4 overlapping disks closing the terrain (the tests), it was within 0.12 % of a
-    dense graph of chords between 96 boundary samples per circle, and within 7 % without the
-    samples and chords: the gap comes from where the crossing enters and leaves the zones.
+    *How far from optimal.*  No a-priori factor is known: the result is the optimum over the
+    graph, so an upper bound on the continuous optimum ``J*`` of ``length + w * exposure``, which
+    it can exceed because inside a zone the continuous optimum bends (it trades length for lower
+    density, like refraction) and its crossing points need not be graph nodes.  It is never worse
+    than ST, than the shortest zero-risk path (so it tends to it as ``w`` grows) or than following
+    the union's boundary.  Each crossing-graph result therefore carries an *a-posteriori
+    certificate* in ``stats``: ``cost`` (``length + w * exposure``, exact), ``lower_bound`` (a
+    proven lower bound on ``J*`` over all paths in the terrain), ``gap = cost - lower_bound`` and
+    ``relative_gap = gap / cost``: the result is within ``relative_gap`` of the true optimum.
+    The bound is the largest of
+
+    * ``|ST| + w sum_j F_j``: along any path the distance ``d`` to a zone's centre changes at
+      most as fast as arc length, so with ``Psi(d) = (r - d)_+² / 2`` (``-Psi'`` the linear
+      density) a piece from ``d0`` to ``d1`` has exposure ``>= w_j |Psi(d0) - Psi(d1)|``.  A zone
+      holding S but not T gives ``F_j = w_j Psi(d_S)`` (the radial exit); one holding both gives
+      ``F_j = w_j min_t max(Psi(d_S) + Psi(d_T) - 2 Psi(t), (r - t) |ST|)`` over the farthest
+      distance ``t`` the path reaches (out and back, or density ``>= r - t`` all along);
+    * with a terrain, per axis, ``|S_x - T_x| + w ∫ m(x) dx`` with ``m(x)`` a lower bound of the
+      density on the terrain's cross-section at ``x`` (exact minimum over ``y``, 512 strips in
+      ``x``; the zones holding S or T may be left out of ``m`` and counted by their ``F_j``).
+      This is what certifies walls that close the terrain.
+
+    It is tight when the optimum leaves a zone radially or is straight; on walls of 2-4
+    overlapping disks closing the terrain (the tests) the relative gap was 0.4-5 %, with S or T
+    inside a zone about 3-4 %, and up to about 30 % with S and T in the same zone (the bound
+    does not see that going round outside beats staying in).  Empirically, the result was also
+    within 0.12 % of a dense graph of chords between 96 boundary samples per circle, and within
+    7 % without the samples and chords: the gap comes from where the crossing enters and leaves
+    the zones.  Computing the bound takes tens of milliseconds (0.2 s for ``k = 10^4``).
     Cost: ``O(k)`` extra nodes and, per circle reached, ``O(24² m)`` crossing edges for ``m``
     overlapping circles; slower than the zero-risk graph (seconds for ``k`` = 1000).
 
@@ -866,8 +1048,12 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
     ('zero-risk', 10.200675)
     >>> res.exposure
     0.0
-    >>> safest_path(zs, [5, 0], [10, 0]).status.value      # the start is inside the zone
+    >>> inside = safest_path(zs, [5, 0], [10, 0])           # the start is inside the zone
+    >>> inside.status.value
     'no-zero-risk-path'
+    >>> st = inside.stats                # certificate: within relative_gap of the true optimum
+    >>> st["lower_bound"] <= st["cost"], round(st["relative_gap"], 3)
+    (True, 0.0)
     >>> safest_path(ZoneSet([]), [0, 0], [3, 4]).length
     5.0
     """
