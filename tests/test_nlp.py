@@ -176,6 +176,31 @@ def test_risk_budget_epsilon_constraint():
     assert res.time >= fast.time * (1 - 1e-4)
 
 
+@pytest.fixture(scope="module")
+def one_zone_planner():
+    """The sweep tests' one-zone problem (a linear zone 0.4 m off the straight line)."""
+    prob = Problem("one-zone", [CircleZone([10.0, 0.4], 3.0)], start=[0, 0], goal=[20, 0],
+                   altitude=5, vehicle="crazyflie")
+    return Planner(prob, model="point-mass", nodes=24)
+
+
+@pytest.mark.parametrize("budget", [0.5, 2.0])
+def test_cold_risk_budget_is_met_exactly_and_beats_going_round(one_zone_planner, budget):
+    # the NLP's smoothed risk met the budget while the exact risk broke it by 0.3-1.6 %, a gap
+    # inside the 2 % estimate tolerance: no refinement ran and every seed going round (6.11 s)
+    # ranked first, so every budget returned FALLBACK at 6.11 s
+    planner = one_zone_planner
+    res = planner.solve({"risk": 0.0, "time": 1.0}, risk_budget=budget)
+    check_feasible(res, planner)
+    assert res.status is PlanStatus.OPTIMAL, res.message
+    assert res.budget_met is True
+    assert res.risk <= budget * (1 + 1e-6)
+    assert res.risk >= 0.9 * budget                   # the budget is used, not left idle
+    # faster than the quickest zero-risk flight (about 3.31 s), slower than the straight one
+    assert 3.22 < res.time < 3.30
+    assert res.seed == "straight"                    # the cheap side of the zone wins
+
+
 def test_per_time_risk():
     prob = builtin_problems()["paper-fig1-single"]
     planner = Planner(prob, model="point-mass", nodes=30)

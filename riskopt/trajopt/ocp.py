@@ -67,9 +67,12 @@ exact risk of the trajectory (:meth:`~riskopt.trajectory.Trajectory.exposure`, c
 ``1e-3 w r²`` of the largest zone -- for zero-risk paths the estimate is the softplus tail --
 and enough to move the objective by 0.1 %, or the budget by 2 %), ``kappa`` is halved and the
 NLP re-solved warm (no rebuild); if the samples' spacing is violated, ``M`` is doubled (a
-rebuild).  A verification failure re-solves with a larger back-off (limits between nodes) or
-twice the RK4 sub-steps (dynamics).  At most three refinements; the reported risk is always the
-exact one.
+rebuild).  A ``risk_budget`` solve whose exact risk breaks the budget is always refined, even
+when the estimate is within those tolerances, with the NLP's budget tightened by 1.2 times the
+gap (the smoothed risk met its bound, the exact one did not: the solution is not admissible).
+A verification failure re-solves with a larger back-off (limits between nodes) or twice the
+RK4 sub-steps (dynamics).  At most three refinements; the reported risk is always the exact
+one, and ``budget_met`` is decided on it (relative tolerance ``1e-6``).
 
 Seeds and multi-start
 ---------------------
@@ -2002,15 +2005,18 @@ class Planner:
             attempts.append(att)
             candidates.append(self._candidate(att, "explore"))
         ok = [a for a in attempts if a.raw is not None and a.raw.success] or attempts
-        # choose what to polish
-        ok.sort(key=lambda a: self._rank(a, budget))
+        # choose what to polish (a budget broken by less than the refinement corrects counts
+        # as met here: the exploration's smoothed risk is coarser than the final one's)
+        ok.sort(key=lambda a: self._rank_explore(a, budget))
         keep: list[_Attempt] = []
         seen: set = set()
         for a in ok:
             if a.way in seen:
                 continue
-            if keep and self._rank(a, budget)[1] > _KEEP_RATIO * max(self._rank(keep[0], budget)[1],
-                                                                      1e-12):
+            first = self._rank_explore(keep[0], budget) if keep else None
+            if first is not None and (self._rank_explore(a, budget)[0] != first[0] or
+                                      self._rank_explore(a, budget)[1]
+                                      > _KEEP_RATIO * max(first[1], 1e-12)):
                 break
             keep.append(a)
             seen.add(a.way)
@@ -2106,11 +2112,25 @@ class Planner:
         candidates.append(self._candidate(a, "final"))
         return [a], [seed], bool(a.raw.success)
 
+    def _over(self, risk: float, budget: float) -> float:
+        """How far an exact risk breaks a budget, beyond the tolerance of ``budget_met``
+        (relative ``1e-6`` plus ``1e-9 w r²`` of the largest zone); 0 when it meets it."""
+        return max(0.0, risk - budget * (1 + 1e-6) - 1e-9 * self._wr2)
+
+    def _rank_explore(self, a: _Attempt, budget: float | None) -> tuple:
+        """:meth:`_rank` with a budget broken by at most 2 % (plus ``1e-3 w r²``) as met: the
+        refinement of a polished solution tightens the NLP's budget by such gaps."""
+        if budget is None:
+            return (0, a.objective)
+        over = self._over(a.risk, budget)
+        slack = _MISMATCH_REL * budget + _MISMATCH_ABS * self._wr2
+        return (0, a.objective) if over <= slack else (1, over)
+
     def _rank(self, a: _Attempt, budget: float | None) -> tuple:
         if budget is None:
             return (0, a.objective)
-        over = max(0.0, a.risk - budget)
-        return (0 if over <= 1e-9 * max(1.0, budget) else 1, a.objective if over <= 0 else over)
+        over = self._over(a.risk, budget)
+        return (0, a.objective) if over <= 0 else (1, over)
 
     def _mismatch(self, a: _Attempt, w: Objective, budget: float | None) -> bool:
         """The NLP's risk estimate differs from the exact risk by more than 2 % ... and matters.
@@ -2123,10 +2143,15 @@ class Planner:
         d = abs(a.estimate - a.risk)
         if not math.isfinite(d):
             return True
+        if budget is not None and self._over(a.risk, budget) > 0:
+            # the NLP met its (smoothed) budget but the exact risk breaks it, even by less
+            # than the 2 % tolerance: it matters (the solution is not admissible), so refine
+            # (halve kappa, tighten the NLP's budget by the gap)
+            return True
         if d <= _MISMATCH_REL * a.risk + _MISMATCH_ABS * self._wr2:
             return False
         if budget is not None:
-            return a.risk > budget * (1 + 1e-6) or d > _MISMATCH_REL * max(budget, a.risk)
+            return d > _MISMATCH_REL * max(budget, a.risk)
         return w.risk * d > 1e-3 * max(a.objective, 1e-12)
 
     def _refine(self, a: _Attempt, w: Objective, budget: float | None, stats: dict) -> _Attempt:
@@ -2178,7 +2203,7 @@ class Planner:
             p = a.p.copy()
             p[_P_KAPPA] = kappa
             bud = a.budget_nlp if a.budget_nlp is not None else budget
-            if budget is not None and a.risk > budget * (1 + 1e-6):
+            if budget is not None and self._over(a.risk, budget) > 0:
                 # the smoothed risk underestimates here: tighten the NLP's budget by the gap
                 bud = max(bud - 1.2 * (a.risk - budget), 0.0)
             bounds = new.bounds(self._bc(new.model, backoff=backoff, risk_budget=bud,
@@ -2304,7 +2329,7 @@ class Planner:
             warm = None
         met = None
         if is_budget:
-            met = bool(risk <= budget * (1 + 1e-6) + 1e-9 * self._wr2)
+            met = self._over(risk, budget) <= 0
             if not met and status is not PlanStatus.FALLBACK and status is not PlanStatus.FAILED:
                 status = PlanStatus.BUDGET_EXCEEDED
         st = SolverStats(stats["iterations"], stats["solve_time"], stats["build_time"],
@@ -2319,8 +2344,8 @@ class Planner:
     def _rank_c(self, c: Candidate, budget: float | None) -> tuple:
         if budget is None:
             return (0, c.objective)
-        over = max(0.0, c.risk - budget)
-        return (0 if over <= 1e-9 * max(1.0, budget) else 1, c.objective if over <= 0 else over)
+        over = self._over(c.risk, budget)
+        return (0, c.objective) if over <= 0 else (1, over)
 
 
 # ============================================================================ worker tasks
