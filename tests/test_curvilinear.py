@@ -319,6 +319,60 @@ def test_safest_bounds_close_in_as_polygons_refine():
     del rng
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_safest_bounds_close_in_on_random_instances(seed):
+    """Disks scattered along ST (so the path detours): the inscribed / circumscribed polygon
+    bounds bracket the exact length and their gap shrinks like 1/n² (about 1/4 per doubling)."""
+    rng = np.random.default_rng(800 + seed)
+    S, T = np.array([0.0, rng.uniform(7, 13)]), np.array([20.0, rng.uniform(7, 13)])
+    k = int(rng.integers(2, 5))
+    t = np.sort(rng.uniform(0.2, 0.8, k))
+    c = S + t[:, None] * (T - S) + rng.uniform(-1.5, 1.5, (k, 2))
+    r = rng.uniform(1.0, 3.0, k)
+    res = safest_path(ZoneSet.from_circles(c, r), S, T)
+    assert res.status is CurvilinearStatus.ZERO_RISK and res.path.arcs
+    L = res.length
+    gaps = []
+    for n in (8, 16, 32, 64):
+        lo = polygon_shortest(c, r, S, T, n, "in")
+        hi = polygon_shortest(c, r, S, T, n, "out")
+        assert lo - 1e-9 <= L <= hi + 1e-9
+        gaps.append(hi - lo)
+    assert gaps[0] > 0
+    assert all(b < 0.4 * a for a, b in zip(gaps, gaps[1:]))
+    assert gaps[-1] < 2e-3 * L
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_paper_mode_length_bound_with_clearance_and_overlaps(seed):
+    """Algorithm 2's length is at most |ST| + sum of pi (r + clearance) over the detoured zones
+    (2 pi with a fixed turn), with clearance and on overlapping zone sets."""
+    rng = np.random.default_rng(900 + seed)
+    side = 20.0
+    k = int(rng.integers(12, 25))
+    if seed % 2:
+        c, r = disjoint_disks(rng, k, side)
+    else:
+        c, r = rng.uniform(1, side - 1, (k, 2)), rng.uniform(0.5, 2.5, k)    # overlapping
+    clr = (0.0, 0.2, 0.7)[seed % 3]
+    S, T = endpoints(rng, side, c, r + clr)
+    zs = ZoneSet.from_circles(c, r)
+    st_len = float(np.hypot(*(T - S)))
+    detoured_any = False
+    for turn in ("shorter", "ccw", "cw"):
+        res = bug_path(zs, S, T, mode="paper", turn=turn, clearance=clr)
+        check_path(res, S, T)
+        factor = math.pi if turn == "shorter" else 2 * math.pi
+        detoured = [d.zones[0] for d in res.detours if d.turn is not None]
+        assert len(set(detoured)) == len(detoured)
+        assert res.length <= st_len + sum(factor * (r[z] + clr) for z in detoured) + 1e-9
+        for arc in res.path.arcs:                   # arcs follow the grown circles
+            assert any(np.allclose(arc.center, c[z]) and arc.radius == pytest.approx(r[z] + clr)
+                       for z in detoured)
+        detoured_any |= bool(detoured)
+    assert detoured_any
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_safest_no_longer_than_zero_risk_bug_paths_and_pruning_is_exact(seed):
     rng = np.random.default_rng(400 + seed)
@@ -773,4 +827,13 @@ def test_benchmark_script_quick_run():
     spec.loader.exec_module(mod)
     rows = mod.run(quick=True, repeats=1)
     assert rows and all({"benchmark", "size", "median_s", "baseline_s", "ratio", "target_s",
-                         "met"} <= set(row) for row in rows)
+                         "met", "same_path", "exposure", "zero_risk"} <= set(row)
+                        for row in rows)
+    assert len(rows) == 6
+    # exactness, not timing: every fast planner gives the baseline's path
+    assert all(row["same_path"] for row in rows)
+    for row in rows:
+        assert row["exposure"] >= 0 and row["zero_risk"] == (row["exposure"] <= 1e-12)
+        if row["family"] == "sparse" or row["function"] != "bug_path[paper]":
+            # disjoint disks (Theorem 5), boundary following and the safest path: zero risk
+            assert row["zero_risk"], row

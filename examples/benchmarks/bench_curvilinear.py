@@ -21,8 +21,14 @@ in the same process and checks that both give the same path length:
 ``ratio`` is ``baseline_s / median_s`` (the speed-up).  Targets: ``bug_path`` with k = 10^4 in
 <= 1 s; ``safest_path`` with k = 200 in <= 1 s and k = 1000 in <= 15 s.
 
+Exactness columns: ``same_path`` (the planner and its baseline give the same length, to 1e-9
+relative), ``exposure`` (exact linear exposure of the planner's path) and ``zero_risk``
+(``exposure <= 1e-12``; expected everywhere but Algorithm 2 on overlapping disks, whose arcs may
+cross other zones).
+
 Run ``python examples/benchmarks/bench_curvilinear.py [--quick]``; ``run(quick)`` returns the rows
-(keys ``benchmark, size, median_s, baseline_s, ratio, target_s, met``) for ``run_all.py``.
+(keys ``benchmark, size, median_s, baseline_s, ratio, target_s, met, same_path, exposure,
+zero_risk``) for ``run_all.py``.
 """
 
 from __future__ import annotations
@@ -33,6 +39,7 @@ import statistics
 import time
 from collections.abc import Callable
 from functools import partial
+from typing import Any
 
 import numpy as np
 
@@ -105,8 +112,8 @@ def naive_paper(zs: ZoneSet, S: np.ndarray, T: np.ndarray) -> float:
     return path.length
 
 
-def _median_time(fn: Callable[[], float], repeats: int, *, warm: bool = True
-                 ) -> tuple[float, float]:
+def _median_time(fn: Callable[[], Any], repeats: int, *, warm: bool = True
+                 ) -> tuple[float, Any]:
     """Median wall time of ``fn`` over ``repeats`` runs (after one untimed run) and its value."""
     times, value = [], math.nan
     if warm:
@@ -137,52 +144,54 @@ def run(quick: bool = False, *, repeats: int | None = None) -> list[dict]:
         zs = ZoneSet.from_circles(c, r)
         pb = cv._prepare(zs, S, T, 0.0, None)
         for mode in (cv.BugMode.PAPER, cv.BugMode.BOUNDARY):
-            med, length = _median_time(partial(_bug_len, pb, mode, True), reps)
+            med, res = _median_time(partial(_bug, pb, mode, True), reps)
             if mode is cv.BugMode.PAPER:
                 base, b_len = _median_time(partial(naive_paper, zs, S, T), min(reps, 3))
             else:
-                base, b_len = _median_time(partial(_bug_len, pb, mode, False), min(reps, 3))
+                base, b_res = _median_time(partial(_bug, pb, mode, False), min(reps, 3))
+                b_len = b_res.length
             rows.append(_row(kind, f"bug_path[{mode.value}]", bug_k, med, base, 1.0,
-                             length, b_len))
+                             res, b_len))
         for k in safe_ks:
             c, r, S, T, _ = family(kind, k)
             zs = ZoneSet.from_circles(c, r)
             pb = cv._prepare(zs, S, T, 0.0, None)
-            med, length = _median_time(partial(_safe_len, pb, True),
-                                       reps if k <= 200 else max(1, min(reps, 3)))
-            base, b_len = _median_time(partial(_safe_len, pb, False),
+            med, res = _median_time(partial(_safe, pb, True),
+                                    reps if k <= 200 else max(1, min(reps, 3)))
+            base, b_res = _median_time(partial(_safe, pb, False),
                                        1 if k > 200 else min(reps, 3), warm=k <= 200)
             rows.append(_row(kind, "safest_path", k, med, base, 1.0 if k <= 200 else 15.0,
-                             length, b_len))
+                             res, b_res.length))
     return rows
 
 
-def _bug_len(pb, mode, index: bool) -> float:
-    return cv._bug(pb, mode, cv.Turn.SHORTER, index=index).length
+def _bug(pb, mode, index: bool) -> cv.CurvilinearResult:
+    return cv._bug(pb, mode, cv.Turn.SHORTER, index=index)
 
 
-def _safe_len(pb, fast: bool) -> float:
-    return cv._safest(pb, None, index=fast, prune=fast).length
+def _safe(pb, fast: bool) -> cv.CurvilinearResult:
+    return cv._safest(pb, None, index=fast, prune=fast)
 
 
-def _row(kind: str, fn: str, k: int, med: float, base: float, target: float, length: float,
-         b_len: float) -> dict:
+def _row(kind: str, fn: str, k: int, med: float, base: float, target: float,
+         res: cv.CurvilinearResult, b_len: float) -> dict:
     return {"benchmark": f"curvilinear/{kind}/{fn}", "family": kind, "function": fn, "size": k,
             "median_s": med, "baseline_s": base, "ratio": base / med if med > 0 else math.inf,
             "target_s": target, "met": bool(med <= target),
-            "same_path": bool(math.isclose(length, b_len, rel_tol=1e-9))}
+            "same_path": bool(math.isclose(res.length, b_len, rel_tol=1e-9)),
+            "exposure": float(res.exposure), "zero_risk": bool(res.exposure <= 1e-12)}
 
 
 def format_table(rows: list[dict]) -> str:
     """The rows as a text table."""
     head = (f"{'family':8s} {'k':>6s} {'function':20s} {'median s':>9s} {'baseline s':>10s} "
-            f"{'ratio':>7s} {'target s':>8s} {'met':>4s} {'same':>5s}")
+            f"{'ratio':>7s} {'target s':>8s} {'met':>4s} {'same':>5s} {'exposure':>9s}")
     lines = [head, "-" * len(head)]
     for row in rows:
         lines.append(f"{row['family']:8s} {row['size']:6d} {row['function']:20s} "
                      f"{row['median_s']:9.4f} {row['baseline_s']:10.4f} {row['ratio']:7.2f} "
                      f"{row['target_s']:8.1f} {'yes' if row['met'] else 'NO':>4s} "
-                     f"{'yes' if row['same_path'] else 'NO':>5s}")
+                     f"{'yes' if row['same_path'] else 'NO':>5s} {row['exposure']:9.3g}")
     return "\n".join(lines)
 
 
