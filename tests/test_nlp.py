@@ -201,6 +201,21 @@ def test_cold_risk_budget_is_met_exactly_and_beats_going_round(one_zone_planner,
     assert res.seed == "straight"                    # the cheap side of the zone wins
 
 
+def test_risk_budget_on_a_uniform_zone_samples_the_step_more_finely():
+    # a uniform zone (chord-length risk): the 4 midpoint samples per interval missed the
+    # exact risk by 6 %; halving kappa three times only sharpened the step between samples
+    # (3.63 s, locally-optimal); doubling the samples instead meets the budget at 3.29 s
+    prob = Problem("uniform", [CircleZone([10.0, 0.5], 3.0, profile="uniform")],
+                   start=[0, 0], goal=[20, 0], altitude=5, vehicle="crazyflie")
+    planner = Planner(prob, model="point-mass", nodes=24)
+    res = planner.solve({"risk": 0.0, "time": 1.0}, risk_budget=3.0)
+    check_feasible(res, planner)
+    assert res.status is PlanStatus.OPTIMAL, res.message
+    assert 2.85 <= res.risk <= 3.0 * (1 + 1e-6)
+    assert res.time < 3.30                # the zero-risk flight below the zone takes 3.31 s
+    assert res.risk_estimate == pytest.approx(res.risk, rel=0.02)
+
+
 def test_per_time_risk():
     prob = builtin_problems()["paper-fig1-single"]
     planner = Planner(prob, model="point-mass", nodes=30)

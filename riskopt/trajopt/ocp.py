@@ -67,7 +67,11 @@ exact risk of the trajectory (:meth:`~riskopt.trajectory.Trajectory.exposure`, c
 ``1e-3 w r²`` of the largest zone -- for zero-risk paths the estimate is the softplus tail --
 and enough to move the objective by 0.1 %, or the budget by 2 %), ``kappa`` is halved and the
 NLP re-solved warm (no rebuild); if the samples' spacing is violated, ``M`` is doubled (a
-rebuild).  A ``risk_budget`` solve whose exact risk breaks the budget is always refined, even
+rebuild).  With a step density (``uniform`` circles, polygon zones) a mismatch doubles ``M``
+instead of halving ``kappa``: there the midpoint rule errs by up to a sample spacing at each
+boundary crossing, much more than the smoothing (``delta = 0.005 r``), and a sharper step only
+lets the solver place samples between the zone's boundary and the true crossing (a budget
+solve on a uniform zone then flew 3.63 s where 3.29 s meets the budget).  A ``risk_budget`` solve whose exact risk breaks the budget is always refined, even
 when the estimate is within those tolerances, with the NLP's budget tightened by 1.2 times the
 gap (the smoothed risk met its bound, the exact one did not: the solution is not admissible).
 A verification failure re-solves with a larger back-off (limits between nodes) or twice the
@@ -1487,6 +1491,8 @@ class Planner:
         self._polygons = _polygon_data(problem)
         self._terrain = problem.terrain.as_tuple() if problem.terrain is not None else None
         self._wr2 = _max_wr2(problem)
+        # uniform circles and polygons have a step at their boundary (see _refine)
+        self._steps_in_density = bool(self._polygons) or any(c[4] == 1 for c in self._circles)
 
     # -- validation --------------------------------------------------------------------
     @staticmethod
@@ -2177,7 +2183,12 @@ class Planner:
             kappa = a.kappa
             backoff = a.backoff
             m_cap = max(spec.subsamples, 40000 // (spec.nodes * n_zones))
-            if mismatch:
+            if mismatch and self._steps_in_density and spec.subsamples < m_cap:
+                # a step density (uniform circles, polygons): the midpoint rule's error is
+                # about a sample spacing per boundary crossing, far above the smoothing's; a
+                # sharper step would only alias between the samples, so sample more instead
+                spacing = True
+            elif mismatch:
                 kappa = kappa / 2
             if spacing:
                 spec = replace(spec, subsamples=min(2 * spec.subsamples, m_cap))
