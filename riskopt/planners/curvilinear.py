@@ -976,7 +976,10 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
     -------
     CurvilinearResult
         ``status`` is ``zero-risk`` (the exact shortest zero-risk path), ``no-zero-risk-path`` or
-        ``weighted``; ``stats["risk_weight"]`` holds the weight used by the crossing graph.
+        ``weighted``; ``stats["risk_weight"]`` holds the weight used by the crossing graph, and
+        for crossing-graph results ``stats["lower_bound"]`` / ``stats["relative_gap"]`` certify
+        how far the result can be from the true optimum (see *Notes*).  ``result.sample(d)``
+        gives a polyline that enters no zone the path does not enter.
 
     Notes
     -----
@@ -1115,7 +1118,8 @@ def safest_tradeoff(zones: Any, start: Any, goal: Any, *, weights: Sequence[floa
     list of CurvilinearResult
         One per weight, sorted by increasing weight (status ``weighted``).  Since every result is
         an exact minimiser over the same graph, exposure does not increase and length does not
-        decrease along the list.
+        decrease along the list.  Each carries the optimality certificate of
+        :func:`safest_path` (``stats["lower_bound"]``, ``stats["relative_gap"]``).
 
     Examples
     --------
