@@ -21,11 +21,15 @@ the origin).  PX4 setpoints are written in NED (``x`` north, ``y`` east, ``z`` d
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import math
-from collections.abc import Mapping
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path as FsPath
 from typing import Any
@@ -885,6 +889,34 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
         text, items = _px4(obj, positive(dt if dt is not None else 0.02, "dt"))
     path = atomic_write(target, text, overwrite=overwrite)
     return ExportReport(path, fmt, int(items), deviation, tuple(notes))
+
+
+# ----------------------------------------------------------------------------- file sets
+
+
+@contextlib.contextmanager
+def _staged(folder: str | FsPath) -> Iterator[FsPath]:
+    """Write a set of files all or nothing: yield a hidden temporary folder inside ``folder``.
+
+    On success the files written into it are renamed into ``folder`` (replacing files of the
+    same names); on any exception the temporary folder is removed (and ``folder`` too, if this
+    call created it and it is empty), so a failing command leaves no partial output set.
+    """
+    target = FsPath(folder)
+    created = not target.exists()
+    target.mkdir(parents=True, exist_ok=True)
+    stage = FsPath(tempfile.mkdtemp(prefix=".riskopt-staging-", dir=target))
+    try:
+        yield stage
+        for f in sorted(stage.iterdir()):
+            os.replace(f, target / f.name)
+        stage.rmdir()
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        if created:
+            with contextlib.suppress(OSError):
+                target.rmdir()
+        raise
 
 
 # ----------------------------------------------------------------------------- readers
