@@ -97,6 +97,18 @@ def _exposure_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--metric", action="append", choices=_ALL_METRICS,
                    help="metric(s) to report (repeatable; default: all)")
     p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    p.epilog = ("examples:\n  riskopt exposure problems/paper-fig10-overlap.yaml\n"
+                "  riskopt exposure problems/paper-fig8-detour.yaml --metric segment "
+                "--metric linear\n"
+                "  riskopt exposure mission.yaml --json\n\n"
+                "Metrics of the straight line from start to goal, per zone and in total:\n"
+                "  segment    Lemma 1: area of the circular segment the line cuts off (m^2; "
+                "circle zones)\n"
+                "  linear     line integral of the linear density w (r - d) (m^2)\n"
+                "  chord      length inside the zones, weighted (m)\n"
+                "  quadratic  line integral of w (r^2 - d^2) / r (m^2)\n"
+                "  profile    each zone's own density (its 'profile' in the problem file)\n"
+                "Zones with zero exposure in every metric are not listed in the table.")
 
 
 @command("exposure", "exposure of the straight start-to-goal line, per zone and in total, "
@@ -159,8 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="riskopt",
         description="Plan drone trajectories through risky zones (Barbeau, Garcia-Alfaro, "
                     "Kranakis, CCECE 2021, and the trade-offs the paper leaves open).",
-        epilog="Run 'riskopt COMMAND --help' for the options of a command. Exit codes: 0 ok, "
-               "1 solved with a fallback status, 2 bad input.")
+        epilog="Run 'riskopt COMMAND --help' for the options and examples of a command (also "
+               "'python -m riskopt COMMAND'). Exit codes: 0 ok, 1 solved with a FALLBACK or "
+               "worse status, 2 bad input.")
     parser.add_argument("--version", action="version", version=f"riskopt {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -201,4 +214,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    # Run as ``python -m riskopt.cli`` this file is the module ``__main__``, a second copy of
+    # riskopt.cli: the commands of riskopt.commands register into the real riskopt.cli, so
+    # this copy's COMMANDS would lack solve, sweep, demo and study.  Run the real one.
+    from riskopt.cli import main as _main
+
+    sys.exit(_main())
