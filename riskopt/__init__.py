@@ -78,11 +78,11 @@ from .zones import CircleZone, PolygonZone, Profile, ZoneSet
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 
 #: submodules reachable as attributes (``riskopt.plot.plot_pareto(...)``), imported on first use
-#: so that ``import riskopt`` stays light (matplotlib, Dask and the study load only when used)
+#: so that ``import riskopt`` stays light (matplotlib, Dask and the study load only when used).
+#: ``riskopt.plan`` and ``riskopt.sweep`` are the functions of those names, not the modules.
 _LAZY_SUBMODULES = frozenset({
-    "cli", "commands", "demo", "errors", "exports", "exposure", "geo", "geometry", "plan",
-    "planners", "plot", "problem", "scenarios", "strategies", "study", "sweep", "trajectory",
-    "trajopt", "zones",
+    "cli", "commands", "demo", "errors", "exports", "exposure", "geo", "geometry", "planners",
+    "plot", "problem", "scenarios", "strategies", "study", "trajectory", "trajopt", "zones",
 })
 
 
