@@ -33,8 +33,12 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
              force: bool = False, progress: Callable[[int, int], None] | None = None,
              strategies: tuple[str, ...] = ("straight", "rectilinear", "paper", "boundary",
                                             "safest", "nlp"),
-             sweep_points: int | None = None) -> dict[str, Any]:
+             sweep_points: int | None = None, model: str | None = None,
+             nodes: int | None = None) -> dict[str, Any]:
     """Run the demo and return its summary (also written to ``out/summary.json``).
+
+    The files are written all or nothing (a staging folder renamed into place): a failure
+    leaves ``out`` as it was.
 
     Parameters
     ----------
@@ -43,16 +47,28 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
     problem : Problem or path-like, optional
         Default: the paper's Fig. 10 overlap problem (built in, no file needed).
     quick : bool
-        A shorter sweep.
+        A short run: the NLP on the point mass with 30 intervals, a 3-point sweep without
+        risk budgets.
     force : bool
         Replace existing files.
     progress : callable (done, total), optional
     strategies : tuple of str
     sweep_points : int, optional
-        Weighted-sum points of the sweep (default 8, quick 4; 0 skips the sweep).
+        Weighted-sum points of the sweep (default 8, quick 3; 0 skips the sweep).
+    model : {"quadrotor", "pointmass"}, optional
+        Model of the ``nlp`` strategy (default quadrotor, quick pointmass).
+    nodes : int, optional
+        NLP intervals of the ``nlp`` strategy and the sweep (default: the planner's, quick 30).
+
+    Returns
+    -------
+    dict
+        ``problem``, ``vehicle``, ``per``, ``nlp_model``, ``strategies`` (one
+        :meth:`~riskopt.strategies.StrategyResult.summary` each), ``front`` (time, risk,
+        energy, knee), ``files``, ``seconds``.
     """
-    from .exports import export
-    from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain
+    from .exports import _staged, export
+    from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain, save_figure
     from .problem import Problem, load_problem
     from .scenarios import builtin_problems
     from .strategies import run_strategy
@@ -60,6 +76,8 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
 
     t0 = time.perf_counter()
     folder = FsPath(out)
+    if folder.exists() and not folder.is_dir():
+        raise ValidationError("out", "must be a folder, not a file", str(folder))
     existing = [str(folder / f) for f in _FILES if (folder / f).exists()]
     if existing and not force:
         raise ValidationError("out", "already holds demo files (pass --force to replace them)",
@@ -70,66 +88,73 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
         prob = problem
     else:
         prob = load_problem(problem)
-    n_sweep = (4 if quick else 8) if sweep_points is None else int(sweep_points)
+    nlp_model = model or ("pointmass" if quick else "quadrotor")
+    nlp_nodes = nodes if nodes is not None else (30 if quick else None)
+    n_sweep = (3 if quick else 8) if sweep_points is None else int(sweep_points)
+    n_budgets = 0 if quick else max(1, n_sweep // 4)
     total = len(strategies) + (1 if n_sweep else 0) + 1
     done = 0
     results = {}
     for name in strategies:
         log.info("demo: %s", name)
-        kw: dict[str, Any] = {"cruise_speed": 8.0} if name != "nlp" else {}
+        kw: dict[str, Any] = ({"model": nlp_model, "nodes": nlp_nodes} if name == "nlp"
+                              else {"cruise_speed": 8.0})
         results[name] = run_strategy(prob, name, **kw)
         done += 1
         if progress:
             progress(done, total)
     front = None
     if n_sweep:
-        front = sweep(prob, n=n_sweep, model="pointmass", n_budgets=max(1, n_sweep // 4))
+        front = sweep(prob, n=n_sweep, model="pointmass", nodes=nlp_nodes, n_budgets=n_budgets)
         done += 1
         if progress:
             progress(done, total)
-    folder.mkdir(parents=True, exist_ok=True)
-    files: list[FsPath] = []
+    origin = prob.origin if getattr(prob, "origin", None) is not None else DEMO_ORIGIN
+    names: list[str] = []
+    with _staged(folder) as stage:
 
-    def save(fig: Any, name: str) -> None:
-        p = folder / name
-        fig.savefig(p, dpi=110)
-        files.append(p)
+        def save(fig: Any, name: str) -> None:
+            save_figure(fig, stage / name)
+            names.append(name)
 
-    save(plot_terrain(prob, {k: (r.trajectory if r.trajectory is not None else r.path)
-                             for k, r in results.items()}), "terrain.png")
-    if "paper" in results and "boundary" in results:
-        save(plot_fig11(results["paper"], results["boundary"], prob.zones,
-                        labels=("Algorithm 2 (paper)", "boundary following")), "fig11.png")
-    if front is not None and front.points:
-        save(plot_pareto(front), "pareto.png")
-        files.append(front.to_csv(folder / "front.csv"))
-    nlp = results.get("nlp")
-    if nlp is not None and nlp.trajectory is not None:
-        save(plot_controls(nlp.trajectory), "nlp-controls.png")
-        for ext, fmt in ((".csv", "csv"), (".json", "json"), (".plan", "plan"),
-                         (".waypoints", "wpl"), (".geojson", "geojson"),
-                         (".crazyflie.csv", "crazyflie"), (".px4.csv", "px4")):
-            rep = export(nlp.trajectory, folder / f"nlp{ext}", format=fmt, problem=prob,
-                         origin=DEMO_ORIGIN)
-            files.append(rep.path)
-    safest = results.get("safest")
-    if safest is not None and safest.smoothing is not None:
-        files.append(export(safest.smoothing, folder / "safest.crazyflie.csv",
-                            format="crazyflie").path)
-    knee = front.knee() if front is not None else None
-    summary = {
-        "problem": prob.name,
-        "vehicle": str(prob.vehicle),
-        "per": prob.objective.per.value,
-        "strategies": [r.summary() for r in results.values()],
-        "front": [{"time": p.time, "risk": p.risk, "energy": p.energy,
-                   "knee": "<- knee" if p is knee else ""} for p in front.points]
-        if front is not None else [],
-        "origin_for_exports": DEMO_ORIGIN,
-    }
-    summary["seconds"] = time.perf_counter() - t0
-    summary["files"] = [str(f) for f in files] + [str(folder / "summary.json")]
-    atomic_write(folder / "summary.json", json.dumps(summary, indent=2, default=str) + "\n")
+        save(plot_terrain(prob, {k: (r.trajectory if r.trajectory is not None else r.path)
+                                 for k, r in results.items()}), "terrain.png")
+        if "paper" in results and "boundary" in results:
+            save(plot_fig11(results["paper"], results["boundary"], prob.zones,
+                            labels=("Algorithm 2 (paper)", "boundary following"),
+                            per=prob.objective.per.value), "fig11.png")
+        if front is not None and front.points:
+            save(plot_pareto(front), "pareto.png")
+            names.append(front.to_csv(stage / "front.csv").name)
+        nlp = results.get("nlp")
+        if nlp is not None and nlp.trajectory is not None:
+            save(plot_controls(nlp.trajectory), "nlp-controls.png")
+            for ext, fmt in ((".csv", "csv"), (".json", "json"), (".plan", "plan"),
+                             (".waypoints", "wpl"), (".geojson", "geojson"),
+                             (".crazyflie.csv", "crazyflie"), (".px4.csv", "px4")):
+                rep = export(nlp.trajectory, stage / f"nlp{ext}", format=fmt, problem=prob,
+                             origin=origin)
+                names.append(rep.path.name)
+        safest = results.get("safest")
+        if safest is not None and safest.smoothing is not None:
+            names.append(export(safest.smoothing, stage / "safest.crazyflie.csv",
+                                format="crazyflie").path.name)
+        knee = front.knee() if front is not None else None
+        summary = {
+            "problem": prob.name,
+            "vehicle": str(prob.vehicle),
+            "per": prob.objective.per.value,
+            "nlp_model": nlp_model,
+            "strategies": [r.summary() for r in results.values()],
+            "front": [{"time": p.time, "risk": p.risk, "energy": p.energy,
+                       "knee": "<- knee" if p is knee else ""} for p in front.points]
+            if front is not None else [],
+            "origin_for_exports": list(origin) if not hasattr(origin, "lat")
+            else [origin.lat, origin.lon, origin.alt],
+        }
+        summary["seconds"] = time.perf_counter() - t0
+        summary["files"] = [str(folder / n) for n in names] + [str(folder / "summary.json")]
+        atomic_write(stage / "summary.json", json.dumps(summary, indent=2, default=str) + "\n")
     if progress:
         progress(total, total)
     return summary
