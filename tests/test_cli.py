@@ -1,11 +1,15 @@
-"""The command line: validate and exposure (exit codes, JSON, messages)."""
+"""The command line: every command's exit codes, JSON, messages, files and help."""
 
 from __future__ import annotations
 
+import argparse
+import io
 import json
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 from riskopt.cli import main
 from riskopt.exposure import path_exposure
@@ -13,6 +17,37 @@ from riskopt.geometry import Straight
 from riskopt.problem import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
+FIG8 = ROOT / "problems" / "paper-fig8-detour.yaml"
+FIG10 = ROOT / "problems" / "paper-fig10-overlap.yaml"      # has no origin
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """One zone just off a 20 m line: every strategy and NLP solve takes well under a second."""
+    from riskopt.problem import Problem
+    from riskopt.zones import CircleZone
+
+    return Problem("tiny", [CircleZone([10.0, 0.4], 3.0)], start=[0, 0], goal=[20, 0],
+                   altitude=5, vehicle="crazyflie").save(tmp_path_factory.mktemp("p") / "tiny.yaml")
+
+
+def _run_module(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True,
+                          cwd=ROOT)
+
+
+def test_python_dash_m_runs_every_command():
+    """`python -m riskopt` and `python -m riskopt.cli` both know solve, sweep, demo, study
+    (run as __main__, cli.py used to register them into a second copy of itself)."""
+    for entry in ("riskopt", "riskopt.cli"):
+        proc = _run_module(entry, "--help")
+        assert proc.returncode == 0, proc.stderr
+        for name in ("validate", "exposure", "solve", "sweep", "demo", "study"):
+            assert name in proc.stdout
+        proc = _run_module(entry, "solve", "--help")
+        assert proc.returncode == 0 and "--strategy" in proc.stdout, proc.stderr
+        proc = _run_module(entry, "validate", str(FIG8))
+        assert proc.returncode == 0 and proc.stdout.startswith("ok "), proc.stderr
 
 
 def test_validate_all_shipped_problems(capsys):
@@ -66,14 +101,13 @@ def test_exposure_bad_input_exit_code(tmp_path):
 def test_solve_exports_and_plots(tmp_path, capsys):
     from riskopt.exports import read_crazyflie, read_plan, read_wpl
 
-    prob = ROOT / "problems" / "paper-fig8-detour.yaml"
     out = tmp_path / "out"
-    code = main(["solve", str(prob), "--strategy", "safest", "--out", str(out),
+    code = main(["solve", str(FIG8), "--strategy", "safest", "--out", str(out),
                  "--export", "plan,wpl,crazyflie,csv", "--origin", "47.3769,8.5417,408",
                  "--plot", "--json"])
     assert code == 0
     summary = json.loads(capsys.readouterr().out)
-    assert summary["risk"] == 0.0 and summary["verified"]
+    assert summary["risk"] == 0.0 and summary["verified"] and summary["exit_code"] == 0
     plan = read_plan(out / "paper-fig8-detour-safest.plan")
     assert plan["mission"]["items"][0]["command"] == 22
     assert all(len(line.split("\t")) == 12 for line in
@@ -81,36 +115,241 @@ def test_solve_exports_and_plots(tmp_path, capsys):
     assert len(read_wpl(out / "paper-fig8-detour-safest.waypoints")) >= 3
     dur, coef = read_crazyflie(out / "paper-fig8-detour-safest.crazyflie.csv")
     assert coef.shape[1:] == (8, 4) and len(dur) <= 31
-    assert (out / "paper-fig8-detour-safest-terrain.png").exists()
+    # the Crazyflie export's fit error (its ExportReport) is in the summary
+    cf = {e["format"]: e for e in summary["exports"]}["crazyflie"]
+    assert cf["items"] == len(dur) and 0.0 <= cf["max_deviation"] < 0.05
+    assert "pieces copied from the smooth representation" in cf["notes"]
+    assert {e["format"] for e in summary["exports"]} == {"plan", "wpl", "crazyflie", "csv"}
+    for k in ("terrain", "risk", "controls"):
+        png = out / f"paper-fig8-detour-safest-{k}.png"
+        assert png.read_bytes()[:4] == b"\x89PNG" and str(png) in summary["files"]
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]     # no staging left
     # outputs are never silently overwritten
-    assert main(["solve", str(prob), "--strategy", "safest", "--out", str(out),
+    assert main(["solve", str(FIG8), "--strategy", "safest", "--out", str(out),
                  "--export", "plan", "--origin", "47.3769,8.5417"]) == 2
     assert "--force" in capsys.readouterr().err
 
 
-def test_sweep_command(tmp_path, capsys):
-    from riskopt.problem import Problem
-    from riskopt.zones import CircleZone
+def test_solve_text_output_reports_the_fit_error(tiny, tmp_path, capsys):
+    assert main(["solve", str(tiny), "--strategy", "straight", "--export", "crazyflie,px4",
+                 "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if ln.endswith(")") and "crazyflie" in ln)
+    assert line.startswith(f"wrote {tmp_path / 'tiny-straight.crazyflie.csv'} (")
+    assert "fit error" in line and line.endswith(" m)")
+    assert "tiny-straight.px4.csv (" in out and " rows)" in out
 
-    f = Problem("tiny", [CircleZone([10.0, 0.4], 3.0)], start=[0, 0], goal=[20, 0], altitude=5,
-                vehicle="crazyflie").save(tmp_path / "tiny.yaml")
+
+def test_solve_checks_every_input_before_solving(tiny, tmp_path, monkeypatch, capsys):
+    import riskopt.strategies
+
+    def no_solving(*args, **kwargs):
+        raise AssertionError("solved before the input was checked")
+
+    monkeypatch.setattr(riskopt.strategies, "run_strategy", no_solving)
+    out = tmp_path / "out"
+    bad = {
+        # the geographic formats need an origin, which fig. 10 does not have
+        "--origin is required by the geographic format plan":
+            [str(FIG10), "--export", "csv,plan", "--out", str(out)],
+        "--export must list formats among csv, json":
+            [str(FIG10), "--export", "csv,kml", "--out", str(out)],
+        "--out is required with --export or --plot": [str(FIG10), "--plot"],
+        "--nodes applies to --strategy nlp only":
+            [str(FIG10), "--strategy", "safest", "--nodes", "20"],
+    }
+    for message, argv in bad.items():
+        assert main(["solve", *argv]) == 2, message
+        assert message in capsys.readouterr().err
+        assert not out.exists()                                # nothing written
+    # an existing output stops the command before it solves, and nothing else is written
+    out.mkdir()
+    (out / "tiny-nlp.json").write_text("precious\n")
+    assert main(["solve", str(tiny), "--export", "csv,json", "--out", str(out)]) == 2
+    assert "would overwrite existing files" in capsys.readouterr().err
+    assert [p.name for p in out.iterdir()] == ["tiny-nlp.json"]
+    assert (out / "tiny-nlp.json").read_text() == "precious\n"
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("x")
+    assert main(["solve", str(tiny), "--export", "csv", "--out", str(not_a_folder)]) == 2
+    assert "--out must be a folder" in capsys.readouterr().err
+
+
+def test_solve_failing_export_leaves_no_partial_output(tiny, tmp_path, monkeypatch, capsys):
+    import riskopt.exports
+    from riskopt.errors import ExportError
+
+    real = riskopt.exports.export
+
+    def fail_on_plan(obj, file, **kw):
+        if kw.get("format") == "plan":
+            raise ExportError("disk on fire")
+        return real(obj, file, **kw)
+
+    monkeypatch.setattr(riskopt.exports, "export", fail_on_plan)
+    out = tmp_path / "out"
+    assert main(["solve", str(tiny), "--strategy", "straight", "--export", "csv,json,plan",
+                 "--origin", "45,-75,70", "--out", str(out)]) == 2
+    assert "disk on fire" in capsys.readouterr().err
+    assert not out.exists()                   # the csv and json written first are gone too
+    out.mkdir()
+    (out / "tiny-straight.csv").write_text("old\n")
+    assert main(["solve", str(tiny), "--strategy", "straight", "--export", "csv,plan",
+                 "--origin", "45,-75,70", "--out", str(out), "--force"]) == 2
+    assert [p.name for p in out.iterdir()] == ["tiny-straight.csv"]
+    assert (out / "tiny-straight.csv").read_text() == "old\n"      # kept as it was
+
+
+def test_solve_fallback_exits_1(tiny, capsys):
+    """IPOPT stopped after one iteration cannot beat the best seed: the seed is returned with
+    status FALLBACK, and the exit code says so."""
+    argv = ["solve", str(tiny), "--model", "pointmass", "--nodes", "20", "--max-iter", "1"]
+    assert main([*argv, "--json"]) == 1
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["status"] == "fallback" and summary["exit_code"] == 1
+    assert summary["verified"]                           # the seed itself is a valid flight
+    assert main(argv) == 1
+    assert "status fallback: exit code 1" in capsys.readouterr().out
+
+
+def test_sweep_command(tiny, tmp_path, capsys):
     out = tmp_path / "front"
-    assert main(["sweep", str(f), "--n", "3", "--budgets", "1", "--nodes", "24", "--out",
+    assert main(["sweep", str(tiny), "--n", "3", "--budgets", "1", "--nodes", "24", "--out",
                  str(out)]) == 0
-    text = capsys.readouterr().out
-    assert "points on the front" in text and "knee" in text
+    captured = capsys.readouterr()
+    assert "points on the front" in captured.out and "knee" in captured.out
+    assert captured.err == ""                  # no progress bar: stderr is not a terminal
     for name in ("front.csv", "front.json", "front.png"):
         assert (out / name).stat().st_size > 0
 
 
+def test_sweep_json_and_fallback_exit_code(tiny, tmp_path, capsys):
+    """Exit code 1 when a point on the front has a FALLBACK (or worse) status."""
+    out = tmp_path / "front"
+    assert main(["sweep", str(tiny), "--n", "2", "--budgets", "0", "--nodes", "20",
+                 "--max-iter", "1", "--out", str(out), "--json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["problem"] == "tiny" and data["exit_code"] == 1
+    assert data["front"] and {row["status"] for row in data["front"]} == {"fallback"}
+    assert data["fallback_solves"] == data["stats"]["solves"] == 2
+    assert sum(row["knee"] == "<- knee" for row in data["front"]) == 1
+    assert data["files"] == [str(out / n) for n in ("front.csv", "front.json", "front.png")]
+    assert all(Path(f).stat().st_size > 0 for f in data["files"])
+    front = json.loads((out / "front.json").read_text())
+    assert front["problem"] == "tiny" and len(front["solutions"]) == 2
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_workers_and_scheduler_reach_the_executor(tiny, tmp_path, monkeypatch):
+    import types
+    from concurrent.futures import ProcessPoolExecutor
+
+    from riskopt.commands import _executor
+
+    sweep_module = sys.modules["riskopt.sweep"]         # riskopt.sweep is the function
+
+    seen: dict = {}
+
+    def fake_sweep(problem, **kwargs):
+        seen.update(kwargs)
+        raise _Stop
+
+    monkeypatch.setattr(sweep_module, "sweep", fake_sweep)
+    base = ["sweep", str(tiny), "--out", str(tmp_path / "f")]
+    with pytest.raises(_Stop):
+        main([*base, "--workers", "3"])
+    assert seen["workers"] == 3 and seen["executor"] is None      # sweep makes the pool
+    assert seen["progress"].enabled is False                      # stderr is not a terminal
+
+    class FakeClient:
+        def __init__(self, address):
+            self.address = address
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            seen["closed"] = True
+
+    monkeypatch.setitem(sys.modules, "dask.distributed",
+                        types.SimpleNamespace(Client=FakeClient))
+    seen.clear()
+    with pytest.raises(_Stop):
+        main([*base, "--scheduler", "tcp://10.0.0.5:8786"])
+    assert isinstance(seen["executor"], FakeClient) and seen["workers"] is None
+    assert seen["executor"].address == "tcp://10.0.0.5:8786" and seen["closed"]
+    # study gets a process pool of its own for --workers
+    with _executor(argparse.Namespace(scheduler=None, workers=2)) as ex:
+        assert isinstance(ex, ProcessPoolExecutor) and ex._max_workers == 2
+    with _executor(argparse.Namespace(scheduler=None, workers=None)) as ex:
+        assert ex is None
+    for bad in (["--workers", "0"], ["--workers", "3", "--scheduler", "tcp://x:1"]):
+        with pytest.raises(SystemExit) as exc:       # argparse: bad input, exit code 2
+            main([*base, *bad])
+        assert exc.value.code == 2
+
+
+def test_progress_only_on_a_terminal(monkeypatch):
+    from riskopt.commands import Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    for stream, shown in ((io.StringIO(), False), (Terminal(), True)):
+        monkeypatch.setattr(sys, "stderr", stream)
+        bar = Progress("sweep")
+        assert bar.enabled is shown
+        bar(1, 4)
+        bar(4, 4)
+        text = stream.getvalue()
+        assert (("[#######" in text and "4/4" in text and text.endswith("\n")) if shown
+                else text == "")
+    monkeypatch.setattr(sys, "stderr", None)           # pythonw: no stderr at all
+    assert Progress("x").enabled is False
+
+
+def test_demo_quick(tiny, tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--quick", "--problem", str(tiny), "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["exit_code"] == 0 and summary["nlp_model"] == "pointmass"
+    assert [r["strategy"] for r in summary["strategies"]] == [
+        "straight", "rectilinear", "paper", "boundary", "safest", "nlp"]
+    assert all(r["verified"] for r in summary["strategies"])
+    assert 1 <= len(summary["front"]) <= 3
+    names = sorted(Path(f).name for f in summary["files"])
+    assert names == sorted(["summary.json", "terrain.png", "fig11.png", "pareto.png",
+                            "nlp-controls.png", "front.csv", "nlp.csv", "nlp.json", "nlp.plan",
+                            "nlp.waypoints", "nlp.geojson", "nlp.crazyflie.csv", "nlp.px4.csv",
+                            "safest.crazyflie.csv"])
+    assert sorted(p.name for p in out.iterdir()) == names          # and nothing else
+    assert json.loads((out / "summary.json").read_text())["problem"] == "tiny"
+    before = (out / "summary.json").read_bytes()
+    assert main(["demo", "--quick", "--problem", str(tiny), "--out", str(out)]) == 2
+    assert "already holds demo files" in capsys.readouterr().err
+    assert (out / "summary.json").read_bytes() == before
+
+
 def test_help_teaches():
     import contextlib
-    import io
 
-    buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        try:
-            main(["solve", "--help"])
-        except SystemExit as exc:
-            assert exc.code == 0
-    assert "--strategy" in buf.getvalue() and "Algorithm 2" in buf.getvalue()
+    def help_of(*argv: str) -> str:
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf), pytest.raises(SystemExit) as exc:
+            main([*argv, "--help"])
+        assert exc.value.code == 0
+        return " ".join(buf.getvalue().split())          # argparse wraps the help lines
+
+    text = help_of("solve")
+    assert "--strategy" in text and "Algorithm 2" in text and "examples:" in text
+    assert "pointmass (translational dynamics" in text and "exit codes:" in text
+    for name in ("sweep", "exposure", "demo", "study"):
+        text = help_of(name)
+        assert "examples:" in text and f"riskopt {name} " in text, name
+    assert "pointmass (translational dynamics" in help_of("sweep")
+    assert "epsilon-constraint" in help_of("sweep") and "--scheduler" in help_of("study")
+    assert "Lemma 1" in help_of("exposure")
