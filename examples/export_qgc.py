@@ -9,11 +9,10 @@ Run: ``python examples/export_qgc.py [--out DIR]``.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import riskopt
-from riskopt.exports import read_wpl
+from riskopt.exports import read_plan, read_wpl
 from riskopt.geo import geodetic_to_enu
 
 
@@ -28,14 +27,19 @@ def main(out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     plan = riskopt.export(traj, out / "detour.plan", problem=prob, max_deviation=0.5)
     wpl = riskopt.export(traj, out / "detour.waypoints", problem=prob, max_deviation=0.5)
-    mission = json.loads(plan.path.read_text())["mission"]
-    items = read_wpl(wpl.path)
+    # read_plan checks the layout QGroundControl expects (fileType, mission, geoFence, ...)
+    mission = read_plan(plan.path)["mission"]
+    commands = [it["command"] for it in mission["items"]]     # 22 takeoff, 16 waypoint,
+    items = read_wpl(wpl.path)                                 # 178 change speed, 21 land
     nav = [it for it in items[1:] if it["command"] == 16]
     enu = geodetic_to_enu([[it["lat"], it["lon"], prob.origin.alt] for it in nav], prob.origin)
     risk = riskopt.path_exposure(enu[:, :2], prob.zones).total
-    print(f"{plan.path}: {len(mission['items'])} items, polyline within {plan.max_deviation} m")
+    print(f"{plan.path}: {len(mission['items'])} items (commands {sorted(set(commands))}), "
+          f"polyline within {plan.max_deviation} m, home {mission['plannedHomePosition']}")
     print(f"{wpl.path}: {len(items)} lines of 12 fields; waypoint polyline risk {risk:g}")
-    return {"plan_items": len(mission["items"]), "wpl_items": len(items), "risk": risk}
+    return {"plan_items": len(mission["items"]), "wpl_items": len(items), "risk": risk,
+            "commands": commands, "home": mission["plannedHomePosition"],
+            "deviation": plan.max_deviation}
 
 
 if __name__ == "__main__":

@@ -45,9 +45,17 @@ def main(out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     plan = riskopt.export(traj, out / "safest.plan", problem=prob, origin=(45.42, -75.69, 70))
     cf = riskopt.export(flown, out / "safest.crazyflie.csv", format="crazyflie")
-    print(f"wrote {plan.path} ({plan.items} items) and {cf.path} ({cf.items} pieces)")
+    print(f"wrote {plan.path} ({plan.items} items) and {cf.path} ({cf.items} pieces, "
+          f"fit error {cf.max_deviation:.1e} m)")
+
+    # a figure: the zones shaded by density, the paths planned and the trajectory flown
+    fig = riskopt.plot.plot_terrain(prob, {"Algorithm 2": paper.path, "safest": safest.path,
+                                           "flown": traj})
+    png = riskopt.plot.save_figure(fig, out / "terrain.png")
+    print(f"wrote {png}")
     return {"area": area, "linear": linear, "ray": ray.exposure, "safest_risk": risk,
-            "verified": report.ok, "files": [plan.path, cf.path]}
+            "verified": report.ok, "fit_error": cf.max_deviation,
+            "files": [plan.path, cf.path, png]}
 
 
 if __name__ == "__main__":

@@ -17,12 +17,16 @@ def test_quickstart(tmp_path):
     assert out["area"] > out["linear"] > 0        # Lemma 1's area exceeds the line integral
     assert out["safest_risk"] == 0.0 and out["verified"]
     assert all(Path(f).exists() for f in out["files"])
+    assert 0.0 <= out["fit_error"] < 0.05                    # the Crazyflie export's fit
+    assert (tmp_path / "terrain.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_export_qgc(tmp_path):
     out = _load("export_qgc.py")["main"](tmp_path)
     assert out["risk"] == 0.0
     assert out["plan_items"] >= 3 and out["wpl_items"] >= 3
+    assert out["commands"][0] == 22 and out["commands"][-1] == 21 and 16 in out["commands"]
+    assert out["home"] == [47.3769, 8.5417, 408.0] and out["deviation"] == 0.5
 
 
 def test_pareto_sweep(tmp_path):
