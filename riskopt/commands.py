@@ -511,7 +511,10 @@ def _study(args: argparse.Namespace) -> int:
     cfg = study.StudyConfig.quick() if args.quick else study.StudyConfig()
     if args.seeds is not None:
         cfg = cfg.replace(seeds=args.seeds)
-    outputs = [args.out / n for n in ("runs.csv", "summary.md", "fig11.png", "paper.md")]
+    names = ["runs.csv", "summary.md", "fig11.png", "paper.md"]
+    if getattr(cfg, "sweep_configurations", 0):
+        names += ["front.csv", "front.png"]         # StudyResult.write adds the sweep's front
+    outputs = [args.out / n for n in names]
     _check_outputs(outputs, args.force)
     with _executor(args) as executor:
         res = study.run(cfg, executor=executor, progress=Progress("study"))

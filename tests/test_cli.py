@@ -353,3 +353,16 @@ def test_help_teaches():
     assert "pointmass (translational dynamics" in help_of("sweep")
     assert "epsilon-constraint" in help_of("sweep") and "--scheduler" in help_of("study")
     assert "Lemma 1" in help_of("exposure")
+
+
+def test_study_checks_its_outputs_before_running(tmp_path, monkeypatch, capsys):
+    import riskopt.study
+
+    def no_running(*args, **kwargs):
+        raise AssertionError("ran before the outputs were checked")
+
+    monkeypatch.setattr(riskopt.study, "run", no_running)
+    (tmp_path / "front.png").write_bytes(b"old")        # the full study also writes its front
+    assert main(["study", "--out", str(tmp_path)]) == 2
+    assert "front.png" in capsys.readouterr().err
+    assert (tmp_path / "front.png").read_bytes() == b"old"
