@@ -69,10 +69,11 @@ class StrategyResult:
     status : str
         The planner's and the smoother's statuses.
     risk : float
-        Exact exposure of the flown trajectory (linear density, per the problem's ``per``); of
-        the path when nothing was flown.
+        Exact exposure of the flown trajectory (each zone's own profile, as the NLP optimizes
+        it: the paper's linear density for ``linear`` zones; per the problem's ``per``); of the
+        path when nothing was flown.
     path_risk : float
-        Exact exposure of the geometric path itself (linear density, per distance).
+        Exact exposure of the geometric path itself (each zone's profile, per distance).
     segment : float
         Lemma 1's area (eq. 5) of the path, for straight paths; NaN otherwise.
     time, length, energy : float
@@ -224,12 +225,12 @@ def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]
     if path is not None:
         from .exposure import path_exposure
 
-        out["path_risk"] = path_exposure(path, zones).total
+        out["path_risk"] = path_exposure(path, zones, metric="profile").total
         if all(isinstance(pc, Straight) for pc in path) and zones.all_circles:
             out["segment"] = path_exposure(path, zones, metric="segment").total
     if traj is None:
         return out
-    out["risk"] = traj.exposure(zones, "linear", per).total
+    out["risk"] = traj.exposure(zones, "profile", per).total   # the metric the NLP uses
     out["time"] = traj.duration
     out["length"] = traj.length
     out["energy"] = traj.energy()

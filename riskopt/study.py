@@ -13,9 +13,10 @@ configurations (REFERENCE §1):
   Algorithm 2 (paper mode), boundary following, the safest path, and the NLP at three risk
   weights (point-mass model); geometric strategies are flown by the same vehicle, smoothed at
   the same cruise speed (8 m/s as in the companion runs);
-* metrics per run: exact exposure (linear density; Lemma 1's area for straight paths), the
-  companion code's risk counter, flight time, length, energy (momentum theory), battery used
-  (SwarmLab's model), detour factor, planning time, verified feasibility.
+* metrics per run: exact exposure (each zone's profile, linear in the study; Lemma 1's area
+  for straight paths), the companion code's risk counter, flight time, length, energy
+  (momentum theory), battery used (SwarmLab's model), detour factor, planning time, verified
+  feasibility.
 
 The vehicle is SwarmLab's quadcopter (``swarmlab-quad``) with its speed limit raised to
 8.5 m/s: the companion runs flew at 8 m/s, above SwarmLab's own 5 m/s bound, because SwarmLab
@@ -239,13 +240,13 @@ class StudyResult:
         files = [atomic_write(d / "runs.csv", self.to_csv(), overwrite=overwrite),
                  atomic_write(d / "summary.md", self.summary_markdown(), overwrite=overwrite),
                  atomic_write(d / "paper.md", self.paper_markdown(), overwrite=overwrite)]
+        if self.fig11 is not None or self.front is not None:
+            from .plot import save_figure
         if self.fig11 is not None:
-            self.fig11.savefig(d / "fig11.png", dpi=110)
-            files.append(d / "fig11.png")
+            files.append(save_figure(self.fig11, d / "fig11.png", overwrite=overwrite))
         if self.front is not None:
-            files.append(self.front.to_csv(d / "front.csv", overwrite=True))
-            self.front.plot().savefig(d / "front.png", dpi=110)
-            files.append(d / "front.png")
+            files.append(self.front.to_csv(d / "front.csv", overwrite=overwrite))
+            files.append(save_figure(self.front.plot(), d / "front.png", overwrite=overwrite))
         return files
 
 

@@ -42,6 +42,20 @@ def test_straight_metrics_are_the_exact_ones(fig8):
     assert safe.length > res.length and safe.risk < res.risk
 
 
+def test_risk_uses_each_zones_profile_like_the_nlp():
+    """A uniform zone's risk is time in zone (its chord), not the linear density's integral."""
+    from riskopt.problem import Problem
+    from riskopt.zones import CircleZone
+
+    prob = Problem(name="mixed", zones=[CircleZone([3, 0], 1.0, profile="uniform"),
+                                        CircleZone([7, 0.5], 1.0)], start=[0, 0], goal=[10, 0])
+    res = run_strategy(prob, "straight", fly_path=False)
+    line = Straight(prob.start, prob.goal)
+    assert res.path_risk == pytest.approx(2.0 + path_exposure(line, prob.zones[1:]).total,
+                                          rel=1e-14)         # chord of the uniform zone: 2 r
+    assert res.path_risk != path_exposure(line, prob.zones, metric="linear").total
+
+
 def test_rectilinear_is_theorem_4(fig8):
     from riskopt.planners import best_ray
 
