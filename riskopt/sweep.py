@@ -6,10 +6,16 @@ front, for a set of risk budgets (the epsilon-constraint form: minimise time sub
 risk <= budget).  Every solution is re-evaluated exactly (its trajectory's exact risk, time and
 energy); a non-dominated filter on (time, risk) gives the front.
 
+Budget solves start from what the weighted sums found: each is warm-started from the fastest
+known solution meeting its budget and from the one just above it, so a budget point is never
+slower than a weighted-sum point meeting the same budget, and finds the points between them
+(on a non-convex front, points no weight reaches).
+
 Execution: one :class:`~riskopt.plan.Planner` is built and re-solved along the weights with
 warm starts (no rebuilds).  With an ``executor`` (any :class:`concurrent.futures.Executor`,
-``workers=N`` for a process pool, or a ``dask.distributed.Client``) the weights are split into
-contiguous chunks, each solved by its own Planner warm-starting along its chunk; results are
+``workers=N`` for a process pool, or a ``dask.distributed.Client``) the weights, then the
+budgets, are split into contiguous chunks, each solved by its own Planner warm-starting along
+its chunk (the budget chunks receive the weighted-sum solutions as warm starts); results are
 the same within solver tolerance.
 """
 
@@ -231,50 +237,124 @@ class _Pool:
         return sorted(self.items.values(), key=score)[: self.max_classes]
 
 
+def _meets(res: Any, budget: float) -> bool:
+    """Whether a solution's exact risk meets ``budget`` (a solve of this budget says so in
+    ``budget_met``; others are held to the Planner's relative tolerance)."""
+    if not _usable(res):
+        return False
+    if getattr(res, "risk_budget", None) == budget and getattr(res, "budget_met", None) \
+            is not None:
+        return bool(res.budget_met)
+    return float(res.risk) <= budget * (1 + 1e-6) + 1e-12
+
+
 def _best(results: list, budget: float | None) -> Any:
+    """The best of several solves of one point: least objective (weights); for a budget, the
+    least objective among those meeting it (a converged NLP solution before a fallback at the
+    same objective), else the least risk."""
     ok = [r for r in results if _usable(r)]
     if not ok:
         return results[0]
     if budget is None:
         return min(ok, key=lambda r: r.objective)
-    met = [r for r in ok if r.risk <= budget * (1 + 1e-9)]
-    return min(met, key=lambda r: r.time) if met else min(ok, key=lambda r: r.risk)
+    met = [r for r in ok if _meets(r, budget)]
+    if met:
+        return min(met, key=lambda r: (round(float(r.objective), 9), _is_fallback(r)))
+    return min(ok, key=lambda r: r.risk)
+
+
+def _is_fallback(res: Any) -> bool:
+    st = getattr(getattr(res, "status", None), "value", str(getattr(res, "status", "")))
+    return st.lower() == "fallback"
+
+
+def _budget_starts(known: Sequence, budget: float, max_classes: int) -> list:
+    """Warm starts of a budget solve from the solutions already known.
+
+    The fastest solution meeting the budget in each of the ``max_classes`` fastest homotopy
+    classes (ways round the zones) that have one, then the solution nearest to the budget from
+    above (least risk over it): the first start is feasible, so the budget solve is never
+    slower than it; the last starts on the other side of the trade-off.
+    """
+    ok = [r for r in known if _usable(r) and getattr(r, "trajectory", None) is not None]
+    starts: list = []
+    classes: set = set()
+    for r in sorted((r for r in ok if _meets(r, budget)), key=lambda r: float(r.time)):
+        way = tuple(getattr(r, "way_round", ()) or ())
+        if way not in classes and len(classes) < max(1, max_classes):
+            classes.add(way)
+            starts.append(r)
+    above = [r for r in ok if not _meets(r, budget)]
+    if above:
+        starts.append(min(above, key=lambda r: (float(r.risk), float(r.time))))
+    return starts
 
 
 def _run(planner: Any, weights: list[float], budgets: list[float], per: Any, warm_start: bool,
          time_weight: float, energy_weight: float, max_classes: int,
-         progress: Callable[[], None] | None = None) -> list:
-    """Solve weights (then budgets) with one Planner.
+         progress: Callable[[], None] | None = None, known: Sequence = ()) -> list:
+    """Solve weights, then budgets, with one Planner (weights first, in their order).
 
-    The first and the last solve are cold (multi-start from every seed, which finds the
-    homotopy classes that matter at both ends of the weight range); the others are warm-started
-    from every class seen so far (see :class:`_Pool`).
+    Weighted sums: the first and the last solve are cold (multi-start from every seed, which
+    finds the homotopy classes that matter at both ends of the weight range); the others are
+    warm-started from every class seen so far (see :class:`_Pool`).
+
+    Budgets: each is warm-started from the known solutions that bracket it
+    (:func:`_budget_starts` over ``known``, the weighted sums of this run and the budgets
+    solved before it) and the best admissible result kept; a cold multi-start, with those
+    solutions as extra seeds, runs when no warm solve meets the budget or when
+    ``warm_start`` is False.
     """
+    out = _run_weights(planner, weights, per, warm_start, time_weight, energy_weight,
+                       max_classes, progress) if weights else []
+    seen = list(known) + out
+    wts = {"risk": 0.0, "time": time_weight, "energy": energy_weight}
+    for b in budgets:
+        starts = _budget_starts(seen, b, max_classes)
+        tries = []
+        if warm_start:
+            tries = [planner.solve(weights=wts, per=per, risk_budget=b, warm_start=s)
+                     for s in starts]
+        if not any(_meets(r, b) and not _is_fallback(r) for r in tries):
+            from .plan import SEED_NAMES
+
+            seeds = list(SEED_NAMES) + [s.trajectory for s in starts]
+            tries.append(planner.solve(weights=wts, per=per, risk_budget=b, seeds=seeds))
+        res = _best(tries, b)
+        seen.append(res)
+        out.append(res)
+        if progress:
+            progress()
+    return out
+
+
+def _run_weights(planner: Any, weights: list[float], per: Any, warm_start: bool,
+                 time_weight: float, energy_weight: float, max_classes: int,
+                 progress: Callable[[], None] | None = None) -> list:
     pool = _Pool(max_classes)
     out = []
-    jobs = [(w, None) for w in weights] + [(0.0, b) for b in budgets]
+    jobs = list(weights)
     cold = {0, len(jobs) - 1} if warm_start else set(range(len(jobs)))
     early: dict[int, Any] = {}
     if warm_start and len(jobs) > 1:      # the last job's cold solve first, to fill the pool
-        w, b = jobs[-1]
+        w = jobs[-1]
         early[len(jobs) - 1] = planner.solve(
-            weights={"risk": w, "time": time_weight, "energy": energy_weight}, per=per,
-            risk_budget=b)
+            weights={"risk": w, "time": time_weight, "energy": energy_weight}, per=per)
         pool.add(early[len(jobs) - 1])
-    for j, (w, b) in enumerate(jobs):
+    for j, w in enumerate(jobs):
         wts = {"risk": w, "time": time_weight, "energy": energy_weight}
         if j in early:
             res = early[j]
             if pool.items:
-                tries = [res] + [planner.solve(weights=wts, per=per, risk_budget=b,
-                                               warm_start=s) for s in pool.starts(wts)]
-                res = _best(tries, b)
+                tries = [res] + [planner.solve(weights=wts, per=per, warm_start=s)
+                                 for s in pool.starts(wts)]
+                res = _best(tries, None)
         elif j in cold or not pool.items:
-            res = planner.solve(weights=wts, per=per, risk_budget=b)
+            res = planner.solve(weights=wts, per=per)
         else:
-            tries = [planner.solve(weights=wts, per=per, risk_budget=b, warm_start=s)
+            tries = [planner.solve(weights=wts, per=per, warm_start=s)
                      for s in pool.starts(wts)]
-            res = _best(tries, b)
+            res = _best(tries, None)
             for r in tries:
                 pool.add(r)
         pool.add(res)
@@ -284,17 +364,27 @@ def _run(planner: Any, weights: list[float], budgets: list[float], per: Any, war
     return out
 
 
-def _solve_chunk(problem_data: dict, model: str, nodes: Any, weights: list[float],
-                 budgets: list[float], per: Any, warm_start: bool, planner_options: dict,
-                 time_weight: float, energy_weight: float, max_classes: int = 2) -> list:
-    """Solve a chunk of weights (then budgets) with its own Planner (an executor task)."""
+def _shippable(res: Any, *, light: bool = False) -> Any:
+    """A result to send between processes: without the CasADi warm-start data (it refers to
+    one process's solver); ``light`` also drops the candidate list (the trajectory of every
+    local solution), for results sent only as warm starts."""
     import dataclasses
 
+    if dataclasses.is_dataclass(res) and hasattr(res, "_warm"):
+        extra = {"candidates": ()} if light and hasattr(res, "candidates") else {}
+        return dataclasses.replace(res, _warm=None, **extra)
+    return res
+
+
+def _solve_chunk(problem_data: dict, model: str, nodes: Any, weights: list[float],
+                 budgets: list[float], per: Any, warm_start: bool, planner_options: dict,
+                 time_weight: float, energy_weight: float, max_classes: int = 2,
+                 known: Sequence = ()) -> list:
+    """Solve a chunk of weights (then budgets) with its own Planner (an executor task)."""
     planner = _make_planner(problem_data, model, nodes, planner_options)
     out = _run(planner, weights, budgets, per, warm_start, time_weight, energy_weight,
-               max_classes)
-    # the primal-dual warm-start data refers to this process's CasADi solver: not shipped back
-    return [dataclasses.replace(r, _warm=None) if hasattr(r, "_warm") else r for r in out]
+               max_classes, known=known)
+    return [_shippable(r) for r in out]
 
 
 def _chunks(values: Sequence[float], k: int) -> list[list[float]]:
@@ -337,9 +427,16 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     risk_weights : sequence of float, optional
         Default :func:`default_risk_weights`.
     risk_budgets : sequence of float, "auto" or None
-        Epsilon-constraint solves (minimise time subject to risk <= budget).  ``"auto"`` puts
-        ``n_budgets`` (default ``max(2, n // 4)``) budgets in the largest risk gaps of the
-        weighted-sum front; ``None`` skips them.
+        Epsilon-constraint solves (minimise time subject to exact risk <= budget), after the
+        weighted sums: each is warm-started from the fastest known solution meeting its
+        budget (one per way round the zones, up to ``max_classes``) and from the one nearest
+        above it, so it is never slower than a weighted-sum point meeting the same budget; a
+        cold multi-start (with those solutions as extra seeds) runs when no warm solve meets
+        the budget, or always with ``warm_start=False``.  ``"auto"`` puts ``n_budgets``
+        (default ``max(2, n // 4)``) budgets in the largest risk gaps of the weighted-sum
+        front; ``None`` skips them.
+    n_budgets : int, optional
+        Number of automatic budgets.
     model : {"pointmass", "quadrotor"}
     nodes : int, optional
         Shooting nodes (the Planner's default otherwise).
@@ -351,6 +448,9 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     warm_start : bool
         Warm-start each solve from the previous one in its chunk.
     progress : callable (done, total), optional
+        Called after every solve (sequential) or every finished chunk (executor), budget
+        solves included; ``total`` shrinks to the budgets actually used when ``"auto"``
+        finds fewer risk gaps than ``n_budgets``.
     time_weight, energy_weight : float
         The other weights of the objective.
     planner_options : dict, optional
@@ -362,6 +462,8 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     Returns
     -------
     ParetoFront
+        Failed solves stay in ``all`` but never reach ``points``; every risk is the exact
+        risk of its trajectory.
     """
     import time as _time
 
@@ -385,14 +487,17 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
         results: list = []
         total = len(weights) + (n_budgets if risk_budgets == "auto" else
                                 len(risk_budgets or []))
+        done = 0
+
+        def tick(k: int = 1) -> None:
+            nonlocal done
+            done += k
+            if progress:
+                progress(done, total)
+
+        planner = None
         if executor is None:
             planner = _make_planner(data, model, nodes, opts)
-            counter = iter(range(1, 10 ** 9))
-
-            def tick() -> None:
-                if progress:
-                    progress(next(counter), total)
-
             results = _run(planner, weights, [], per, warm_start, time_weight, energy_weight,
                            max_classes, tick)
         else:
@@ -406,27 +511,35 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
                                        max_classes)
                        for chunk in _chunks(weights, k)]
             for fut in futures:
-                results.extend(fut.result())
-                if progress:
-                    progress(len(results), total)
+                part = fut.result()
+                results.extend(part)
+                tick(len(part))
         if risk_budgets == "auto":
             budgets = _auto_budgets(results, n_budgets)
         else:
             budgets = [float(b) for b in (risk_budgets or [])]
             if any((not math.isfinite(b)) or b < 0 for b in budgets):
                 raise ValidationError("risk_budgets", "must be finite and >= 0", budgets)
+        if total != len(weights) + len(budgets):
+            # fewer automatic budgets than asked for (a front with few risk gaps)
+            total = len(weights) + len(budgets)
+            if progress and not budgets:
+                progress(done, total)
         budget_results: list = []
         if budgets:
             if executor is None:
                 budget_results = _run(planner, [], budgets, per, warm_start, time_weight,
-                                      energy_weight, max_classes, tick)
+                                      energy_weight, max_classes, tick, known=results)
             else:
+                known = [_shippable(r, light=True) for r in results]
                 futures = [executor.submit(_solve_chunk, data, model, nodes, [], chunk, per,
                                            warm_start, opts, time_weight, energy_weight,
-                                           max_classes)
+                                           max_classes, known)
                            for chunk in _chunks(budgets, _executor_width(executor))]
                 for fut in futures:
-                    budget_results.extend(fut.result())
+                    part = fut.result()
+                    budget_results.extend(part)
+                    tick(len(part))
     finally:
         if own_pool is not None:
             own_pool.shutdown()

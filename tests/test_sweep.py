@@ -19,10 +19,22 @@ def one_zone():
                    altitude=5, vehicle="crazyflie")
 
 
+WEIGHTS = [0.0, 0.05, 0.5, 5.0]
+BUDGETS = [0.5, 2.0, 4.0]
+
+
 @pytest.fixture(scope="module")
 def front(one_zone):
-    return sweep(one_zone, risk_weights=[0.0, 0.05, 0.5, 5.0], model="pointmass", nodes=24,
-                 n_budgets=1)
+    return sweep(one_zone, risk_weights=WEIGHTS, model="pointmass", nodes=24,
+                 risk_budgets=BUDGETS)
+
+
+def _weighted(front):
+    return [p for p, b in zip(front.all, front.budgets) if math.isnan(b)]
+
+
+def _budgeted(front):
+    return [(b, p) for p, b in zip(front.all, front.budgets) if not math.isnan(b)]
 
 
 def test_non_dominated_brute_force():
@@ -76,19 +88,140 @@ def test_knee_and_files(front, tmp_path):
     assert (tmp_path / "f.csv").read_text().splitlines()[0].startswith("risk_weight,")
 
 
+def _same_solutions(seq, par):
+    """Each solve of ``par`` matches the same weight's or budget's solve of ``seq``."""
+    assert par.weights[:len(WEIGHTS)] == seq.weights[:len(WEIGHTS)]
+    assert len(par.all) == len(par.weights) == len(par.budgets)
+    index = {(w, b): p for p, w, b in zip(seq.all, seq.weights, seq.budgets)
+             if not math.isnan(w)}
+    index.update({("budget", b): p for b, p in _budgeted(seq)})
+    for p, w, b in zip(par.all, par.weights, par.budgets):
+        q = index[("budget", b) if math.isnan(w) else (w, b)]
+        assert p.time == pytest.approx(q.time, rel=2e-3)
+        assert p.risk == pytest.approx(q.risk, rel=2e-2, abs=1e-3)
+
+
 def test_dask_local_cluster_gives_the_same_front(one_zone, front):
     from dask.distributed import Client, LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        par = sweep(one_zone, risk_weights=[0.0, 0.05, 0.5, 5.0], model="pointmass", nodes=24,
-                    risk_budgets=None, executor=client)
-    seq = [(p.time, p.risk) for p, b in zip(front.all, front.budgets) if math.isnan(b)]
-    got = [(p.time, p.risk) for p in par.all]
-    assert len(got) == len(seq)
-    for (t1, r1), (t2, r2) in zip(sorted(seq), sorted(got)):
-        assert t2 == pytest.approx(t1, rel=2e-3)
-        assert r2 == pytest.approx(r1, rel=2e-2, abs=1e-3)
+        par = sweep(one_zone, risk_weights=WEIGHTS, model="pointmass", nodes=24,
+                    risk_budgets=[2.0], executor=client)
+    assert par.stats["executor"] == "Client"
+    _same_solutions(front, par)
+    assert par.all[-1].status.value == "optimal" and par.all[-1].budget_met
+
+
+def test_process_pool_gives_the_sequential_front_and_reports_progress(one_zone, front):
+    calls = []
+    par = sweep(one_zone, risk_weights=WEIGHTS, model="pointmass", nodes=24,
+                risk_budgets=BUDGETS, workers=2, progress=lambda d, t: calls.append((d, t)))
+    assert par.stats["executor"] == "ProcessPoolExecutor"
+    _same_solutions(front, par)
+    assert len(par.points) == len(front.points)
+    for p, q in zip(par.points, front.points):
+        assert p.time == pytest.approx(q.time, rel=2e-3)
+        assert p.risk == pytest.approx(q.risk, rel=2e-2, abs=1e-3)
+    # two chunks of weights, then two chunks of budgets: budget solves report progress too
+    total = len(WEIGHTS) + len(BUDGETS)
+    assert calls == [(2, total), (4, total), (6, total), (7, total)]
+
+
+def test_sequential_progress_counts_every_solve(one_zone):
+    calls = []
+    sweep(one_zone, risk_weights=[0.0, 5.0], model="pointmass", nodes=24, risk_budgets=[2.0],
+          progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(1, 3), (2, 3), (3, 3)]
+
+
+# ---------------------------------------------------------------- epsilon-constraint
+
+
+def test_budget_points_are_optimal_exact_and_no_slower_than_weighted_sums(front):
+    weighted = _weighted(front)
+    points = _budgeted(front)
+    assert [b for b, _ in points] == BUDGETS
+    zones = _zones()
+    for b, p in points:
+        assert p.status.value == "optimal", (b, p.message)
+        assert p.budget_met is True and p.risk_budget == b
+        exact = p.trajectory.exposure(zones).total          # independent of the NLP
+        assert exact == pytest.approx(p.risk, rel=1e-9, abs=1e-12)
+        assert exact <= b * (1 + 1e-6)
+        assert exact >= 0.95 * b                            # the budget is used
+        meeting = [q.time for q in weighted if q.risk <= b * (1 + 1e-6)]
+        assert meeting and p.time <= min(meeting) * (1 + 1e-9)
+        # strictly faster here: the zone can be crossed a little (the budget's worth)
+        assert p.time < min(meeting) - 5e-3
+        assert any(q is p for q in front.points)            # and on the front
+    times = [p.time for _, p in points]
+    assert times == sorted(times, reverse=True)             # a smaller budget is slower
+
+
+def test_budget_solves_without_warm_starts(one_zone, front):
+    cold = sweep(one_zone, risk_weights=[0.0, 5.0], model="pointmass", nodes=24,
+                 risk_budgets=[2.0], warm_start=False)
+    p = cold.all[-1]
+    assert p.status.value == "optimal" and p.budget_met
+    assert p.time <= min(q.time for q in _weighted(cold) if q.risk <= 2.0) * (1 + 1e-9)
+    assert p.time == pytest.approx(dict(_budgeted(front))[2.0].time, rel=2e-3)
+
+
+@pytest.fixture(scope="module")
+def uniform_zone():
+    """A uniform zone (risk = chord length) 0.5 m off the straight line: the time it takes to
+    shorten the chord grows faster than the chord shrinks, so the front between crossing
+    straight and going round is concave (non-convex): no weighted sum lands inside it."""
+    return Problem("uniform-zone", [CircleZone([10.0, 0.5], 3.0, profile="uniform")],
+                   start=[0, 0], goal=[20, 0], altitude=5, vehicle="crazyflie")
+
+
+def _unsupported_margin(point, others) -> float:
+    """min over weights w >= 0 of (T + w R of ``point``) - min over ``others`` of (T + w R).
+
+    Positive: for every weight some other point has a smaller weighted sum, so no weighted
+    sum (solved to its global optimum) returns ``point``.  The difference is concave and
+    piecewise linear in w, so its minimum is at w = 0, at a breakpoint of the lower envelope
+    (two others' lines crossing, or one crossing the point's own line), or at w -> inf.
+    """
+    t = np.array([q.time for q in others])
+    r = np.array([q.risk for q in others])
+    ws = {0.0}
+    lines = list(zip(t, r)) + [(point.time, point.risk)]
+    for i, (ti, ri) in enumerate(lines):
+        for tj, rj in lines[i + 1:]:
+            if ri != rj and (tj - ti) / (ri - rj) > 0:
+                ws.add((tj - ti) / (ri - rj))
+    if r.min() >= point.risk:
+        return -math.inf                           # safest of all: large weights pick it
+    return min(point.time + w * point.risk - float(np.min(t + w * r)) for w in ws)
+
+
+def test_epsilon_constraint_finds_points_no_weighted_sum_finds(uniform_zone):
+    zones = uniform_zone.zones
+    front = sweep(uniform_zone, risk_weights=[0.0, 0.01, 0.1, 1.0], model="pointmass",
+                  nodes=24, risk_budgets=[4.5, 3.0])
+    weighted = _weighted(front)
+    straight = min(weighted, key=lambda q: q.time)
+    round_ = min(weighted, key=lambda q: (q.risk, q.time))
+    assert round_.risk == 0.0 and straight.risk > 5.5          # both ends were found
+    for b, p in _budgeted(front):
+        assert p.status.value == "optimal", (b, p.message)
+        assert p.trajectory.exposure(zones).total <= b * (1 + 1e-6)
+        assert p.risk >= 0.9 * b
+        assert straight.time < p.time < round_.time
+        assert any(q is p for q in front.points)               # on the front
+        # above the lower convex hull of every weighted-sum point by more than solver noise
+        assert _unsupported_margin(p, weighted) > 5e-3, b
+
+
+def test_unsupported_margin_oracle():
+    from types import SimpleNamespace as P
+
+    ends = [P(time=0.0, risk=1.0), P(time=1.0, risk=0.0)]
+    assert _unsupported_margin(P(time=0.5, risk=0.8), ends) == pytest.approx(0.3)
+    assert _unsupported_margin(P(time=0.5, risk=0.2), ends) < 0      # below the chord
 
 
 def test_bad_input(one_zone):
@@ -98,3 +231,4 @@ def test_bad_input(one_zone):
         sweep(one_zone, risk_weights=[-1.0])
     with pytest.raises(RiskoptTypeError, match="submit"):
         sweep(one_zone, risk_weights=[0.0], executor=object())
+
