@@ -245,13 +245,17 @@ def _cumulative_energy(traj: Any, times: np.ndarray) -> np.ndarray:
     return np.interp(times, fine, cum)
 
 
-def _path_points(path: Any, altitude: float, max_deviation: float) -> np.ndarray:
-    """Polyline (m, 3) of a path: arcs sampled circumscribed (outside their circle)."""
+def _path_points(path: Any, altitude: float, max_deviation: float, zones: Any = None
+                 ) -> np.ndarray:
+    """Polyline (m, 3) of a path: arcs sampled circumscribed (outside their circle) and kept out
+    of the circle zones that the exact arcs avoid (:meth:`~riskopt.geometry.Path.sample`)."""
     if isinstance(path, np.ndarray):
         if path.shape[1] == 3:
             return path
         return np.column_stack([path, np.full(len(path), altitude)])
-    pts = path.sample(max_deviation)
+    circles = None if zones is None or not len(zones.circle_ids) else (
+        zones.subset(zones.circle_ids))
+    pts = path.sample(max_deviation, avoid=circles)
     return np.column_stack([pts, np.full(len(pts), altitude)])
 
 
@@ -301,7 +305,7 @@ def _waypoints(obj: Any, *, zones: Any, altitude: float, max_deviation: float
     if isinstance(obj, Trajectory):
         times, dense = _trajectory_points(obj, fine)
     else:
-        times, dense = None, _path_points(obj, altitude, fine)
+        times, dense = None, _path_points(obj, altitude, fine, zones)
     idx = _douglas_peucker(dense, max_deviation - fine)
     if zones is not None and len(zones):
         base = path_exposure(dense[:, 0:2], zones).total
@@ -846,7 +850,7 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
                 np.arange(obj.t[0], obj.t[-1], positive(dt, "dt")), obj.t[-1]))
             cols = _traj_table(obj, np.asarray(times, dtype=float), zones, per)
         else:
-            pts = _path_points(obj, alt, min(max_dev, 0.05))
+            pts = _path_points(obj, alt, min(max_dev, 0.05), zones)
             s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
             cols = {"s": s, "x": pts[:, 0], "y": pts[:, 1], "z": pts[:, 2]}
             deviation = min(max_dev, 0.05) if isinstance(obj, Path) else 0.0
@@ -878,7 +882,7 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
             idx = _douglas_peucker(pts, min(max_dev, 0.1))
             pts = pts[idx]
         else:
-            pts = _path_points(obj, alt, min(max_dev, 0.1))
+            pts = _path_points(obj, alt, min(max_dev, 0.1), zones)
         deviation = min(max_dev, 0.1) * (2 if is_traj else 1)
         text = _geojson_text(pts, org, zones, _metadata(obj, problem, zones, per))
         items = 1 + (len(zones) if zones is not None else 0)

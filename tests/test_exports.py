@@ -106,6 +106,34 @@ def test_wpl_layout_and_zero_risk_waypoints(detour, tmp_path):
     assert max(dist) <= rep.max_deviation + 0.01
 
 
+def test_path_exports_keep_a_zero_risk_path_out_of_neighbouring_zones(tmp_path):
+    """Zones 0.01 m apart: a plain circumscribed sampling of the safest path bulges into the
+    neighbour (exposure ~7e-3); the exports sample it with the zones to avoid."""
+    from riskopt import safest_path
+
+    zones = ZoneSet.from_circles([[0, 0], [-2.01, 0], [2.01, 0]], 1.0)
+    res = safest_path(zones, [0, -3], [0, 3])
+    assert res.exposure == 0.0
+    assert path_exposure(res.path.sample(0.1), zones).total > 0        # the plain sampling
+    for name in ("p.csv", "p.waypoints", "p.geojson"):
+        rep = ex.export(res.path, tmp_path / name, origin=ORIGIN, zones=zones, max_deviation=0.1)
+        if name.endswith(".csv"):
+            cols = ex.read_csv(rep.path)
+            xy = np.column_stack([cols["x"], cols["y"]])
+        elif name.endswith(".waypoints"):
+            nav = [it for it in ex.read_wpl(rep.path)[1:] if it["command"] in (16, 22)]
+            xy = geodetic_to_enu(np.array([[it["lat"], it["lon"], ORIGIN[2]] for it in nav]),
+                                 ORIGIN)[:, 0:2]
+        else:
+            coords = json.loads(rep.path.read_text())["features"][0]["geometry"]["coordinates"]
+            xy = geodetic_to_enu(np.array([[la, lo, al] for lo, la, al in coords]),
+                                 ORIGIN)[:, 0:2]
+        # geographic files round to 1e-9 degrees (~0.1 mm), which can push a vertex that
+        # touches a zone 0.1 mm inside it: exposure of order (1e-4 m)^1.5; local metres exact
+        tol = 1e-12 if name.endswith(".csv") else 1e-6
+        assert path_exposure(xy, zones).total <= tol, name
+
+
 def test_geojson(detour, tmp_path):
     path, zone = detour
     rep = ex.export(path, tmp_path / "m.geojson", origin=ORIGIN, zones=zone)
