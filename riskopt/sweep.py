@@ -68,13 +68,13 @@ def non_dominated(times: Sequence[float], risks: Sequence[float], *, rtol: float
 
 @dataclass(frozen=True)
 class ParetoFront:
-    """A risk/time Pareto front.
+    """A risk/time Pareto front (what :func:`sweep` returns).
 
     Attributes
     ----------
     points : tuple of PlanResult
         The non-dominated solutions, sorted by time (each with exact ``risk``, ``time``,
-        ``energy``).
+        ``energy``).  Empty when every solve failed.
     all : tuple of PlanResult
         Every solution computed (weighted sums and budgets), in the order solved.
     weights : tuple of float
@@ -85,6 +85,19 @@ class ParetoFront:
         The problem's name.
     stats : dict
         Timing and counts.
+
+    Examples
+    --------
+    A 10 m hop past a zone 0.2 m off the straight line (a Crazyflie, point-mass model):
+
+    >>> from riskopt import CircleZone, Problem
+    >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
+    ...               altitude=5, vehicle="crazyflie")
+    >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+    >>> [(round(p.time, 2), round(p.risk, 2)) for p in front.points]   # s, exact risk
+    [(2.02, 2.12), (2.09, 0.11), (2.11, 0.0)]
+    >>> len(front.all), front.weights
+    (3, (0.0, 0.1, 10.0))
     """
 
     points: tuple
@@ -95,15 +108,48 @@ class ParetoFront:
     stats: dict = field(default_factory=dict)
 
     def knee(self) -> Any:
-        """The point of best trade-off: farthest from the chord joining the front's ends.
+        """The point of best trade-off: the front point farthest from the chord of its ends.
 
-        Time and risk are first scaled to [0, 1] over the front; the knee maximises the
-        distance to the straight line between the fastest and the safest point (the
-        "maximum distance to chord" rule).  With fewer than three points, the first.
+        Method ("maximum distance to the chord"): time and risk are scaled to [0, 1] over the
+        front (``(t - t_min) / (t_max - t_min)``, likewise risk; an axis with no spread stays
+        0); the knee is the point at the largest perpendicular distance from the straight line
+        between the fastest point and the safest one (the front's ends).  Ties go to the
+        faster point; with one or two points on the front the knee is the fastest.
+
+        Returns
+        -------
+        PlanResult
+            A member of ``points``.  When the front is empty (every solve failed, see
+            :class:`~riskopt.plan.PlanStatus`), the least-bad solution of ``all`` (least exact
+            risk, then least time, finite values first), whose ``status`` says that it failed:
+            like a failed solve, never ``None``.
+
+        Raises
+        ------
+        ValidationError
+            When the front holds no solution at all (``all`` is empty).
+
+        Examples
+        --------
+        >>> from riskopt import CircleZone, Problem
+        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
+        ...               altitude=5, vehicle="crazyflie")
+        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> knee = front.knee()
+        >>> knee in front.points, round(knee.time, 2), round(knee.risk, 2)
+        (True, 2.09, 0.11)
+
+        The rule on a hand-made front (anything with ``time`` and ``risk``): the middle point
+        of an L-shaped front is the knee, whatever the units.
+
+        >>> from types import SimpleNamespace as P
+        >>> pts = (P(time=100.0, risk=9.0), P(time=101.0, risk=1.0), P(time=130.0, risk=0.0))
+        >>> ParetoFront(pts, pts, (0.0,) * 3, (math.nan,) * 3).knee() is pts[1]
+        True
         """
         pts = self.points
         if not pts:
-            return None
+            return _least_bad(self.all)
         if len(pts) < 3:
             return pts[0]
         t = np.array([p.time for p in pts], dtype=float)
@@ -117,9 +163,28 @@ class ParetoFront:
         return pts[int(np.argmax(dist))]
 
     def rows(self) -> list[dict[str, Any]]:
-        """One mapping per solution (front membership marked)."""
+        """One mapping per solution of ``all``, in order: weight or budget, exact values,
+        status, seed, and whether it is on the front and the knee.
+
+        Returns
+        -------
+        list of dict
+            Keys ``risk_weight``, ``risk_budget`` (NaN when not used), ``time`` (s), ``risk``
+            (exact), ``energy`` (J), ``length`` (m), ``objective``, ``status``, ``seed``,
+            ``on_front``, ``knee``.
+
+        Examples
+        --------
+        >>> from riskopt import CircleZone, Problem
+        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
+        ...               altitude=5, vehicle="crazyflie")
+        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> rows = front.rows()
+        >>> [(r["risk_weight"], r["status"], r["on_front"], r["knee"]) for r in rows]
+        [(0.0, 'optimal', True, False), (0.1, 'optimal', True, True), (10.0, 'optimal', True, False)]
+        """
         front_ids = {id(p) for p in self.points}
-        knee = self.knee()
+        knee = self.knee() if self.points else None
         out = []
         for p, w, b in zip(self.all, self.weights, self.budgets):
             st = getattr(p, "status", "")
@@ -133,7 +198,31 @@ class ParetoFront:
         return out
 
     def to_csv(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:
-        """Write every solution as CSV (atomically)."""
+        """Write every solution as CSV (atomically): one row of :meth:`rows` per solution.
+
+        Parameters
+        ----------
+        file : str or Path
+        overwrite : bool, keyword-only
+            Replace an existing file (otherwise an existing file is an error).
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Examples
+        --------
+        >>> from riskopt import CircleZone, Problem
+        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
+        ...               altitude=5, vehicle="crazyflie")
+        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> import csv, tempfile, pathlib
+        >>> out = front.to_csv(pathlib.Path(tempfile.mkdtemp()) / "front.csv")
+        >>> table = list(csv.DictReader(out.open()))
+        >>> len(table), table[0]["risk_weight"], table[1]["knee"]
+        (3, '0.0', 'True')
+        """
         rows = self.rows()
         buf = io.StringIO()
         names = list(rows[0]) if rows else ["risk_weight", "risk_budget", "time", "risk"]
@@ -144,7 +233,33 @@ class ParetoFront:
         return atomic_write(file, buf.getvalue(), overwrite=overwrite)
 
     def to_json(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:
-        """Write the front, every solution and the knee as JSON (atomically)."""
+        """Write the front, every solution and the knee as JSON (atomically).
+
+        The document holds ``problem``, ``riskopt_version``, ``units``, ``knee_method``,
+        ``solutions`` (:meth:`rows`, NaN as ``null``) and ``stats``.
+
+        Parameters
+        ----------
+        file : str or Path
+        overwrite : bool, keyword-only
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Examples
+        --------
+        >>> from riskopt import CircleZone, Problem
+        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
+        ...               altitude=5, vehicle="crazyflie")
+        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> import json, tempfile, pathlib
+        >>> out = front.to_json(pathlib.Path(tempfile.mkdtemp()) / "front.json")
+        >>> data = json.loads(out.read_text())
+        >>> data["problem"], len(data["solutions"]), data["solutions"][0]["risk_budget"]
+        ('hop', 3, None)
+        """
         from . import __version__
 
         rows = self.rows()
@@ -159,10 +274,39 @@ class ParetoFront:
         return atomic_write(file, json.dumps(data, indent=2) + "\n", overwrite=overwrite)
 
     def plot(self):
-        """:func:`riskopt.plot.plot_pareto` of this front."""
+        """:func:`riskopt.plot.plot_pareto` of this front: risk against time, coloured by
+        energy, the knee marked (matplotlib is imported here).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+
+        Examples
+        --------
+        >>> from riskopt import CircleZone, Problem
+        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
+        ...               altitude=5, vehicle="crazyflie")
+        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> fig = front.plot()
+        >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
+        ('flight time, s', 'exact risk')
+        """
         from .plot import plot_pareto
 
         return plot_pareto(self)
+
+
+def _least_bad(results: Sequence) -> Any:
+    """The least-bad of failed solutions: least exact risk, then time, finite values first."""
+    if not results:
+        raise ValidationError("front", "has no solution to choose a knee from (all is empty)")
+
+    def key(r: Any) -> tuple:
+        risk, t = float(r.risk), float(r.time)
+        finite = math.isfinite(risk) and math.isfinite(t)
+        return (not finite, risk if finite else math.inf, t if finite else math.inf)
+
+    return min(results, key=key)
 
 
 def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarray:
@@ -464,6 +608,25 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     ParetoFront
         Failed solves stay in ``all`` but never reach ``points``; every risk is the exact
         risk of its trajectory.
+
+    Examples
+    --------
+    A 10 m hop past a zone 0.2 m off the straight line (a Crazyflie, point-mass model): three
+    weighted sums and one risk budget.
+
+    >>> from riskopt import CircleZone, Problem
+    >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
+    ...               altitude=5, vehicle="crazyflie")
+    >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=[1.0], nodes=12)
+    >>> [(round(p.time, 2), round(p.risk, 2)) for p in front.points]   # s, exact risk
+    [(2.02, 2.12), (2.04, 1.0), (2.09, 0.11), (2.11, 0.0)]
+    >>> at_budget = front.all[-1]
+    >>> front.budgets[-1], at_budget.status.value, bool(at_budget.risk <= 1.0)
+    (1.0, 'optimal', True)
+
+    The budget point (2.04 s at risk 1.0) lies between two weighted-sum points, where no
+    weight of this grid lands.  ``workers=2`` (a process pool) or ``executor=client`` (Dask)
+    run the same sweep in parallel.
     """
     import time as _time
 

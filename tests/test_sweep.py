@@ -232,3 +232,81 @@ def test_bad_input(one_zone):
     with pytest.raises(RiskoptTypeError, match="submit"):
         sweep(one_zone, risk_weights=[0.0], executor=object())
 
+
+# ---------------------------------------------------------------- the knee, empty fronts
+
+
+def _synthetic(points):
+    from types import SimpleNamespace as P
+
+    pts = tuple(P(time=float(t), risk=float(r), energy=0.0, status="optimal")
+                for t, r in points)
+    return ParetoFront(pts, pts, (0.0,) * len(pts), (math.nan,) * len(pts), "synthetic")
+
+
+def _knee_oracle(times, risks) -> int:
+    """The documented rule computed independently: project every point (time and risk scaled
+    to [0, 1]) onto the chord from the fastest to the safest point and take the farthest."""
+    t = (np.asarray(times) - min(times)) / (max(times) - min(times))
+    r = (np.asarray(risks) - min(risks)) / (max(risks) - min(risks))
+    a = np.array([t[0], r[0]])
+    u = np.array([t[-1], r[-1]]) - a
+    u /= np.linalg.norm(u)
+    best, arg = -1.0, 0
+    for i, q in enumerate(zip(t, r)):
+        v = np.array(q) - a
+        dist = float(np.linalg.norm(v - (v @ u) * u))
+        if dist > best + 1e-12:
+            best, arg = dist, i
+    return arg
+
+
+def test_knee_matches_the_documented_rule_on_synthetic_fronts():
+    rng = np.random.default_rng(1)
+    for trial in range(40):
+        n = int(rng.integers(3, 12))
+        t = np.sort(rng.uniform(10, 1000, n))
+        r = np.sort(rng.uniform(0, 50, n))[::-1] ** (1 + trial % 3)
+        f = _synthetic(zip(t, r))
+        assert f.knee() is f.points[_knee_oracle(t, r)]
+        # the rule is scale-free: seconds to hours, risk times 1e6
+        g = _synthetic(zip(t / 3600, r * 1e6))
+        assert g.points.index(g.knee()) == f.points.index(f.knee())
+    lshape = _synthetic([(100, 9), (101, 1), (130, 0)])
+    assert lshape.knee() is lshape.points[1]
+    two = _synthetic([(1, 2), (2, 1)])
+    assert two.knee() is two.points[0]                         # fewer than three: the fastest
+    one = _synthetic([(1, 2)])
+    assert one.knee() is one.points[0]
+
+
+def test_empty_front_knee_is_the_least_bad_failed_solution(tmp_path):
+    from types import SimpleNamespace as P
+
+    from riskopt.errors import ValidationError
+
+    failed = (P(time=5.0, risk=math.nan, energy=1.0, status="failed"),
+              P(time=7.0, risk=2.0, energy=1.0, status="failed"),
+              P(time=6.0, risk=3.0, energy=1.0, status="failed"))
+    empty = ParetoFront((), failed, (0.0, 1.0, 2.0), (math.nan,) * 3, "all-failed")
+    knee = empty.knee()
+    assert knee is failed[1] and knee.status == "failed"      # never None (DESIGN 6.7)
+    rows = empty.rows()
+    assert not any(r["on_front"] or r["knee"] for r in rows)   # not marked: not on the front
+    assert len(empty.to_csv(tmp_path / "f.csv").read_text().splitlines()) == 4
+    data = json.loads(empty.to_json(tmp_path / "f.json").read_text())
+    assert data["solutions"][0]["risk"] is None
+    with pytest.raises(ValidationError, match="no solution"):
+        ParetoFront((), (), (), ()).knee()
+
+
+def test_auto_budgets_go_in_the_largest_risk_gaps():
+    from types import SimpleNamespace as P
+
+    from riskopt.sweep import _auto_budgets
+
+    res = [P(time=1.0, risk=10.0), P(time=2.0, risk=9.0), P(time=3.0, risk=1.0),
+           P(time=4.0, risk=0.5), P(time=2.5, risk=9.5)]            # the last is dominated
+    assert _auto_budgets(res, 1) == [5.0]
+    assert _auto_budgets(res, 2) == [9.5, 5.0]
+    assert _auto_budgets(res, 0) == [] and _auto_budgets(res[:1], 3) == []
