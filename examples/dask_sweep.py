@@ -2,7 +2,9 @@
 
 The same ``executor=`` argument takes any ``concurrent.futures.Executor`` or a
 ``dask.distributed.Client`` connected to a real cluster (``Client("tcp://scheduler:8786")``);
-the weights are split into chunks that each warm-start along their own run.
+the weights are split into chunks that each warm-start along their own run, then the risk
+budgets (epsilon-constraint solves in the front's largest risk gaps), whose chunks start from
+the weighted-sum solutions.
 
 Run: ``python examples/dask_sweep.py [--quick]`` (needs ``pip install 'riskopt[dask]'``).
 """
@@ -23,12 +25,18 @@ def main(out: Path, *, quick: bool = False) -> dict:
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
         front = riskopt.sweep(prob, n=4 if quick else 10, model="pointmass", executor=client,
-                              risk_budgets=None, nodes=30 if quick else None)
+                              n_budgets=1 if quick else 3, nodes=30 if quick else None,
+                              progress=lambda done, total: print(f"  {done}/{total} solves"))
     out.mkdir(parents=True, exist_ok=True)
     front.to_csv(out / "dask-front.csv")
     print(f"{len(front.points)} points on the front from {front.stats['solves']} solves "
           f"on {front.stats['executor']}")
-    return {"points": len(front.points), "front": [(p.time, p.risk) for p in front.points]}
+    for p, b in zip(front.all, front.budgets):
+        if b == b:       # a budget solve (NaN for weighted sums)
+            print(f"budget {b:10.4g}: time {p.time:7.2f} s, risk {p.risk:10.4g} ({p.status.value})")
+    return {"points": len(front.points), "front": [(p.time, p.risk) for p in front.points],
+            "budgets": [(b, p.risk, p.status.value) for p, b in zip(front.all, front.budgets)
+                        if b == b]}
 
 
 if __name__ == "__main__":

@@ -24,10 +24,15 @@ def main(out: Path, *, quick: bool = False) -> dict:
     front.to_json(out / "front.json")
     front.plot().savefig(out / "front.png", dpi=110)
     knee = front.knee()
+    budget_of = {id(p): b for p, b in zip(front.all, front.budgets) if b == b}   # NaN: a weight
     for p in front.points:
+        how = f"budget {budget_of[id(p)]:.4g}" if id(p) in budget_of else "weighted sum"
         mark = "  <- knee" if p is knee else ""
-        print(f"time {p.time:7.2f} s   risk {p.risk:10.4g}   energy {p.energy:8.0f} J{mark}")
-    return {"points": len(front.points), "knee": (knee.time, knee.risk)}
+        print(f"time {p.time:7.2f} s   risk {p.risk:10.4g}   energy {p.energy:8.0f} J   "
+              f"({how}){mark}")
+    return {"points": len(front.points), "knee": (knee.time, knee.risk),
+            "budget_statuses": [p.status.value for p, b in zip(front.all, front.budgets)
+                                if b == b]}
 
 
 if __name__ == "__main__":
