@@ -465,7 +465,7 @@ def _demo(args: argparse.Namespace) -> int:
         _out(json.dumps({**summary, "exit_code": code}, indent=2, default=str))
     else:
         _out(f"{summary['problem']}: every strategy flown by {summary['vehicle']} "
-             f"(exact risk: linear density per {summary['per']}; NLP on the "
+             f"(exact risk: each zone's profile per {summary['per']}; NLP on the "
              f"{summary['nlp_model']})")
         print_table(summary["strategies"], SUMMARY_COLUMNS)
         if summary.get("front"):

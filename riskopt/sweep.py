@@ -266,7 +266,7 @@ class ParetoFront:
         clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                   for k, v in r.items()} for r in rows]
         data = {"problem": self.problem, "riskopt_version": __version__,
-                "units": {"time": "s", "risk": "exact exposure (linear density)",
+                "units": {"time": "s", "risk": "exact exposure (each zone's profile)",
                           "energy": "J", "length": "m"},
                 "knee_method": "maximum distance to the chord between the front's ends, on "
                                "time and risk scaled to [0, 1]",
