@@ -274,8 +274,9 @@ def _solve(args: argparse.Namespace) -> int:
 
     from .strategies import run_strategy
 
-    plan_options = ({"solver_options": {"max_iter": args.max_iter}}
-                    if args.max_iter is not None else None)
+    plan_options: dict = {"progress": Progress(f"solve {prob.name} (multi-start)")}
+    if args.max_iter is not None:
+        plan_options["solver_options"] = {"max_iter": args.max_iter}
     res = run_strategy(prob, args.strategy, model=args.model, cruise_speed=args.cruise_speed,
                        nodes=args.nodes, plan_options=plan_options)
     written = _write_outputs(res, prob, args.out, stem, formats, args.plot)

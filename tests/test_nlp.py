@@ -252,11 +252,22 @@ def test_plan_never_worse_than_its_seeds_and_dedups_classes():
 
 def test_executor_gives_the_serial_answer():
     prob = builtin_problems()["paper-fig8-detour"]
-    serial = Planner(prob, model="point-mass", nodes=20).solve()
+    calls: dict[str, list] = {"serial": [], "parallel": []}
+    planner = Planner(prob, model="point-mass", nodes=20)
+    serial = planner.solve(progress=lambda d, t: calls["serial"].append((d, t)))
     with ThreadPoolExecutor(max_workers=2) as pool:
-        parallel = Planner(prob, model="point-mass", nodes=20).solve(executor=pool)
+        parallel = Planner(prob, model="point-mass", nodes=20).solve(
+            executor=pool, progress=lambda d, t: calls["parallel"].append((d, t)))
     assert parallel.objective == pytest.approx(serial.objective, rel=1e-6)
     assert parallel.seed == serial.seed
+    # progress: starts at 0, never goes back, ends complete (done == total)
+    for seq in calls.values():
+        assert seq[0][0] == 0 and seq[-1][0] == seq[-1][1] >= 2
+        assert all(b[0] >= a[0] for a, b in zip(seq, seq[1:]))
+    warm: list = []
+    planner.solve(weights={"risk": 2.0}, warm_start=serial, progress=lambda d, t: warm.append(
+        (d, t)))
+    assert warm == [(1, 1)]
 
 
 def test_warm_start_from_a_trajectory(symmetric):

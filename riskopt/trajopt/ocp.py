@@ -1876,7 +1876,7 @@ class Planner:
     # -- solving -----------------------------------------------------------------------------
     def solve(self, weights: Any = None, *, per: Any = None, warm_start: Any = None,
               risk_budget: float | None = None, seeds: Any = "auto",
-              executor: Any = None) -> PlanResult:
+              executor: Any = None, progress: Any = None) -> PlanResult:
         """Solve the NLP for some weights (or a risk budget), cold (multi-start) or warm.
 
         Parameters
@@ -1899,6 +1899,10 @@ class Planner:
             Trajectories; ignored with ``warm_start``.
         executor : concurrent.futures.Executor, optional, keyword-only
             Solve the distinct seeds in parallel (each worker builds its own NLPs once).
+        progress : callable ``(done, total) -> None``, optional, keyword-only
+            Called as the multi-start's solves finish (exploration of each distinct seed,
+            then the final polish of each kept one; ``total`` grows once the kept ones are
+            known); a warm solve reports ``(1, 1)`` at its end.
 
         Returns
         -------
@@ -1924,11 +1928,13 @@ class Planner:
         stats = {"iterations": 0, "solve_time": 0.0, "build_time": 0.0, "seed_time": 0.0,
                  "solves": 0, "refinements": 0}
         candidates: list[Candidate] = []
+        tick = progress if callable(progress) else (lambda done, total: None)
         if warm_start is not None:
             attempts, seed_list, complete = self._warm(warm_start, w, budget, stats, candidates)
+            tick(1, 1)
         else:
             attempts, seed_list, complete = self._cold(seeds, w, budget, stats, candidates,
-                                                       executor)
+                                                       executor, tick)
         return self._finish(attempts, seed_list, complete, w, budget, stats, candidates,
                             t_start)
 
@@ -1949,7 +1955,8 @@ class Planner:
                          seed.trajectory)
 
     def _cold(self, seeds: Any, w: Objective, budget: float | None, stats: dict,
-              candidates: list, executor: Any):
+              candidates: list, executor: Any, tick: Any = None):
+        tick = tick or (lambda done, total: None)
         is_budget = budget is not None
         seed_list = self._make_seeds(seeds, stats, w, is_budget)
         if not seed_list:
@@ -1985,11 +1992,18 @@ class Planner:
             bc = self._bc(explore_model, risk_budget=budget)
             tasks.append(_Task(spec, self.options, X, U, T_s, bc, kappas,
                                self._params(w, is_budget, j_ref, kappas[0], reg)))
+        total = len(tasks) + 1                         # at least one final polish
+        tick(0, total)
+        results = []
         if executor is not None and len(tasks) > 1:
             futures = [executor.submit(_run_task, t) for t in tasks]
-            results = [f.result() for f in futures]
+            for f in futures:
+                results.append(f.result())
+                tick(len(results), total)
         else:
-            results = [_run_task(t, self._cache) for t in tasks]
+            for t in tasks:
+                results.append(_run_task(t, self._cache))
+                tick(len(results), total)
         attempts: list[_Attempt] = []
         complete = True
         for i, task, res in zip(distinct, tasks, results):
@@ -2029,6 +2043,7 @@ class Planner:
             if len(keep) >= _KEEP_MAX:
                 break
         finals = []
+        total = len(tasks) + len(keep)
         for a in keep:
             if same:
                 finals.append(self._refine(a, w, budget, stats))
@@ -2053,6 +2068,7 @@ class Planner:
                 finals.append(self._refine(b, w, budget, stats))
             if not finals[-1].raw.success:
                 complete = False
+            tick(len(tasks) + len(finals), total)
         for f in finals:
             candidates.append(self._candidate(f, "final"))
         return finals, seed_list, complete
@@ -2427,7 +2443,7 @@ def _run_task(task: _Task, cache: dict | None = None) -> _TaskResult:
 def plan(problem: Problem, *, model: Any = "quadrotor", weights: Any = None, per: Any = None,
          nodes: int | None = None, seeds: Any = "auto",
          solver_options: Mapping[str, Any] | None = None, executor: Any = None,
-         **options: Any) -> PlanResult:
+         progress: Any = None, **options: Any) -> PlanResult:
     """Plan a trajectory: ``Planner(problem, ...).solve(weights, ...)`` (see :class:`Planner`).
 
     Parameters
@@ -2441,6 +2457,8 @@ def plan(problem: Problem, *, model: Any = "quadrotor", weights: Any = None, per
     seeds : "auto", a name or a sequence, keyword-only
     solver_options : mapping, optional, keyword-only
     executor : concurrent.futures.Executor, optional, keyword-only
+    progress : callable ``(done, total) -> None``, optional, keyword-only
+        Progress of the multi-start (see :meth:`Planner.solve`).
     **options
         Further :class:`Planner` keywords (``max_time``, ``start_velocity``,
         ``altitude_band``, ``clearance``, ...).
@@ -2458,4 +2476,5 @@ def plan(problem: Problem, *, model: Any = "quadrotor", weights: Any = None, per
     (True, 'optimal')
     """
     return Planner(problem, model=model, nodes=nodes, solver_options=solver_options,
-                   **options).solve(weights, per=per, seeds=seeds, executor=executor)
+                   **options).solve(weights, per=per, seeds=seeds, executor=executor,
+                                    progress=progress)
