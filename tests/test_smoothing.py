@@ -22,9 +22,10 @@ from pathlib import Path as FsPath
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from riskopt import exports
 from riskopt.errors import GeometryError, RiskoptTypeError, UnknownNameError, ValidationError
 from riskopt.exposure import path_exposure
 from riskopt.geometry import Arc, Path, Straight
@@ -249,8 +250,7 @@ def test_random_polylines_stay_in_corridor(points, corridor):
     pts = np.array([[0.0, 0.0]] + [list(p) for p in points])
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     pts = pts[np.r_[True, seg > 0.5]]
-    if len(pts) < 2:
-        return
+    assume(len(pts) >= 2)         # (every point within 0.5 m of the origin: no path)
     res = smooth(pts, "crazyflie", corridor=corridor, altitude=2.0, max_iterations=12)
     assert res.status in (SmoothStatus.OPTIMAL, SmoothStatus.LIMITS_VIOLATED), res.message
     t = np.linspace(0, res.duration, 4000)
@@ -284,9 +284,12 @@ def test_qp_optimum_matches_cvxpy(case):
     assert res.status is SmoothStatus.OPTIMAL, res.message
     assert res.certified
     geo = path if isinstance(path, Path) else Path.from_polyline(path)
-    value, ours, cps, status = BENCH.solve_cvxpy(res, geo.start, geo.end)
-    assert status in ("optimal", "optimal_inaccurate")
-    assert ours == pytest.approx(value, rel=1e-6)
+    cv = BENCH.solve_cvxpy(res, geo.start, geo.end)
+    assert cv.status in ("optimal", "optimal_inaccurate")
+    assert cv.ours == pytest.approx(cv.value, rel=1e-6)
+    # and our solution is feasible for the cvxpy model (continuity, boundary conditions,
+    # corridor polygons, speed and acceleration polygons), not merely as good
+    assert cv.residual <= 1e-9 * max(1.0, float(np.abs(res.control_points).max()))
     # the snap (or jerk) integral alone, by quadrature of the polynomial pieces
     k = SmoothObjective(kw.get("objective", "snap")).order
     xg, wg = np.polynomial.legendre.leggauss(8)
@@ -331,7 +334,6 @@ def test_polynomial_pieces_match_control_points_and_are_c5():
 
 
 def test_crazyflie_export_copies_the_pieces(tmp_path):
-    exports = pytest.importorskip("riskopt.exports")
     res = smooth([[0, 0], [4, 0], [4, 3]], "crazyflie", corridor=0.3, altitude=1.0)
     assert res.polynomial.n_pieces <= exports.CRAZYFLIE_MAX_PIECES
     report = exports.export(res, tmp_path / "t.crazyflie.csv", format="crazyflie")
@@ -404,9 +406,10 @@ def test_straight_flies_close_to_the_trapezoid_bound(cruise_runs):
 
 def test_straight_optimum_matches_cvxpy(cruise_runs):
     _, path, res = cruise_runs["straight"]
-    value, ours, _, status = BENCH.solve_cvxpy(res, path.start, path.end)
-    assert status in ("optimal", "optimal_inaccurate")
-    assert ours == pytest.approx(value, rel=1e-6)
+    cv = BENCH.solve_cvxpy(res, path.start, path.end)
+    assert cv.status in ("optimal", "optimal_inaccurate")
+    assert cv.ours == pytest.approx(cv.value, rel=1e-6)
+    assert cv.residual <= 1e-9 * max(1.0, float(np.abs(res.control_points).max()))
 
 
 @pytest.mark.parametrize("name", ["rpg-quad", "swarmlab"])

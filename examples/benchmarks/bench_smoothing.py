@@ -1,10 +1,19 @@
-"""Benchmark: OSQP smoothing of an Algorithm 2-like path (about 20 arcs) for the rpg-quad.
+"""Benchmark: OSQP smoothing of an Algorithm 2 path (20 arcs) for the rpg-quad.
 
 Targets (issue 6): the whole :func:`riskopt.trajopt.smoothing.smooth` call (segmentation, the
 time-allocation loop of QP solves -- stretching to the vehicle limits, then compressing where
-they have slack --, flatness, the trajectory) in <= 0.5 s.  Baseline, in the same run: the same
-QP written in cvxpy (:func:`cvxpy_qp`, from the documented math, not from the module's matrices)
-and solved by CLARABEL, once per QP solve the smoother did.
+they have slack, and certifying the result --, flatness, the trajectory) in <= 0.5 s, on the
+path :func:`riskopt.bug_path` (``mode="paper"``, Algorithm 2) plans through a seeded layout of
+20 zones (:func:`zone_layout`).  The same call with ``verify=True`` (re-simulation by
+``solve_ivp`` inside the loop) is timed too, without a target.
+
+Baseline, in the same run: the same QP written in cvxpy (:func:`cvxpy_qp`, from the documented
+math, not from the module's matrices) and solved by CLARABEL (:func:`solve_cvxpy`: the
+oracle's tolerances, 1e-12 falling back to 1e-10), once for every allocation the smoother's
+loop solved -- recorded from that run, each rebuilt and solved in cvxpy (a certification
+re-solve of an allocation is not repeated: an interior-point solve carries its own duality
+gap).  Its time is reported whole (building the model, cvxpy's canonicalisation, CLARABEL) and
+CLARABEL's own share (``solver_s``), so both ratios can be read.
 
 Time optimality (no wall-time target; the flight durations are the result): the paper study's
 cruise at 8 m/s -- a 424 m straight against the trapezoid bound ``L / v + v / a`` (speed ``v``,
@@ -18,10 +27,12 @@ Run ``python examples/benchmarks/bench_smoothing.py [--quick]``; ``run(quick)`` 
 from __future__ import annotations
 
 import math
+import re
 import sys
 import time
 import warnings
 from pathlib import Path as FsPath
+from typing import NamedTuple
 
 import numpy as np
 
@@ -29,21 +40,42 @@ sys.path.insert(0, str(FsPath(__file__).resolve().parent))
 
 from _common import format_table, median_time, row
 
-from riskopt.geometry import Arc, Path, Straight
+from riskopt.geometry import Path, Straight
 from riskopt.zones import ZoneSet
 
 # ----------------------------------------------------------------------------- the path
 
 
+def zone_layout(n_zones: int = 20, *, clearance: float = 2.0, seed: int = 0,
+                spacing: float = 40.0) -> tuple[ZoneSet, np.ndarray, np.ndarray]:
+    """``n_zones`` disjoint zones strung along ST, and S, T.
+
+    Zone ``i`` is centred at ``(spacing (i + 1/2), y_i)``, radius in [8, 14] m, ``|y_i|``
+    between 0.2 and 0.7 of ``r_i + clearance`` with alternating signs (so the detours weave);
+    ST runs along ``y = 0`` from ``(0, 0)`` to ``(spacing n, 0)``, through every zone.  The
+    circles inflated by ``clearance`` stay disjoint (radius <= 16 m at 40 m spacing).
+
+    Examples
+    --------
+    >>> zones, s, t = zone_layout(3, seed=1)
+    >>> len(zones), t.tolist()
+    (3, [120.0, 0.0])
+    """
+    rng = np.random.default_rng(seed)
+    radii = rng.uniform(8.0, 14.0, n_zones)
+    ys = np.array([(-1) ** i * rng.uniform(0.2, 0.7) * (radii[i] + clearance)
+                   for i in range(n_zones)])
+    centers = np.column_stack([spacing * (np.arange(n_zones) + 0.5), ys])
+    return (ZoneSet.from_circles(centers, radii), np.array([0.0, 0.0]),
+            np.array([spacing * n_zones, 0.0]))
+
+
 def algorithm2_path(n_zones: int = 20, *, clearance: float = 2.0, seed: int = 0,
                     spacing: float = 40.0) -> tuple[Path, ZoneSet]:
-    """Algorithm 2 on ``n_zones`` disjoint zones strung along ST, followed at ``r + clearance``.
-
-    Zone ``i`` is centred at ``(spacing (i + 1/2), y_i)`` with ``y_i`` alternating in sign (so the
-    detours weave), radius in [8, 14] m; ST runs along ``y = 0`` from ``(0, 0)`` to
-    ``(spacing n, 0)``.  Each detour leaves ST where it enters the inflated circle (a corner) and
-    follows the shorter arc to where ST leaves it: ``n_zones`` arcs, ``n_zones + 1`` straights.
-    The path keeps the clearance from every zone, so its exposure is 0.
+    """Algorithm 2 (:func:`riskopt.bug_path`, ``mode="paper"``) through :func:`zone_layout`,
+    the circles followed at ``r + clearance``: each detour leaves ST where it enters the
+    inflated circle (a corner) and follows the shorter arc to where ST leaves it, so the path
+    has ``n_zones`` arcs and keeps the clearance from every zone (zero risk).
 
     Examples
     --------
@@ -51,25 +83,14 @@ def algorithm2_path(n_zones: int = 20, *, clearance: float = 2.0, seed: int = 0,
     >>> len(path.arcs), len(zones)
     (3, 3)
     """
-    rng = np.random.default_rng(seed)
-    radii = rng.uniform(8.0, 14.0, n_zones)
-    centers = np.zeros((n_zones, 2))
-    pieces: list = []
-    x = 0.0
-    for i in range(n_zones):
-        big = radii[i] + clearance
-        y = (-1) ** i * rng.uniform(0.2, 0.7) * big
-        cx = spacing * (i + 0.5)
-        centers[i] = (cx, y)
-        half = math.sqrt(big ** 2 - y ** 2)
-        a, b = np.array([cx - half, 0.0]), np.array([cx + half, 0.0])
-        pieces.append(Straight([x, 0.0], a))
-        ta, tb = math.atan2(-y, -half), math.atan2(-y, half)
-        sweep = (tb - ta + math.pi) % (2 * math.pi) - math.pi
-        pieces.append(Arc([cx, y], big, ta, sweep))
-        x = float(b[0])
-    pieces.append(Straight([x, 0.0], [spacing * n_zones, 0.0]))
-    return Path(pieces), ZoneSet.from_circles(centers, radii)
+    from riskopt import bug_path
+
+    zones, s, t = zone_layout(n_zones, clearance=clearance, seed=seed, spacing=spacing)
+    res = bug_path(zones, s, t, mode="paper", clearance=clearance)
+    if res.status.value != "zero-risk" or len(res.path.arcs) != n_zones:
+        raise RuntimeError(f"the layout gave {res.status.value} with {len(res.path.arcs)} "
+                           f"arcs, not a zero-risk path with {n_zones}")
+    return res.path, zones
 
 
 # ----------------------------------------------------------------------------- cvxpy oracle
@@ -105,8 +126,10 @@ def _polygon_faces(vertex_angles: np.ndarray) -> list[tuple[float, float]]:
 SPEED_POLYGON = np.radians([-150.0, -90.0, -45.0, -12.0, 12.0, 45.0, 90.0, 150.0])
 
 
-def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0, 0.0)):
-    """The smoothing QP of ``result``'s final durations, written in cvxpy.
+def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0, 0.0),
+             durations=None):
+    """The smoothing QP of ``result``'s final durations (or of ``durations``: another
+    allocation of the same pieces, as the smoother's loop tried), written in cvxpy.
 
     Decision variables: the offsets of the Bézier control points of x and y per piece from
     ``result.corridor.reference`` (so that the solver sees numbers of the corridor's size, not
@@ -117,7 +140,9 @@ def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0
     piece ``j`` in its corridor polygon, the speed control points ``7 ΔP / T`` in the 8-face
     polygon about the piece's heading scaled to ``v_max``, and, with ``a_max``, the acceleration
     control points ``42 Δ²P / T²`` in the regular octagon scaled to ``a_max``.  The objective
-    is divided by ``result``'s value so that the solver sees numbers near 1.
+    is divided by ``result``'s value so that the solver sees numbers near 1.  The tie-breaker
+    weight ``eps`` is ``result.regularization`` (for other durations the smoother's own weight
+    differs a little: the same QP up to that 1e-9 term).
 
     Returns ``(problem, DX, DY, scale)``, ``DX, DY`` the offset variables (m, 8):
     ``problem.value * scale`` is the optimum.
@@ -127,8 +152,11 @@ def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0
 
     n = 7
     order = result.objective_kind.order
-    dur = np.asarray(result.polynomial.durations, dtype=float)
+    dur = np.asarray(result.polynomial.durations if durations is None else durations,
+                     dtype=float)
     m = len(dur)
+    if len(result.polynomial.durations) != m:
+        raise ValueError(f"durations: {m} given for {len(result.polynomial.durations)} pieces")
     cor = result.corridor
     ref = np.asarray(cor.reference)
     DX = cp.Variable((m, n + 1))
@@ -191,15 +219,31 @@ def cvxpy_qp(result, start, end, *, start_velocity=(0.0, 0.0), end_velocity=(0.0
     return problem, DX, DY, scale
 
 
-def solve_cvxpy(result, start, end, **kw) -> tuple[float, float, np.ndarray, str]:
-    """Build and solve :func:`cvxpy_qp` with CLARABEL.
+class CvxpySolution(NamedTuple):
+    """What :func:`solve_cvxpy` found."""
 
-    Returns (its optimum, the same objective at ``result``'s control points, its control points
-    (m, 8, 2), its status)."""
+    value: float              # CLARABEL's optimum of cvxpy_qp
+    ours: float               # the same objective at the smoother's control points (final QP)
+    control_points: np.ndarray | None    # CLARABEL's control points (m, 8, 2)
+    status: str
+    residual: float           # largest violation of cvxpy_qp's constraints by ours, m (nan
+    #                           for other durations)
+    wall_s: float             # building the model, canonicalisation and solves
+    solver_s: float           # CLARABEL's own time, every try of the ladder included
+
+
+def solve_cvxpy(result, start, end, *, durations=None, **kw) -> CvxpySolution:
+    """Build and solve :func:`cvxpy_qp` with CLARABEL, and, for ``result``'s own durations,
+    evaluate its objective and constraint residuals at ``result``'s control points.
+
+    CLARABEL is asked for 1e-12 (gap and feasibility): its default 1e-8 stops about 1e-3 from
+    the optimum of such an ill-conditioned QP."""
     import cvxpy as cp
 
-    problem, DX, DY, scale = cvxpy_qp(result, start, end, **kw)
+    t0 = time.perf_counter()
+    problem, DX, DY, scale = cvxpy_qp(result, start, end, durations=durations, **kw)
     ref = np.asarray(result.corridor.reference)
+    solver_s = 0.0
     with warnings.catch_warnings():
         # asked for 1e-12, CLARABEL may stop near 1e-10 and say "optimal_inaccurate"; a run
         # that stops at its iteration limit may leave overflowing iterates
@@ -213,19 +257,52 @@ def solve_cvxpy(result, start, end, **kw) -> tuple[float, float, np.ndarray, str
                  dict(tol=1e-12, equilibrate_enable=False))
         for kw_ in tries:
             tol = kw_.pop("tol")
+            t_try = time.perf_counter()
             try:
                 problem.solve(solver="CLARABEL", tol_gap_abs=tol, tol_gap_rel=tol,
                               tol_feas=tol, max_iter=500, **kw_)
             except cp.error.SolverError:
+                # (no solver statistics: the try's wall time, canonicalisation included)
+                solver_s += time.perf_counter() - t_try
                 continue
+            solver_s += float(problem.solver_stats.solve_time or 0.0)
             if problem.status in ("optimal", "optimal_inaccurate"):
                 break
+    wall = time.perf_counter() - t0
     value = float(problem.value) * scale if problem.value is not None else math.nan
     cps = ref + np.stack([DX.value, DY.value], axis=-1) if DX.value is not None else None
-    DX.value = np.asarray(result.control_points[:, :, 0]) - ref[:, :, 0]
-    DY.value = np.asarray(result.control_points[:, :, 1]) - ref[:, :, 1]
-    ours = float(problem.objective.value) * scale
-    return value, ours, cps, problem.status
+    ours, residual = math.nan, math.nan
+    if durations is None:
+        DX.value = np.asarray(result.control_points[:, :, 0]) - ref[:, :, 0]
+        DY.value = np.asarray(result.control_points[:, :, 1]) - ref[:, :, 1]
+        ours = float(problem.objective.value) * scale
+        residual = max(float(np.max(c.violation())) for c in problem.constraints)
+    return CvxpySolution(value, ours, cps, problem.status, residual, wall, solver_s)
+
+
+def allocations(fn):
+    """``fn()`` (a :func:`~riskopt.trajopt.smoothing.smooth` call) and the distinct piece
+    durations its QPs were built for, in order (every QP solve of the loop; a certification
+    re-solves one of them)."""
+    from riskopt.trajopt import smoothing as sm
+
+    seen: list[np.ndarray] = []
+    keys: set[bytes] = set()
+    original = sm._QP.matrices
+
+    def spy(self, dur):
+        d = np.array(dur, dtype=float)
+        if d.tobytes() not in keys:
+            keys.add(d.tobytes())
+            seen.append(d)
+        return original(self, dur)
+
+    sm._QP.matrices = spy
+    try:
+        out = fn()
+    finally:
+        sm._QP.matrices = original
+    return out, seen
 
 
 # ----------------------------------------------------------------------------- benchmark
@@ -237,19 +314,50 @@ def run(quick: bool = False) -> list[dict]:
 
     repeats = 3 if quick else 7
     clearance = 2.0
-    path, _zones = algorithm2_path(20, clearance=clearance)
+    path, zones = algorithm2_path(20, clearance=clearance)
+    size = f"{len(path.arcs)} arcs, {len(path.pieces)} pieces"
     rows = []
-    med, res = median_time(lambda: sm.smooth(path, "rpg-quad", corridor=clearance),
-                           repeats=repeats)
+
+    def call(**kw):
+        return sm.smooth(path, "rpg-quad", corridor=clearance, **kw)
+
+    med, res = median_time(call, repeats=repeats)
     start, end = path.start, path.end
-    # the same final QP through cvxpy, once per QP solve the smoother did
-    t0 = time.perf_counter()
-    value, ours, _, status = solve_cvxpy(res, start, end)
-    t_cvx = time.perf_counter() - t0
-    rows.append(row("smooth: 20-arc Algorithm 2 path, rpg-quad",
-                    f"{res.polynomial.n_pieces} pieces", med, t_cvx * res.iterations, 0.5,
-                    iterations=res.iterations, status=res.status.value,
-                    duration_s=round(res.duration, 2)))
+    # every allocation the loop solved, through cvxpy (one run of the loop, recorded)
+    _, allocs = allocations(call)
+    base, final = [], None
+    for d in allocs:
+        if final is None and np.array_equal(d, res.durations):
+            final = solve_cvxpy(res, start, end)       # the result's: residuals, objective
+            base.append(final)
+        else:
+            base.append(solve_cvxpy(res, start, end, durations=d))
+    if final is None:
+        raise RuntimeError("the result's durations are not among the loop's allocations")
+    wall = sum(b.wall_s for b in base)
+    solver = sum(b.solver_s for b in base)
+    rel = (final.ours - final.value) / abs(final.value)
+    rows.append(row("smooth: Algorithm 2 path (bug_path, paper mode), rpg-quad", size, med,
+                    wall, 0.5, status=res.status.value, iterations=res.iterations,
+                    cvxpy_qps=len(base), solver_s=round(solver, 3),
+                    solver_ratio=round(solver / med, 2), pieces=res.polynomial.n_pieces,
+                    duration_s=round(res.duration, 2), certified=res.certified,
+                    objective_rel_diff=f"{rel:.1e}", residual_m=f"{final.residual:.1e}",
+                    cvxpy_status=final.status))
+    med_v, res_v = median_time(lambda: call(verify=True), repeats=max(1, repeats // 3))
+    rows.append(row("smooth(verify=True): the same, re-simulated in the loop", size, med_v,
+                    None, None, status=res_v.status.value, iterations=res_v.iterations,
+                    duration_s=round(res_v.duration, 2),
+                    verified=bool(res_v.report is not None and res_v.report.ok)))
+
+    # the time weight: the best global scale, then descent on every piece's duration
+    rho = 7.0 * res.objective / res.duration      # J and rho T of the same size
+    med_w, res_w = median_time(lambda: call(time_weight=rho), repeats=max(1, repeats // 3))
+    gain = re.search(r"J \+ rho T ([0-9.]+) % below", res_w.message)
+    rows.append(row("smooth(time_weight=7 J/T): per-piece descent on J + rho T", size, med_w,
+                    None, None, status=res_w.status.value, iterations=res_w.iterations,
+                    duration_s=round(res_w.duration, 2),
+                    descent_gain=f"{gain.group(1)} %" if gain else "-"))
 
     # one QP (the final allocation): OSQP + exact finisher, cold, vs cvxpy + CLARABEL
     def one_qp():
@@ -261,15 +369,12 @@ def run(quick: bool = False) -> list[dict]:
         return qp.solve(np.asarray(res.durations))
 
     t_ours, sol = median_time(one_qp, repeats=repeats)
-    t_base = [t_cvx]
-    for _ in range(0 if quick else 2):
-        t0 = time.perf_counter()
-        solve_cvxpy(res, start, end)
-        t_base.append(time.perf_counter() - t0)
+    again = [final] + [solve_cvxpy(res, start, end) for _ in range(0 if quick else 2)]
     rows.append(row("one QP: OSQP + active-set finisher vs cvxpy/CLARABEL",
-                    f"{res.polynomial.n_pieces} pieces", t_ours, float(np.median(t_base)), None,
-                    certified=sol.certified, cvxpy_status=status,
-                    objective_rel_diff=f"{(ours - value) / abs(value):.1e}"))
+                    f"{res.polynomial.n_pieces} pieces", t_ours,
+                    float(np.median([b.wall_s for b in again])), None,
+                    solver_s=round(float(np.median([b.solver_s for b in again])), 3),
+                    certified=sol.certified, cvxpy_status=final.status))
 
     # time optimality at the study's cruise speed
     rows.extend(cruise_rows(repeats))
