@@ -15,6 +15,7 @@ Independent oracles:
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import math
 import sys
@@ -160,8 +161,10 @@ def test_zero_risk_paper_problems(paper_runs, name, planner, veh):
                                atol=1e-7)
 
 
-@pytest.mark.parametrize("veh", ["rpg-quad", "crazyflie"])
-@pytest.mark.parametrize("name,planner", PAPER[:3])
+@pytest.mark.parametrize("name,planner,veh", [
+    *[(n, p, v) for n, p in PAPER[:3] for v in ("rpg-quad", "crazyflie")],
+    ("paper-fig10-overlap", "safest", "crazyflie"),
+])
 def test_paper_trajectories_pass_verify(paper_runs, name, planner, veh):
     _, _, res = paper_runs[(name, planner, veh)]
     # per-interval re-simulation: the open-loop quadrotor is unstable, so over a minute any
@@ -172,23 +175,29 @@ def test_paper_trajectories_pass_verify(paper_runs, name, planner, veh):
     assert res.limit_ratio <= 1.0
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_zero_risk_random_family(seed):
+@functools.cache
+def _random_family(seed: int):
     from riskopt.planners import safest_path
 
     zones = random_disks(8, box=(20, -40, 180, 40), radius_range=(6.0, 12.0), overlap=False,
                          seed=seed)
-    start, goal = np.array([0.0, 0.0]), np.array([200.0, 0.0])
-    r = safest_path(zones, start, goal, clearance=CLEARANCE)
+    r = safest_path(zones, np.array([0.0, 0.0]), np.array([200.0, 0.0]), clearance=CLEARANCE)
+    return zones, r
+
+
+@pytest.mark.parametrize("veh", ["rpg-quad", "crazyflie"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_zero_risk_random_family(seed, veh):
+    zones, r = _random_family(seed)
     assert r.status.value == "zero-risk"
-    veh = ("rpg-quad", "crazyflie", "rpg-quad")[seed]
-    res = smooth(r.path, veh, corridor=CLEARANCE, altitude=20.0)
+    # verify inside the loop: the result is the re-simulated, limit-checked one
+    res = smooth(r.path, veh, corridor=CLEARANCE, altitude=20.0, verify=True)
     assert res.status is SmoothStatus.OPTIMAL, res.message
+    assert res.report is not None and res.report.ok, str(res.report)
+    assert res.iterations <= 25 and not res.budget_exhausted
     poly = _safe_polyline(res, res.corridor.margin / 4)
     assert path_exposure(poly, zones).total == 0.0
     assert _distance_to_path(r.path, poly).max() <= CLEARANCE
-    if seed == 0:
-        assert res.trajectory.verify(reset=True).ok
 
 
 def test_algorithm2_path_smoothed():
@@ -565,6 +574,34 @@ def test_verify_option_attaches_the_report():
                  verify=True)
     assert res.report is not None and res.report.ok
     assert res.status is SmoothStatus.OPTIMAL
+
+
+def test_verify_failure_stretches_and_retries(monkeypatch):
+    """``verify=True`` is part of the time-allocation loop: with the limit samples cut to the
+    knots (so the sampled check misses every peak inside a piece) the compressed allocation
+    fails verify, and the loop stretches where it failed and solves again until it passes."""
+    from riskopt.trajopt import smoothing as sm
+
+    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
+    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
+    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0)
+    blind = smooth(path, "crazyflie", **kw)
+    assert blind.status is SmoothStatus.OPTIMAL and blind.report is None
+    assert not blind.trajectory.verify(reset=True).ok
+    res = smooth(path, "crazyflie", verify=True, **kw)
+    assert res.status is SmoothStatus.OPTIMAL, res.message
+    assert res.report.ok and res.trajectory.verify(reset=True).ok
+    assert "verify failed for" in res.message and "stretched there" in res.message
+    assert res.duration > blind.duration
+    assert res.iterations <= 25 and res.certified and not res.budget_exhausted
+    # the budget runs out after a failure: the status says so, the result is the least
+    # violating one tried
+    short = smooth(path, "crazyflie", verify=True, max_iterations=5, **kw)
+    assert short.status is SmoothStatus.LIMITS_VIOLATED, short.message
+    assert short.budget_exhausted and short.iterations <= 5
+    assert short.report is not None and not short.report.ok
+    assert short.message.startswith("verify failed")
+    assert "max_iterations=5" in short.message
 
 
 @pytest.mark.parametrize("kwargs,error,pattern", [

@@ -112,26 +112,55 @@ halved step fails too.  Every allocation is decided on the exact
 QP optimum (the ADMM curve's higher derivatives are not converged: its body rates can be off
 by a factor of five); a compression trial is solved on the best allocation's active set
 (:meth:`_QP.solve_active`, a few block exchanges on one factorisation), falling back to the
-full solve for the first trial of at most two line searches.  ``max_iterations`` counts every
-QP solve (trials included); when it runs out the status says so (no allocation met the
-limits: ``limits-violated`` with the least violating one) or the best allocation found so far
-is returned, ``optimal``.  With ``time_weight = rho`` there is no compression: the nominal
-allocation's global time scale is chosen to minimise ``∫|p⁽ᵏ⁾|² + rho · duration`` (scaling
-every duration by ``lambda`` scales the smoothness cost by ``lambda^{1-2k}``, so ``lambda* =
-((2k - 1) J / (rho T))^{1/(2k)}`` in closed form, clipped to [the speed bound's minimum, 10]),
-then only stretched as above, and the exact finisher runs once the ADMM curve is within 15 %
-of the limits.  With a nonzero boundary velocity the end pieces are never longer than the
-duration that keeps their fixed control points inside their polygon (:func:`_end_caps`).
+full solve for the first trial of at most two line searches.  With a nonzero boundary velocity
+the end pieces are never longer than the duration that keeps their fixed control points inside
+their polygon (:func:`_end_caps`).
+
+*Time weight.*  With ``time_weight = rho`` there is no compression: the nominal allocation's
+global time scale is chosen to minimise ``∫|p⁽ᵏ⁾|² + rho · duration`` (scaling every duration
+by ``lambda`` scales the smoothness cost by ``lambda^{1-2k}``, so ``lambda* = ((2k - 1) J /
+(rho T))^{1/(2k)}`` in closed form, clipped to [the speed bound's minimum, 10]), then only
+stretched as above, and the exact finisher runs once the ADMM curve is within 15 % of the
+limits.
+
+*Budget.*  ``max_iterations`` counts QP solves: one per allocation tried (stretching,
+compression trials -- one abandoned because its active set changed too --),
+one per re-solve that certifies an allocation after the search, and the relaxed fallback's
+(``infeasible``: at most two, past the budget if need be, since a result is always returned).
+One solve may chain OSQP and the exact finisher (:attr:`SmoothResult.qp_iterations` counts
+OSQP's iterations).  Compression keeps one solve in hand to certify its last trial.  When the
+budget stops the loop before it is done (limits not met, compression not finished,
+a certification or a verify retry skipped), :attr:`SmoothResult.budget_exhausted` is set and
+the message says so; the result is the best allocation found.
+
+*Verification* (``verify=True``) is part of the loop.  The allocation the search settles on,
+once certified, is flown through :func:`~riskopt.trajectory.verify` (``reset=True``: the
+flatness inputs re-simulated per interval by ``solve_ivp``, every limit checked at and between
+the nodes; the nodes are made denser, up to twice, while only re-simulation errors fail).  If
+it fails, the piece where each violation is worst gets a floor on its duration -- its current
+one stretched by ``1.15 max(1, excess)^(1/2)`` (``excess``: the value's distance from hover, or
+zero, over the limit's), its two neighbours on each side by the powers 0.6 and 0.3 of that --
+and the search runs again from there on the same budget (stretching, then compression above
+the floors), until an allocation passes.  The result is that verified allocation; if none
+passed when the budget ran out, the one with the fewest violated limits (the latest among
+equals), ``limits-violated``.  Only each round's final candidate is re-simulated: verify costs
+far more than a QP solve (about 2 s for the benchmark's 99 s, 4700-node flight, against 0.35 s
+for the whole smoothing), so a call whose first candidate passes costs one verify.  Without
+``verify`` the loop decides on the sampled flat inputs alone (16 samples per piece, at most
+0.05 s apart on the longest, with the 3 % margin; every flight of the paper study's 264
+geometric runs passes verify with it).
 
 **Statuses** (:class:`SmoothStatus`): ``optimal`` (the QP for the final durations is solved --
 certified, or to OSQP's tolerance if the message says so --, its corridor, speed and
-acceleration constraints check exactly on the control points, and the sampled flat inputs meet
-the vehicle limits), ``limits-violated`` (iteration budget spent, or ``verify=True`` failed:
-the QP guarantees hold, the vehicle limits do not), ``infeasible`` (no curve meets the
-corridor, bounds and boundary conditions for any tried allocation, e.g. a boundary velocity
-above ``v_max``: the result is the same QP without the speed/acceleration bounds, or without
-the corridor too, and says so), ``inaccurate`` (the returned curve misses its constraints by
-more than the margin: the message gives the amounts).
+acceleration constraints check exactly on the control points, the sampled flat inputs meet
+the vehicle limits, and with ``verify=True`` the trajectory passed verify),
+``limits-violated`` (the budget ran out before an allocation met the sampled limits or, with
+``verify=True``, before one passed verify: the QP guarantees hold, the vehicle limits do not,
+and the message gives the worst limit or the verify report), ``infeasible`` (no curve meets
+the corridor, bounds and boundary conditions for any tried allocation, e.g. a boundary
+velocity above ``v_max``: the result is the same QP without the speed/acceleration bounds, or
+without the corridor too, and says so), ``inaccurate`` (the returned curve misses its
+constraints by more than the margin: the message gives the amounts).
 
 **Degenerate inputs.**  A single straight is cut into at least four pieces; a 180° turn is a
 corner whose two polygons coincide (the curve turns round inside the corridor, possibly before
@@ -143,6 +172,13 @@ a corner exactly, so there is no "exact interpolation" mode.
 **Yaw.**  Held constant (the rpg-quad's 0.3 rad/s yaw-rate limit makes following the heading
 impractical).  With this flatness construction a constant yaw still has ``omega_z != 0`` when
 the thrust axis tilts and turns, and the loop keeps it within the limit.
+
+**Planar.**  The QP is in ``x, y`` only: ``z`` is held at ``altitude`` for the whole flight
+(riskopt's paths are planar and a problem flies at one altitude), so the vertical velocity,
+acceleration and higher derivatives are zero and the vehicle limits are those of level flight;
+the issue's "(and z)" is not implemented -- a climbing path would need ``z`` as a third QP
+dimension (its continuity, boundary and corridor rows separate from ``x, y``; only the speed
+polygons and the vehicle limits couple them), and :class:`Corridor` a vertical extent.
 
 Examples
 --------
@@ -233,6 +269,7 @@ _REGULARIZATION = 1e-9   # tie-breaker eps ∫|p - r|² dt, relative to the larg
 _DUAL_REG = 1e-8         # relative dual regularisation of the active-set Schur complement
 _DEGENERATE = 1e-3       # a wrongly signed multiplier this small (relative) may be degenerate
 _CERTIFY_GAP = 1e-4      # duality-gap bound (relative to the objective's scale) to certify
+_VERIFY_STRETCH = 1.15   # a piece where verify failed is stretched at least this much
 
 
 class SmoothStatus(Choice):
@@ -776,6 +813,23 @@ class _QPSolution:
     certified: bool = False               # exact optimum, KKT conditions checked
     feasible: bool = False                # meets every constraint to 1e-9
     exact: bool = False                   # the finisher's exact working-set solution
+
+
+@dataclass
+class _Entry:
+    """One solved allocation of the time-allocation loop."""
+
+    w: float                     # worst sampled limit ratio (<= 1: the limits are met)
+    dur: np.ndarray
+    cps: np.ndarray
+    summary: dict
+    per: dict                    # limit ratios per piece
+    certified: bool
+    feasible: bool
+    exact: bool
+    state: tuple | None          # the QP's warm-start state after this solve
+    qp_status: str
+    cost: float                  # what the loop minimises: the duration, or J + rho T
 
 
 class _QP:
@@ -2332,11 +2386,16 @@ def _polynomial(cps: np.ndarray, dur: np.ndarray, altitude: float, yaw: float
     return PiecewisePolynomial(dur, coef, ("x", "y", "z", "yaw"))
 
 
-def _objective_value(cps: np.ndarray, dur: np.ndarray, order: int) -> float:
+def _piece_objectives(cps: np.ndarray, dur: np.ndarray, order: int) -> np.ndarray:
+    """``∫|p⁽ᵏ⁾|² dt`` of each piece (m,)."""
     q = cost_matrix(DEGREE, order)
     rel = cps - cps[:, :1, :]        # translation-invariant: no cancellation of large positions
     per = np.einsum("mid,ij,mjd->m", rel, q, rel)
-    return float(np.sum(per * dur ** (1 - 2 * order)))
+    return per * dur ** (1 - 2 * order)
+
+
+def _objective_value(cps: np.ndarray, dur: np.ndarray, order: int) -> float:
+    return float(np.sum(_piece_objectives(cps, dur, order)))
 
 
 def _constraint_check(corridor: Corridor, cps: np.ndarray, dur: np.ndarray,
@@ -2370,7 +2429,8 @@ class SmoothResult:
         samples per piece; the corridor bounds it for the continuous curve when the status is
         ``optimal`` or ``limits-violated``).
     iterations : int
-        Outer (time-allocation) iterations, i.e. QP solves.
+        QP solves used, all of them (the budget ``max_iterations``): one per allocation tried
+        and one per certifying re-solve (module docstring, *Budget*).
     solve_time : float
         Wall time of the whole call, s.
     polynomial : PiecewisePolynomial
@@ -2407,6 +2467,10 @@ class SmoothResult:
         largest snap-Hessian entry in normalised time) and makes the minimiser unique to
         working precision: without it the long-wavelength directions are flat to 1e-13.
     objective_kind : SmoothObjective
+    budget_exhausted : bool
+        The budget of QP solves stopped the loop before it was done: the limits were not met
+        (``limits-violated``), or the compression was cut short, or a certification
+        or a retry after a failed verify was skipped (the message says which).
 
     Examples
     --------
@@ -2436,6 +2500,7 @@ class SmoothResult:
     a_max: float | None = None
     regularization: float = 0.0
     objective_kind: SmoothObjective = SmoothObjective.SNAP
+    budget_exhausted: bool = False
 
     @property
     def duration(self) -> float:
@@ -2543,10 +2608,10 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     time_weight : float, optional, keyword-only
         ``rho >= 0``: also minimise ``rho`` times the duration through the global time scale
         (closed form, module docstring), cost units per second; the allocation is then only
-        stretched where the limits need.  Default None: as fast as the limits allow -- the
-        nominal allocation (cruise at ``0.94 v_max``, accelerations, turns and ramps at about
-        half the vehicle's capability) stretched where the limits need, then compressed where
-        they have slack (module docstring).
+        stretched where the limits need.  Default None: as fast as the limits allow --
+        the nominal allocation (cruise at ``0.94 v_max``, accelerations, turns and ramps at
+        about half the vehicle's capability) stretched where the limits need, then compressed
+        where they have slack (module docstring).
     v_max : float, optional, keyword-only
         Speed bound imposed on the continuous curve by the QP, m/s.  Default: the vehicle's
         ``max_speed``; ``math.inf`` for none.
@@ -2557,9 +2622,13 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         Horizontal velocity at the ends, m/s (default 0: hover, with acceleration, jerk and
         snap 0 as well, so the flight starts and ends in the hover state).
     max_iterations : int, keyword-only
-        Budget of QP solves for the time-allocation loop (stretching and compression).
+        Budget of QP solves: every allocation tried (stretching, compression trials, retries
+        after a failed verify) and every re-solve that certifies one (module
+        docstring); ``result.iterations`` is what was used, ``result.budget_exhausted`` says
+        whether the budget stopped the loop early.
     altitude : float, keyword-only
-        Constant flight altitude ``z``, m (default 30; pass ``problem.altitude``).
+        Constant flight altitude ``z``, m (default 30; pass ``problem.altitude``).  Smoothing
+        is planar: the QP is in ``x, y``, ``z`` stays at this altitude (no climbs).
     yaw : float, keyword-only
         Constant heading, rad (the rpg-quad's 0.3 rad/s yaw-rate limit makes following the
         path's heading impractical).
@@ -2568,9 +2637,12 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         towards its ends); 0.03 s re-simulates within :func:`~riskopt.trajectory.verify`'s
         default tolerances.
     verify : bool, keyword-only
-        Also run :func:`~riskopt.trajectory.verify` (``reset=True``) on the final trajectory;
-        the report is ``result.report`` and a failed check makes the status
-        ``limits-violated``.
+        Make :func:`~riskopt.trajectory.verify` (``reset=True``: re-simulation by
+        ``solve_ivp`` and every limit) part of the loop: a candidate that fails it is
+        stretched where it failed and solved again, within ``max_iterations``; the result is
+        the verified one (``result.report``), or, when the budget runs out first, the least
+        violating one with status ``limits-violated``.  Costs at least one re-simulation
+        (seconds for a minute-long flight, several times the smoothing itself).
 
     Returns
     -------
@@ -2650,166 +2722,170 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                  len(segs), qp.nv, qp.n_rows)
 
     qp_iters = 0
-    best: tuple | None = None          # (worst, dur, cps, summary, certified, feasible, ...)
-    status = None
-    message = ""
-    it = 0
-    # without a time weight, once the limits are met the allocation is compressed by line
-    # searches (_Compression); with one, the scaled nominal allocation is only stretched
-    compress = rho is None
-    comp: _Compression | None = None
-    best_cps = best_per = None
-    feasible_entries: list[tuple] = []
-    n_full = 0
-    first_feasible = math.nan
-    scaled = rho is None
+    it = 0                        # QP solves, every one of them (the budget: max_iterations)
+    n_infeasible = 0
+    budget_hit = False            # the budget stopped the loop before it was done
+    floors = lower.copy()         # shortest durations; raised where verify failed
+    compress = rho is None        # no time weight: compress once the limits are met
     infeasible_boundary = v_bar is not None and max(
         _velocity_polygon_ratio(vs, segs[0].heading),
         _velocity_polygon_ratio(ve, segs[-1].heading)) > v_bar * (1 + 1e-12)
-    n_infeasible = 0
-    local_left = max(1, iters // 3)
-    while it < iters and not infeasible_boundary:
-        it += 1
-        # without a time weight every allocation is decided on the exact optimum (OSQP and
-        # the finisher; a compression trial first on the best allocation's active set)
-        sol = None
-        if comp is not None:
-            # a compression trial: on the best allocation's active set; where that changed
-            # too much, the full solve for the first trial of a line search (at most
-            # _COMPRESS_FINISHES times), else the trial counts as failed
-            qp.restore(best[6])
-            sol = qp.solve_active(dur)
-            if sol is None and comp.first and n_full < _COMPRESS_FINISHES:
-                n_full += 1
-                sol = qp.solve(dur, finish=False, eps=_ADMM_EPS)
-                qp_iters += sol.iterations
-                sol = qp.finish(sol) if sol.ok else None
-                sol = sol if sol is not None and sol.exact else None
-            if sol is None:
-                logger.debug("smooth: iteration %d: duration %.4g s, the active set changed",
-                             it, dur.sum())
-                dur = comp.next(False, best[1], best_cps, best_per)
-                if dur is None:
-                    break
-                continue
-        if sol is None:
-            sol = qp.solve(dur, finish=False, eps=_ADMM_EPS if compress else 1e-3)
-            qp_iters += sol.iterations
-            converged = sol.ok and sol.status.startswith("solved")
-            if not sol.ok or (compress and not sol.certified):
-                # ADMM ran out of iterations: try to finish its point; without a time weight
-                # always: the limit ratios of the ADMM curve can be far off (its higher
-                # derivatives are not converged), the allocation is decided on the optimum
-                sol = qp.finish(sol)
-            if compress and converged and not sol.exact and _ADMM_EPS > 1e-3:
-                # the loose ADMM point was too far for the finisher: OSQP to 1e-3 first
-                sol = qp.solve(dur, finish=False)
-                qp_iters += sol.iterations
-                sol = qp.finish(sol)
-            if compress and sol.ok and not (sol.exact or sol.feasible) and \
-                    sol.status.startswith("solved inaccurate"):
-                # OSQP did not converge and the finisher failed: as good as infeasible (an
-                # allocation too aggressive for the QP's bounds, usually)
-                sol.ok = False
-        if not sol.ok:
-            n_infeasible += 1
-            logger.debug("smooth: iteration %d: QP %s", it, sol.status)
-            if comp is not None:
-                qp.restore(best[6])
-                dur = comp.next(False, best[1], best_cps, best_per)
-                if dur is None:
-                    break
-            else:
-                dur = _capped(dur * 1.5, caps)
-            continue
-        if not scaled:
-            scaled = True
-            sol = qp.finish(sol)
-            jv = _objective_value(sol.control_points, dur, obj.order)
-            k2 = 2 * obj.order
-            lam = ((k2 - 1) * jv / (rho * dur.sum())) ** (1.0 / k2) if rho > 0 else 10.0
-            # keep the QP's speed / acceleration bounds feasible for the scaled curve
-            _, vr, ar = _constraint_check(corridor_obj, sol.control_points, dur, v_bar, amax)
-            lam_min = max(vr, math.sqrt(ar), 1e-3)
-            lam = float(min(max(lam, lam_min), 10.0))
-            logger.debug("smooth: time weight %g: global time scale %.4g", rho, lam)
-            if abs(lam - 1.0) > 1e-3:
-                dur = _capped(dur * lam, caps)
-                continue
-        worst, stretch, summary, per = _limit_ratios(model, sol.control_points, dur, alt, psi)
-        if not sol.certified and not sol.exact and float(worst.max()) <= _FINISH_BELOW:
-            # close to the limits: the exact optimum decides
-            sol = qp.finish(sol)
-            if sol.exact:
-                worst, stretch, summary, per = _limit_ratios(model, sol.control_points, dur,
-                                                             alt, psi)
-        cps = sol.control_points
-        w = float(worst.max())
-        entry = (w, dur.copy(), cps.copy(), summary, sol.certified, sol.feasible, qp.state(),
-                 sol.status)
-        # a compression trial counts only on the exact optimum
-        trusted = comp is None or sol.exact
-        improved = (w <= 1.0 and trusted and (best is None or best[0] > 1.0 or
-                                              dur.sum() < best[1].sum())) or \
-            (w > 1.0 and (best is None or (best[0] > 1.0 and w < best[0] - 1e-12)))
-        if improved:
-            best, best_cps, best_per = entry, cps, per
-        if w <= 1.0 and trusted:
-            feasible_entries.append(entry)
-        logger.debug("smooth: iteration %d: duration %.4g s, worst limit ratio %.4g%s", it,
-                     dur.sum(), w, "" if sol.exact else " (ADMM solution)")
-        if w <= 1.0 and not compress:
-            status = SmoothStatus.OPTIMAL
-            break
-        if compress and best[0] <= 1.0:
-            if comp is None:
-                first_feasible = float(dur.sum())
-                comp = _Compression(caps, lower, corridor_obj.headings, v_bar, amax)
-                # a trial whose optimum is far from the last one is not worth a long finish
-                qp.finish_budget = _TRIAL_FINISH_STEPS
-            dur = comp.next(improved, best[1], best_cps, best_per)
-            if dur is None:
+
+    def cost_of(cps: np.ndarray, d: np.ndarray) -> float:
+        if rho is None:
+            return float(d.sum())
+        return _objective_value(cps, d, obj.order) + rho * float(d.sum())
+
+    def entry_of(sol: _QPSolution, d: np.ndarray, limits: tuple) -> _Entry:
+        worst, _, summary, per = limits
+        return _Entry(float(worst.max()), d.copy(), sol.control_points.copy(), summary, per,
+                      sol.certified, sol.feasible, sol.exact, qp.state(), sol.status,
+                      cost_of(sol.control_points, d))
+
+    def search(dur: np.ndarray, scale: bool) -> tuple:
+        """The stretching / compression loop from ``dur`` (module docstring): ``(best,
+        entries meeting the limits, duration when they were first met, or nan)``."""
+        nonlocal it, qp_iters, n_infeasible, budget_hit
+        best: _Entry | None = None
+        feasible: list[_Entry] = []
+        comp: _Compression | None = None
+        n_full = 0
+        first_feasible = math.nan
+        scaled = not scale
+        local_left = max(1, (iters - it) // 3)
+        while not infeasible_boundary:
+            # a compression trial is exact but not certified: keep one solve to certify
+            if it >= iters - (1 if comp is not None else 0):
+                budget_hit = True
                 break
-            continue
-        if local_left > 0:
-            # redistribute: stretch the offending pieces, spill over to two neighbours
-            local_left -= 1
-            f = np.where(stretch > 1.0, stretch * _STRETCH_EXTRA, 1.0)
-            dur = _capped(dur * np.exp(_spread(np.log(f))), caps)
-        else:
-            # uniform stretch: every limit ratio decays at least like 1/lambda, so this meets
-            # them unless the re-solved QP moves the curve
-            dur = _capped(dur * (w * 1.01), caps)
-    if compress and best is not None and best[0] <= 1.0:
-        status = SmoothStatus.OPTIMAL
-    relaxed_note = ""
-    if best is None:
-        # no QP solve succeeded: relax the speed/acceleration bounds, then the corridor
-        cps_r, dur_r, relaxed_note, extra = _relaxed(segs, obj.order, start, end, vs, ve, dur,
-                                                     c)
-        qp_iters += extra
-        worst, _, summary, _ = _limit_ratios(model, cps_r, dur_r, alt, psi)
-        best = (float(worst.max()), dur_r, cps_r, summary, False, True, None, "relaxed")
-        status = SmoothStatus.INFEASIBLE
-        why = ("the boundary velocity exceeds the speed bound" if infeasible_boundary else
-               f"the QP was infeasible for {n_infeasible} allocation(s)")
-        message = (f"no curve meets the corridor, bounds and boundary conditions ({why}); "
-                   f"returned {relaxed_note}")
-    def certify(entry: tuple) -> tuple:
+            it += 1
+            sol = None
+            if comp is not None:
+                # a compression trial: on the best allocation's active set; where that changed
+                # too much, the full solve for the first trial of a line search (at most
+                # _COMPRESS_FINISHES times), else the trial counts as failed
+                qp.restore(best.state)
+                sol = qp.solve_active(dur)
+                if sol is None and comp.first and n_full < _COMPRESS_FINISHES:
+                    n_full += 1
+                    sol = qp.solve(dur, finish=False, eps=_ADMM_EPS)
+                    qp_iters += sol.iterations
+                    sol = qp.finish(sol) if sol.ok else None
+                    sol = sol if sol is not None and sol.exact else None
+                if sol is None:
+                    logger.debug("smooth: QP solve %d: duration %.4g s, the active set changed",
+                                 it, dur.sum())
+                    dur = comp.next(False, best.dur, best.cps, best.per)
+                    if dur is None:
+                        break
+                    continue
+            if sol is None:
+                sol = qp.solve(dur, finish=False, eps=_ADMM_EPS if compress else 1e-3)
+                qp_iters += sol.iterations
+                converged = sol.ok and sol.status.startswith("solved")
+                if not sol.ok or (compress and not sol.certified):
+                    # ADMM ran out of iterations: try to finish its point; without a time
+                    # weight always: the limit ratios of the ADMM curve can be far off (its
+                    # higher derivatives are not converged), the allocation is decided on the
+                    # optimum
+                    sol = qp.finish(sol)
+                if compress and converged and not sol.exact and _ADMM_EPS > 1e-3:
+                    # the loose ADMM point was too far for the finisher: OSQP to 1e-3 first
+                    sol = qp.solve(dur, finish=False)
+                    qp_iters += sol.iterations
+                    sol = qp.finish(sol)
+                if compress and sol.ok and not (sol.exact or sol.feasible) and \
+                        sol.status.startswith("solved inaccurate"):
+                    # OSQP did not converge and the finisher failed: as good as infeasible
+                    # (an allocation too aggressive for the QP's bounds, usually)
+                    sol.ok = False
+            if not sol.ok:
+                n_infeasible += 1
+                logger.debug("smooth: QP solve %d: %s", it, sol.status)
+                if comp is not None:
+                    qp.restore(best.state)
+                    dur = comp.next(False, best.dur, best.cps, best.per)
+                    if dur is None:
+                        break
+                else:
+                    dur = _capped(dur * 1.5, caps)
+                continue
+            if not scaled:
+                scaled = True
+                sol = qp.finish(sol)
+                jv = _objective_value(sol.control_points, dur, obj.order)
+                k2 = 2 * obj.order
+                lam = ((k2 - 1) * jv / (rho * dur.sum())) ** (1.0 / k2) if rho > 0 else 10.0
+                # keep the QP's speed / acceleration bounds feasible for the scaled curve
+                _, vr, ar = _constraint_check(corridor_obj, sol.control_points, dur, v_bar,
+                                              amax)
+                lam_min = max(vr, math.sqrt(ar), 1e-3)
+                lam = float(min(max(lam, lam_min), 10.0))
+                logger.debug("smooth: time weight %g: global time scale %.4g", rho, lam)
+                if abs(lam - 1.0) > 1e-3:
+                    dur = _capped(np.maximum(dur * lam, floors), caps)
+                    continue
+            limits = _limit_ratios(model, sol.control_points, dur, alt, psi)
+            if not sol.certified and not sol.exact and float(limits[0].max()) <= _FINISH_BELOW:
+                # close to the limits: the exact optimum decides
+                sol = qp.finish(sol)
+                if sol.exact:
+                    limits = _limit_ratios(model, sol.control_points, dur, alt, psi)
+            entry = entry_of(sol, dur, limits)
+            w, stretch = entry.w, limits[1]
+            # a compression trial counts only on the exact optimum
+            trusted = comp is None or sol.exact
+            improved = (w <= 1.0 and trusted and (best is None or best.w > 1.0 or
+                                                  entry.cost < best.cost)) or \
+                (w > 1.0 and (best is None or (best.w > 1.0 and w < best.w - 1e-12)))
+            if improved:
+                best = entry
+            if w <= 1.0 and trusted:
+                feasible.append(entry)
+            logger.debug("smooth: QP solve %d: duration %.4g s, worst limit ratio %.4g%s", it,
+                         dur.sum(), w, "" if sol.exact else " (ADMM solution)")
+            if w <= 1.0 and not compress:
+                break
+            if compress and best.w <= 1.0:
+                if comp is None:
+                    first_feasible = float(dur.sum())
+                    comp = _Compression(caps, floors.copy(), corridor_obj.headings, v_bar,
+                                        amax)
+                    # a trial whose optimum is far from the last one is not worth a long
+                    # finish
+                    qp.finish_budget = _TRIAL_FINISH_STEPS
+                dur = comp.next(improved, best.dur, best.cps, best.per)
+                if dur is None:
+                    break
+                continue
+            if local_left > 0:
+                # redistribute: stretch the offending pieces, spill over to two neighbours
+                local_left -= 1
+                f = np.where(stretch > 1.0, stretch * _STRETCH_EXTRA, 1.0)
+                dur = _capped(dur * np.exp(_spread(np.log(f))), caps)
+            else:
+                # uniform stretch: every limit ratio decays at least like 1/lambda, so this
+                # meets them unless the re-solved QP moves the curve
+                dur = _capped(dur * (w * 1.01), caps)
+        return best, feasible, first_feasible
+
+    def certify(entry: _Entry) -> _Entry:
         """The entry's QP again, warm from its own solution: the exact finisher; else OSQP
         tightly (feasible within the tightening), else its projection onto the equality
-        constraints.  Returns (w, dur, cps, summary, certified, feasible, qp status, QP
-        iterations)."""
-        w, dur, cps, summary, certified, feasible, state, qp_status = entry
-        n_it = 0
+        constraints.  One QP solve (its stages chained)."""
+        nonlocal qp_iters
+        cps, certified, feasible, qp_status = entry.cps, entry.certified, entry.feasible, \
+            entry.qp_status
+        dur = entry.dur
         qp.finish_budget = 1000
         runs = ((1e-3, 4000, False), (1e-6, 20000, True))
-        if entry[7].startswith("solved (exact on the active set"):
+        if entry.qp_status.startswith("solved (exact on the active set"):
             # its own active set first: certified directly, else the finisher from its exact
             # solution
             runs = (("active", 0, False), ("exact", 0, False)) + runs
+        sol = None
         for eps_, iters_, polish_ in runs:
-            qp.restore(state)
+            qp.restore(entry.state)
             if eps_ == "active":
                 sol = qp.certify_active(dur)
                 if sol is None:
@@ -2818,78 +2894,157 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                 sol = qp.finish_exact(dur)
             else:
                 sol = qp.solve(dur, eps=eps_, max_iter=iters_, polish=polish_)
-            n_it += sol.iterations
+            qp_iters += sol.iterations
             if sol.certified or (sol.feasible and not feasible) or \
                     (sol.feasible and sol.status.startswith("solved (active set")):
                 cps, certified, feasible = sol.control_points, sol.certified, True
                 qp_status = sol.status
             if certified:
                 break
-        if not feasible and sol.x is not None:
+        if not feasible and sol is not None and sol.x is not None:
             cps_p = qp.project_equalities(dur, sol.x)
             if _constraint_check(corridor_obj, cps_p, dur, v_bar, amax)[0] <= 0.5 * margin:
                 cps, feasible = cps_p, True
-        worst, _, summary, per_ = _limit_ratios(model, cps, dur, alt, psi)
-        return (float(worst.max()), dur, cps, summary, certified, feasible, qp_status, n_it,
-                per_)
+        worst, _, summary, per = _limit_ratios(model, cps, dur, alt, psi)
+        return _Entry(float(worst.max()), dur, cps, summary, per, certified, feasible, True,
+                      qp.state(), qp_status, cost_of(cps, dur))
 
-    w, dur, cps, summary, certified, feasible, state, qp_status = best
-    final_per = best_per if status is not SmoothStatus.INFEASIBLE else None
-    if status is not SmoothStatus.INFEASIBLE and not certified:
-        # the best feasible allocations, shortest first, until one's certified optimum
-        # meets the limits too (the search decided on exact but uncertified optima)
-        cands = [best] + ([e for e in sorted(feasible_entries, key=lambda e: e[1].sum())
-                           if e is not best][:2] if status is SmoothStatus.OPTIMAL else [])
-        first = None
-        for cand in cands:
-            out = certify(cand)
-            qp_iters += out[7]
-            first = first or out
-            if out[0] <= 1.0 and out[4]:
-                break
-        else:
-            out = first                 # none certified and met the limits: the best's
-        w, dur, cps, summary, certified, feasible, qp_status, _, final_per = out
-        if w > 1.0 and status is SmoothStatus.OPTIMAL:
-            status = None
-    corr_ex, v_ratio, a_ratio = _constraint_check(corridor_obj, cps, dur, v_bar, amax)
-    if status is SmoothStatus.INFEASIBLE:
-        pass
-    elif corr_ex > 0.5 * margin + 1e-9 or v_ratio > 1 + 1e-6 or a_ratio > 1 + 1e-6:
-        status = SmoothStatus.INACCURATE
-        message = (f"the QP solution misses its constraints (corridor by {corr_ex:.3g} m, "
-                   f"speed ratio {v_ratio:.6g}, acceleration ratio {a_ratio:.6g})")
-    elif status is None:
-        status = SmoothStatus.LIMITS_VIOLATED
-        worst_name = max(summary, key=summary.get)
-        message = (f"the vehicle limits were not met within max_iterations={iters} "
-                   f"(worst: {worst_name} at {summary[worst_name]:.4g} of its limit "
-                   f"with a {_LIMIT_MARGIN:.0%} margin); returned the least violating result")
-    else:
-        note = ""
-        if not certified:
-            note = ("; QP: exact active-set solution, " + qp_status.split("(", 1)[1].rstrip(")")
-                    if qp_status.startswith("solved (active set") else
-                    "; QP optimum to OSQP's tolerance (not certified)")
-        if comp is not None and first_feasible > dur.sum():
+    def finalize(best: _Entry | None, feasible: list[_Entry], first_feasible: float,
+                 note: str) -> tuple[_Entry, SmoothStatus, str]:
+        """Certify the result (the best entries, shortest or cheapest first, until one's
+        certified optimum meets the limits; each a counted QP solve) and decide its status."""
+        nonlocal it, qp_iters, budget_hit
+        if best is None:
+            # no QP solve succeeded: relax the speed/acceleration bounds, then the corridor
+            cps_r, dur_r, relaxed_note, extra, n_solves = _relaxed(
+                segs, obj.order, start, end, vs, ve, dur_start, c)
+            it += n_solves
+            qp_iters += extra
+            worst, _, summary, per = _limit_ratios(model, cps_r, dur_r, alt, psi)
+            why = ("the boundary velocity exceeds the speed bound" if infeasible_boundary else
+                   f"the QP was infeasible for {n_infeasible} allocation(s)")
+            return (_Entry(float(worst.max()), dur_r, cps_r, summary, per, False, True, False,
+                           None, "relaxed", cost_of(cps_r, dur_r)),
+                    SmoothStatus.INFEASIBLE,
+                    f"no curve meets the corridor, bounds and boundary conditions ({why}); "
+                    f"returned {relaxed_note}")
+        out = best
+        if not best.certified:
+            cands = [best] + ([e for e in sorted(feasible, key=lambda e: e.cost)
+                               if e is not best][:2] if best.w <= 1.0 else [])
+            first = None
+            for cand in cands:
+                if cand.certified:
+                    out = cand
+                    break
+                if it >= iters:
+                    budget_hit = True
+                    continue
+                it += 1
+                got = certify(cand)
+                first = first or got
+                if got.w <= 1.0 and got.certified:
+                    out = got
+                    break
+            else:
+                out = first or best   # none certified and met the limits: the best's
+        corr_ex, v_ratio, a_ratio = _constraint_check(corridor_obj, out.cps, out.dur, v_bar,
+                                                      amax)
+        if corr_ex > 0.5 * margin + 1e-9 or v_ratio > 1 + 1e-6 or a_ratio > 1 + 1e-6:
+            return out, SmoothStatus.INACCURATE, (
+                f"the QP solution misses its constraints (corridor by {corr_ex:.3g} m, "
+                f"speed ratio {v_ratio:.6g}, acceleration ratio {a_ratio:.6g})")
+        if out.w > 1.0:
+            worst_name = max(out.summary, key=out.summary.get)
+            return out, SmoothStatus.LIMITS_VIOLATED, (
+                f"the vehicle limits were not met within max_iterations={iters} "
+                f"(worst: {worst_name} at {out.summary[worst_name]:.4g} of its limit "
+                f"with a {_LIMIT_MARGIN:.0%} margin); returned the least violating result")
+        if not out.certified:
+            note += ("; QP: exact active-set solution, " +
+                     out.qp_status.split("(", 1)[1].rstrip(")")
+                     if out.qp_status.startswith("solved (active set") else
+                     "; QP optimum to OSQP's tolerance (not certified)")
+        if first_feasible > out.dur.sum():
             note = f" (compressed from {first_feasible:.4g} s)" + note
-        message = f"solved in {it} iteration(s); duration {dur.sum():.4g} s{note}"
+        return out, SmoothStatus.OPTIMAL, f"duration {out.dur.sum():.4g} s{note}"
 
-    poly = _polynomial(cps, dur, alt, psi)
-    traj = _trajectory(model, poly, cps, dur, alt, psi, spacing, final_per)
-    report = None
-    if verify:
-        report = traj.verify(reset=True)
-        for _ in range(2):
-            # re-simulation errors (not limits) shrink with denser nodes
-            if report.ok or not all(v.limit.startswith("dynamics.") for v in report.violations):
-                break
-            spacing /= 2
-            traj = _trajectory(model, poly, cps, dur, alt, psi, spacing, final_per)
-            report = traj.verify(reset=True)
-        if not report.ok and status is SmoothStatus.OPTIMAL:
-            status = SmoothStatus.LIMITS_VIOLATED
-            message = f"verify failed: {report}"
+    def flown(entry: _Entry) -> tuple:
+        """The polynomial and trajectory of the entry, with ``verify``: its report (nodes
+        made denser, up to twice, while only re-simulation errors fail)."""
+        poly_ = _polynomial(entry.cps, entry.dur, alt, psi)
+        sp = spacing
+        traj_ = _trajectory(model, poly_, entry.cps, entry.dur, alt, psi, sp, entry.per)
+        report_ = None
+        if verify:
+            report_ = traj_.verify(reset=True)
+            for _ in range(2):
+                if report_.ok or not all(v.limit.startswith("dynamics.")
+                                         for v in report_.violations):
+                    break
+                sp /= 2
+                traj_ = _trajectory(model, poly_, entry.cps, entry.dur, alt, psi, sp,
+                                    entry.per)
+                report_ = traj_.verify(reset=True)
+        return poly_, traj_, report_
+
+    # rounds: search, certify, verify; a verify failure raises the floors of the pieces
+    # where it failed (and their neighbours) and searches again from there
+    dur_start = dur
+    rounds: list[tuple] = []
+    verify_failures: list[str] = []
+    while True:
+        qp.finish_budget = 400
+        first_round = not rounds
+        best, feasible, first_feasible = search(dur_start, scale=rho is not None and
+                                                first_round)
+        note = ""
+        entry, status, message = finalize(best, feasible, first_feasible, note)
+        poly, traj, report = flown(entry)
+        rounds.append((entry, status, message, poly, traj, report))
+        if report is None or report.ok or status is not SmoothStatus.OPTIMAL:
+            break
+        verify_failures.append(str(report.violations[0]) if report.violations else
+                               str(report))
+        if it >= iters:
+            budget_hit = True
+            break
+        # stretch where verify failed: each violation's piece by at least _VERIFY_STRETCH
+        # (more for a larger excess), two neighbours on each side less
+        b = poly.breakpoints
+        lf = np.zeros(len(entry.dur))
+        for v in report.violations:
+            ratio = _violation_ratio(v, veh)
+            if math.isfinite(v.time):
+                j = int(np.clip(np.searchsorted(b, v.time, side="right") - 1, 0,
+                                len(entry.dur) - 1))
+                lf[j] = max(lf[j], math.log(_VERIFY_STRETCH * max(1.0, ratio) ** 0.5))
+            else:
+                lf[:] = np.maximum(lf, math.log(_VERIFY_STRETCH))
+        spread = _spread(lf)
+        floors = np.where(spread > 0, np.maximum(floors, entry.dur * np.exp(spread)), floors)
+        dur_start = _capped(np.maximum(entry.dur, floors), caps)
+        logger.debug("smooth: verify failed (%s); %d piece(s) stretched, searching again",
+                     verify_failures[-1], int(np.count_nonzero(spread)))
+
+    # the result: a verified one if any, else the one with the fewest violated limits (the
+    # last tried among equals)
+    pick = max(range(len(rounds)), key=lambda i: (
+        rounds[i][5] is None or rounds[i][5].ok, rounds[i][1] is SmoothStatus.OPTIMAL,
+        -(len(rounds[i][5].violations) if rounds[i][5] is not None else 0), i))
+    entry, status, message, poly, traj, report = rounds[pick]
+    if report is not None and not report.ok and status is SmoothStatus.OPTIMAL:
+        status = SmoothStatus.LIMITS_VIOLATED
+        message = f"verify failed: {report}; {message}"
+    if verify_failures:
+        message += (f"; verify failed for {len(verify_failures)} allocation(s) (first: "
+                    f"{verify_failures[0]}), stretched there and solved again")
+    if budget_hit:
+        message += f"; the budget of max_iterations={iters} QP solves ran out"
+    if status is SmoothStatus.OPTIMAL:
+        message = f"solved in {it} QP solve(s); " + message
+    cps, dur, w, summary = entry.cps, entry.dur, entry.w, entry.summary
+    certified = entry.certified
     dev = _max_deviation(prims, cps)
     result = SmoothResult(
         trajectory=traj, status=status, max_deviation=dev, iterations=it,
@@ -2897,7 +3052,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         corridor=corridor_obj, objective=_objective_value(cps, dur, obj.order),
         qp_iterations=qp_iters, limit_ratio=w, limit_ratios=summary, message=message,
         report=report, certified=bool(certified), v_max=v_bar, a_max=amax,
-        regularization=qp.regularization_weight(dur), objective_kind=obj)
+        regularization=qp.regularization_weight(dur), objective_kind=obj,
+        budget_exhausted=budget_hit)
     logger.info("smooth: %s (%s)", status.value, message)
     return result
 
@@ -2923,17 +3079,40 @@ def _corridor_of(segs: list[_Seg], c: float, margin: float) -> Corridor:
 
 
 def _relaxed(segs, order, start, end, vs, ve, dur, width):
-    """Solve without the speed/acceleration bounds, then without the corridor."""
-    for use_corridor, note in ((True, "the curve without the speed and acceleration bounds"),
-                               (False, "the curve without the corridor and bounds")):
+    """Solve without the speed/acceleration bounds, then without the corridor: ``(control
+    points, durations, what was returned, OSQP iterations, QP solves)``."""
+    n_it = 0
+    for k, (use_corridor, note) in enumerate((
+            (True, "the curve without the speed and acceleration bounds"),
+            (False, "the curve without the corridor and bounds"))):
         qp = _QP(segs, order, start, end, vs, ve, None, None, use_corridor=use_corridor,
                  width=width, regularization=_REGULARIZATION)
         sol = qp.solve(dur)
+        n_it += sol.iterations
         if sol.ok:
-            return sol.control_points, dur, note, sol.iterations
+            return sol.control_points, dur, note, n_it, k + 1
     # equality-constrained QP without a corridor is always solvable; fall back to the
     # reference points only if OSQP itself failed
-    return np.stack([s.ref for s in segs]), dur, "the reference control points", 0
+    return np.stack([s.ref for s in segs]), dur, "the reference control points", n_it, 2
+
+
+def _violation_ratio(v: Any, veh: Any) -> float:
+    """How far a :class:`~riskopt.trajectory.Violation` exceeds its limit, as a ratio of the
+    room the limit leaves (rotor thrusts and the point mass's thrust measured from hover);
+    1 for re-simulation errors and anything without a ratio."""
+    name = v.limit
+    value, bound = float(v.value), float(v.bound)
+    if not (math.isfinite(value) and math.isfinite(bound)) or name.startswith(
+            ("dynamics.", "integration", "quaternion")):
+        return 1.0
+    if name.startswith("thrust["):
+        hover = veh.hover_thrust
+    elif name.startswith("thrust_accel"):
+        hover = veh.gravity
+    else:
+        hover = 0.0
+    room, excess = abs(bound - hover), abs(value - hover)
+    return excess / room if room > 0 else 1.0
 
 
 def _trajectory(model: Model, poly: PiecewisePolynomial, cps: np.ndarray, dur: np.ndarray,
