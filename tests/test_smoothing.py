@@ -460,20 +460,56 @@ def test_iteration_budget_counts_every_qp_solve():
 def test_time_weight_trades_smoothness_for_time():
     path = [[0, 0], [15, 0], [15, 10]]
     kw = dict(corridor=0.5, altitude=5.0)
-    # the nominal allocation and its smoothness cost (first iteration only)
+    # the nominal allocation and its smoothness cost (first QP solve only)
     nominal = smooth(path, "rpg-quad", max_iterations=1, **kw)
     j0, t0 = nominal.objective, nominal.duration
     # rho for which the best global scale is 2 (slow enough that no limit binds):
     # d/dlam (J0 lam^-7 + rho T0 lam) = 0 at lam = 2
     rho = 7 * j0 / (t0 * 2.0 ** 8)
+    global_cost = j0 * 2.0 ** -7 + rho * t0 * 2.0
     res = smooth(path, "rpg-quad", time_weight=rho, **kw)
-    assert res.status is SmoothStatus.OPTIMAL and res.certified
-    assert res.duration == pytest.approx(2.0 * t0, rel=1e-3)
-    # stationarity at the result: 7 J = rho T
-    assert 7 * res.objective == pytest.approx(rho * res.duration, rel=1e-3)
+    assert res.status is SmoothStatus.OPTIMAL and res.certified, res.message
+    assert not res.budget_exhausted and "descent step(s)" in res.message
+    # the per-piece descent beats the best global scale of the nominal allocation by far
+    # (36 % here)
+    cost = res.objective + rho * res.duration
+    assert cost <= 0.8 * global_cost
+    # stationarity along the uniform scaling of the result (no limit binds): 7 J = rho T
+    assert 7 * res.objective == pytest.approx(rho * res.duration, rel=0.06)
     faster = smooth(path, "rpg-quad", time_weight=rho * 30, **kw)
+    assert faster.status is SmoothStatus.OPTIMAL, faster.message
     assert faster.duration < res.duration
     assert faster.objective > res.objective
+    assert faster.limit_ratio <= 1.0
+
+
+def test_duration_gradient_matches_central_differences():
+    """The envelope-theorem sensitivity of the QP's optimal value to each piece's duration
+    (used by the time-weight descent) against central differences of re-solved QPs."""
+    from riskopt.trajopt import smoothing as sm
+
+    path = sm._as_path([[0, 0], [15, 0], [15, 10]])
+    model = Quadrotor("rpg-quad")
+    vmax = model.vehicle.max_speed * 0.97
+    prims, segs, dur = sm._pieces(path, model, 0.5, vmax, None, np.zeros(2), np.zeros(2),
+                                  5.0, 0.0)
+    qp = sm._QP(segs, 4, prims[0].point(0.0), prims[-1].point(prims[-1].length),
+                np.zeros(2), np.zeros(2), vmax, None, width=0.5,
+                regularization=sm._REGULARIZATION)
+
+    def value(d):
+        sol = qp.solve(d)
+        assert sol.certified
+        return sm._objective_value(sol.control_points, d, 4)
+
+    j = value(dur)
+    active = qp._last[1][qp._ineq] != 0
+    assert active.any()                          # corridor rows hold: not only the snap term
+    grad = qp.duration_gradient(dur)
+    h = 1e-4
+    fd = np.array([(value(dur * np.exp(h * e)) - value(dur * np.exp(-h * e))) / (2 * h)
+                   for e in np.eye(len(dur))])
+    np.testing.assert_allclose(grad / j, fd / j, atol=1e-5)
 
 
 # ----------------------------------------------------------------------------- degenerate

@@ -116,39 +116,54 @@ full solve for the first trial of at most two line searches.  With a nonzero bou
 the end pieces are never longer than the duration that keeps their fixed control points inside
 their polygon (:func:`_end_caps`).
 
-*Time weight.*  With ``time_weight = rho`` there is no compression: the nominal allocation's
-global time scale is chosen to minimise ``∫|p⁽ᵏ⁾|² + rho · duration`` (scaling every duration
-by ``lambda`` scales the smoothness cost by ``lambda^{1-2k}``, so ``lambda* = ((2k - 1) J /
-(rho T))^{1/(2k)}`` in closed form, clipped to [the speed bound's minimum, 10]), then only
-stretched as above, and the exact finisher runs once the ADMM curve is within 15 % of the
-limits.
+*Time weight.*  With ``time_weight = rho`` there is no compression.  The nominal allocation's
+global time scale is chosen first (scaling every duration by ``lambda`` scales the smoothness
+cost by ``lambda^{1-2k}``, so ``lambda* = ((2k - 1) J / (rho T))^{1/(2k)}`` in closed form,
+clipped to [the speed bound's minimum, 10]); it is stretched to the limits as above (the exact
+finisher runs once the ADMM curve is within 15 % of them); then the per-piece durations descend
+on ``J + rho T``: L-BFGS steps (memory 6; the first a diagonal Newton step with curvature
+``(2k - 1)² J_j + rho T_j``) on the log durations, with the gradient of the QP's optimal value
+``J*(T)`` from the envelope theorem (:meth:`_QP.duration_gradient`: the optimum's multipliers
+and one matrix build, no extra solve), each trial a warm-started QP solve finished exactly and
+accepted when its sampled flat inputs meet the limits and it satisfies the Armijo condition
+(else the step is halved, down to 1/16); a piece within 3 % of a limit, and its two neighbours
+on each side, are not shortened.  It stops when a step gains less than 0.1 % of ``J + rho T``,
+when no step meets the limits, or when the budget runs out (the message says which).  On the
+tests' corner path it ends 36 % below the best global scale, on the benchmark's 86-piece
+Algorithm 2 path 16 % (``rho = 7 J / T``: 24 QP solves, 1.5 s) -- the nominal allocation is
+shaped for flight time, not for ``J + rho T``.  Each trial's OSQP solve is capped at 1500
+iterations and its finisher at 150 steps, and no piece is shortened past the fill of its speed
+and acceleration polygons (a trial beyond them is infeasible).  The result is a local optimum
+over the durations of the sampled-limit-feasible allocations, not a global one: the limits act
+as a filter on the trials, not as constraints of the descent.  With ``rho = 0`` the global scale
+is 10 and there is no descent (``J`` alone falls without bound as the flight slows down).
 
 *Budget.*  ``max_iterations`` counts QP solves: one per allocation tried (stretching,
-compression trials -- one abandoned because its active set changed too --),
+compression trials -- one abandoned because its active set changed too --, descent trials),
 one per re-solve that certifies an allocation after the search, and the relaxed fallback's
 (``infeasible``: at most two, past the budget if need be, since a result is always returned).
 One solve may chain OSQP and the exact finisher (:attr:`SmoothResult.qp_iterations` counts
 OSQP's iterations).  Compression keeps one solve in hand to certify its last trial.  When the
-budget stops the loop before it is done (limits not met, compression not finished,
+budget stops the loop before it is done (limits not met, compression or descent not finished,
 a certification or a verify retry skipped), :attr:`SmoothResult.budget_exhausted` is set and
 the message says so; the result is the best allocation found.
 
 *Verification* (``verify=True``) is part of the loop.  The allocation the search settles on,
 once certified, is flown through :func:`~riskopt.trajectory.verify` (``reset=True``: the
 flatness inputs re-simulated per interval by ``solve_ivp``, every limit checked at and between
-the nodes; the nodes are made denser, up to twice, while only re-simulation errors fail).  If
-it fails, the piece where each violation is worst gets a floor on its duration -- its current
-one stretched by ``1.15 max(1, excess)^(1/2)`` (``excess``: the value's distance from hover, or
+the nodes; the nodes are made denser, up to twice, while only re-simulation errors fail).  If it
+fails, the piece where each violation is worst gets a floor on its duration -- its current one
+stretched by ``1.15 max(1, excess)^(1/2)`` (``excess``: the value's distance from hover, or
 zero, over the limit's), its two neighbours on each side by the powers 0.6 and 0.3 of that --
-and the search runs again from there on the same budget (stretching, then compression above
-the floors), until an allocation passes.  The result is that verified allocation; if none
-passed when the budget ran out, the one with the fewest violated limits (the latest among
-equals), ``limits-violated``.  Only each round's final candidate is re-simulated: verify costs
-far more than a QP solve (about 2 s for the benchmark's 99 s, 4700-node flight, against 0.35 s
-for the whole smoothing), so a call whose first candidate passes costs one verify.  Without
-``verify`` the loop decides on the sampled flat inputs alone (16 samples per piece, at most
-0.05 s apart on the longest, with the 3 % margin; every flight of the paper study's 264
-geometric runs passes verify with it).
+and the search runs again from there on the same budget (stretching, then compression or the
+time-weight descent, neither below the floors), until an allocation passes.  The result is that
+verified allocation; if none passed when the budget ran out, the one with the fewest violated
+limits (the latest among equals), ``limits-violated``.  Only each round's final candidate is
+re-simulated: verify costs far more than a QP solve (1 to 2 s for the benchmark's 99 s,
+4700-node flight, against about 0.3 s for the whole smoothing), so a call whose first candidate
+passes costs one verify.  Without ``verify`` the loop decides on the sampled flat inputs alone
+(16 samples per piece, at most 0.05 s apart on the longest, with the 3 % margin; every flight
+of the paper study's 264 geometric runs passes verify with it).
 
 **Statuses** (:class:`SmoothStatus`): ``optimal`` (the QP for the final durations is solved --
 certified, or to OSQP's tolerance if the message says so --, its corridor, speed and
@@ -270,6 +285,11 @@ _DUAL_REG = 1e-8         # relative dual regularisation of the active-set Schur 
 _DEGENERATE = 1e-3       # a wrongly signed multiplier this small (relative) may be degenerate
 _CERTIFY_GAP = 1e-4      # duality-gap bound (relative to the objective's scale) to certify
 _VERIFY_STRETCH = 1.15   # a piece where verify failed is stretched at least this much
+_DESCENT_STEP = 0.3      # time-weight descent: largest change of a log duration per step
+_DESCENT_MIN_BETA = 1.0 / 16   # ... its line search gives up below this step
+_DESCENT_GAIN = 1e-3     # ... and it stops when a step gains less (relative to J + rho T)
+_DESCENT_MEMORY = 6      # L-BFGS pairs kept
+_DESCENT_ADMM_ITERATIONS = 1500   # OSQP iterations for a descent trial, at most
 
 
 class SmoothStatus(Choice):
@@ -968,6 +988,43 @@ class _QP:
         w = (dur / t_ref) ** (1 - 2 * self.order)
         big = float(np.max(np.abs(2.0 * self._p_base * w[self._p_blk])))
         return self.regularization * big * t_ref ** (-2 * self.order)
+
+    def duration_gradient(self, dur: np.ndarray) -> np.ndarray:
+        """Sensitivity ``dV/dlog T_j`` (m,) of the optimal value ``V(T)`` (``∫|p⁽ᵏ⁾|² dt`` in
+        true units, m²/s^(2k-1)) to each piece's duration, at the last exact solution for
+        ``dur`` (:meth:`solve` with the finisher, :meth:`solve_active`).
+
+        By the envelope theorem ``dV/dT = ∂L/∂T`` at the optimum ``(x, lam)``, ``L = f(x, T) +
+        lam · (A(T) x - b(T))`` over the active rows: the snap term of piece ``j`` scales like
+        ``T_j^(1-2k)`` (``∂/∂log T_j = (1 - 2k) J_j``), every entry of ``A`` like ``(Tbar /
+        T_piece)^power`` and every bound like ``T_j^p`` (:class:`_RowBuilder`).  The
+        tie-breaker's share (1e-9 relative) and the 1e-9 tightening of the speed polygons are
+        left out.  Exact where the active set does not change (checked against central
+        differences of the re-solved QP in the tests)."""
+        x, y, sc = self._last
+        k = self.order
+        t_ref = float(np.median(dur))
+        lam = y / (sc * t_ref ** (2 * k - 1))          # multipliers of the true-unit objective
+        xa = x + self.rvec
+        g = (1 - 2 * k) * _piece_objectives(self._unflat(xa), dur, k)
+        _, _, _, _, _, _, a_data, _ = self.matrices(dur)
+        cols = np.repeat(np.arange(self.nv), np.diff(self._a_indptr))
+        rows = self._a_row
+        piece = self._a_piece
+        term = lam[rows] * xa[cols] * a_data * self._a_power
+        sel = piece >= 0
+        np.add.at(g, piece[sel], -term[sel])
+        pairs = self._tbar_pair[rows]
+        has = sel & (pairs[:, 0] >= 0)
+        tbar = 0.5 * (dur[pairs[has, 0]] + dur[pairs[has, 1]])
+        for c in (0, 1):
+            np.add.at(g, pairs[has, c], term[has] * 0.5 * dur[pairs[has, c]] / tbar)
+        upper = lam > 0
+        for c1, j, p, use in ((self._hi1, self._hi_j, self._hi_p, upper),
+                              (self._lo1, self._lo_j, self._lo_p, ~upper)):
+            db = np.where(use & (p != 0), p * c1 * dur[j] ** p, 0.0)
+            np.add.at(g, j, -lam * db)
+        return g
 
     def _tighten(self, dur: np.ndarray) -> np.ndarray:
         hi_p = self._hi0 + self._hi1 * dur[self._hi_j] ** self._hi_p
@@ -2469,7 +2526,7 @@ class SmoothResult:
     objective_kind : SmoothObjective
     budget_exhausted : bool
         The budget of QP solves stopped the loop before it was done: the limits were not met
-        (``limits-violated``), or the compression was cut short, or a certification
+        (``limits-violated``), or the compression or descent was cut short, or a certification
         or a retry after a failed verify was skipped (the message says which).
 
     Examples
@@ -2606,9 +2663,12 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     objective : {"snap", "jerk"}, keyword-only
         Minimise ``∫|p''''|² dt`` or ``∫|p'''|² dt``.
     time_weight : float, optional, keyword-only
-        ``rho >= 0``: also minimise ``rho`` times the duration through the global time scale
-        (closed form, module docstring), cost units per second; the allocation is then only
-        stretched where the limits need.  Default None: as fast as the limits allow --
+        ``rho >= 0``: minimise ``J + rho T`` (``J`` the snap or jerk integral, ``T`` the
+        duration; cost units per second) over the piece durations: the best global time scale
+        of the nominal allocation (closed form), stretched where the limits need, then
+        descent steps on every piece's duration with the QP's sensitivity ``dJ*/dT_j``
+        (module docstring: a local optimum among the allocations whose sampled inputs meet the
+        limits; ``rho = 0`` only scales by 10).  Default None: as fast as the limits allow --
         the nominal allocation (cruise at ``0.94 v_max``, accelerations, turns and ramps at
         about half the vehicle's capability) stretched where the limits need, then compressed
         where they have slack (module docstring).
@@ -2622,8 +2682,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         Horizontal velocity at the ends, m/s (default 0: hover, with acceleration, jerk and
         snap 0 as well, so the flight starts and ends in the hover state).
     max_iterations : int, keyword-only
-        Budget of QP solves: every allocation tried (stretching, compression trials, retries
-        after a failed verify) and every re-solve that certifies one (module
+        Budget of QP solves: every allocation tried (stretching, compression or descent
+        trials, retries after a failed verify) and every re-solve that certifies one (module
         docstring); ``result.iterations`` is what was used, ``result.budget_exhausted`` says
         whether the budget stopped the loop early.
     altitude : float, keyword-only
@@ -2869,6 +2929,97 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                 dur = _capped(dur * (w * 1.01), caps)
         return best, feasible, first_feasible
 
+    def descend(best: _Entry, feasible: list[_Entry], start: str) -> tuple[_Entry, str]:
+        """With a time weight: L-BFGS steps on the log durations that lower ``J + rho T``
+        (the gradient from :meth:`_QP.duration_gradient`), each trial a warm-started QP
+        solve accepted when it meets the limits and the Armijo condition."""
+        nonlocal it, qp_iters, budget_hit
+        if qp.m < 2 or not best.exact or best.w > 1.0:
+            return best, ""
+        k2 = 2 * obj.order - 1
+        start_cost = best.cost
+        qp.restore(best.state)
+        grad = qp.duration_gradient(best.dur) + rho * best.dur
+        pairs: list[tuple[np.ndarray, np.ndarray]] = []
+        steps = 0
+        converged = False
+        stop = "the budget ran out"
+        while True:
+            d = best.dur
+            # diagonal Newton scaling: each piece alone, J_j T_j^(1-2k) + rho T_j
+            h = k2 * k2 * _piece_objectives(best.cps, d, obj.order) + rho * d
+            p = -grad / np.maximum(h, 1e-300)
+            if pairs:
+                qv = grad.copy()
+                alphas = []
+                for s_, y_ in reversed(pairs):
+                    r_ = 1.0 / float(y_ @ s_)
+                    a_ = r_ * float(s_ @ qv)
+                    qv -= a_ * y_
+                    alphas.append((a_, r_, s_, y_))
+                s_, y_ = pairs[-1]
+                zv = float(s_ @ y_) / float(y_ @ y_) * qv
+                for a_, r_, s_, y_ in reversed(alphas):
+                    zv += s_ * (a_ - r_ * float(y_ @ zv))
+                if float(grad @ zv) > 0:
+                    p = -zv
+            # pieces at their limits (and their neighbours) are not shortened, nor any piece
+            # past the fill of its speed and acceleration polygons (the QP's bounds: a trial
+            # beyond them is infeasible, and OSQP takes its whole budget to say so)
+            tight = np.max(np.stack(list(best.per.values())), axis=0) >= _COMPRESS_TARGET
+            tight = _spread(tight.astype(float)) > 0
+            p = np.where(tight & (p < 0), 0.0, p)
+            qv, qa = _polygon_ratios(best.cps, d, corridor_obj.headings, v_bar, amax)
+            room = np.maximum(np.log(np.maximum(qv, 1e-12) / _COMPRESS_TARGET_QP),
+                              0.5 * np.log(np.maximum(qa, 1e-12) / _COMPRESS_TARGET_QP))
+            p = np.where(p < 0, np.maximum(p, np.minimum(room, 0.0)), p)
+            big = float(np.max(np.abs(p), initial=0.0))
+            if big <= 1e-12:
+                converged = True
+                break
+            p *= min(1.0, _DESCENT_STEP / big)
+            beta = 1.0
+            accepted = None
+            while beta >= _DESCENT_MIN_BETA:
+                if it >= iters:
+                    budget_hit = True
+                    break
+                trial = _capped(np.maximum(d * np.exp(beta * p), floors), caps)
+                s = np.log(trial / d)
+                it += 1
+                qp.restore(best.state)
+                qp.finish_budget = _TRIAL_FINISH_STEPS
+                sol = qp.solve(trial, max_iter=_DESCENT_ADMM_ITERATIONS)
+                qp_iters += sol.iterations
+                if sol.ok and sol.exact:
+                    e = entry_of(sol, trial, _limit_ratios(model, sol.control_points, trial,
+                                                           alt, psi))
+                    if e.w <= 1.0 and e.cost <= best.cost + 1e-4 * float(grad @ s):
+                        accepted = e
+                        break
+                beta *= 0.5
+            if accepted is None:
+                if not budget_hit:
+                    stop = "no step met the limits and lowered J + rho T"
+                break
+            steps += 1
+            g_new = qp.duration_gradient(accepted.dur) + rho * accepted.dur
+            yv = g_new - grad
+            if float(s @ yv) > 1e-12 * float(np.linalg.norm(s) * np.linalg.norm(yv)):
+                pairs = (pairs + [(s, yv)])[-_DESCENT_MEMORY:]
+            gain = (best.cost - accepted.cost) / max(abs(best.cost), 1e-300)
+            best, grad = accepted, g_new
+            feasible.append(best)
+            logger.debug("smooth: descent step %d: J + rho T %.6g (duration %.4g s)", steps,
+                         best.cost, best.dur.sum())
+            if gain < _DESCENT_GAIN:
+                converged = True
+                break
+        note = (f"; time allocation: {steps} descent step(s) on the piece durations, J + rho T "
+                f"{100.0 * (1.0 - best.cost / start_cost):.1f} % below {start}"
+                f"{'' if converged else f' (stopped: {stop})'}")
+        return best, note
+
     def certify(entry: _Entry) -> _Entry:
         """The entry's QP again, warm from its own solution: the exact finisher; else OSQP
         tightly (feasible within the tightening), else its projection onto the equality
@@ -2999,6 +3150,9 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         best, feasible, first_feasible = search(dur_start, scale=rho is not None and
                                                 first_round)
         note = ""
+        if rho is not None and rho > 0 and best is not None and best.w <= 1.0:
+            best, note = descend(best, feasible, "the global time scale's" if first_round
+                                 else "the allocation stretched where verify failed")
         entry, status, message = finalize(best, feasible, first_feasible, note)
         poly, traj, report = flown(entry)
         rounds.append((entry, status, message, poly, traj, report))
