@@ -9,11 +9,14 @@ path :func:`riskopt.bug_path` (``mode="paper"``, Algorithm 2) plans through a se
 
 Baseline, in the same run: the same QP written in cvxpy (:func:`cvxpy_qp`, from the documented
 math, not from the module's matrices) and solved by CLARABEL (:func:`solve_cvxpy`: the
-oracle's tolerances, 1e-12 falling back to 1e-10), once for every allocation the smoother's
+oracle's ladder: 1e-12, then 1e-10, a stronger static regularisation, no equilibration, until
+one is optimal), once for every allocation the smoother's
 loop solved -- recorded from that run, each rebuilt and solved in cvxpy (a certification
 re-solve of an allocation is not repeated: an interior-point solve carries its own duality
-gap).  Its time is reported whole (building the model, cvxpy's canonicalisation, CLARABEL) and
-CLARABEL's own share (``solver_s``), so both ratios can be read.
+gap).  Its time is reported whole (``baseline s``: building the model, cvxpy's
+canonicalisation, CLARABEL), as CLARABEL's own share (``solver_s``: every try of the ladder)
+and as the share of the tries that answered (``answer_s``: CLARABEL had it known the settings
+that work upfront), each with its ratio to our whole call, so no ratio flatters.
 
 Time optimality (no wall-time target; the flight durations are the result): the paper study's
 cruise at 8 m/s -- a 424 m straight against the trapezoid bound ``L / v + v / a`` (speed ``v``,
@@ -230,6 +233,7 @@ class CvxpySolution(NamedTuple):
     #                           for other durations)
     wall_s: float             # building the model, canonicalisation and solves
     solver_s: float           # CLARABEL's own time, every try of the ladder included
+    answer_s: float           # ... of the try that answered alone (the settings known upfront)
 
 
 def solve_cvxpy(result, start, end, *, durations=None, **kw) -> CvxpySolution:
@@ -243,7 +247,7 @@ def solve_cvxpy(result, start, end, *, durations=None, **kw) -> CvxpySolution:
     t0 = time.perf_counter()
     problem, DX, DY, scale = cvxpy_qp(result, start, end, durations=durations, **kw)
     ref = np.asarray(result.corridor.reference)
-    solver_s = 0.0
+    solver_s, answer_s = 0.0, math.nan
     with warnings.catch_warnings():
         # asked for 1e-12, CLARABEL may stop near 1e-10 and say "optimal_inaccurate"; a run
         # that stops at its iteration limit may leave overflowing iterates
@@ -265,7 +269,8 @@ def solve_cvxpy(result, start, end, *, durations=None, **kw) -> CvxpySolution:
                 # (no solver statistics: the try's wall time, canonicalisation included)
                 solver_s += time.perf_counter() - t_try
                 continue
-            solver_s += float(problem.solver_stats.solve_time or 0.0)
+            answer_s = float(problem.solver_stats.solve_time or 0.0)
+            solver_s += answer_s
             if problem.status in ("optimal", "optimal_inaccurate"):
                 break
     wall = time.perf_counter() - t0
@@ -277,7 +282,7 @@ def solve_cvxpy(result, start, end, *, durations=None, **kw) -> CvxpySolution:
         DY.value = np.asarray(result.control_points[:, :, 1]) - ref[:, :, 1]
         ours = float(problem.objective.value) * scale
         residual = max(float(np.max(c.violation())) for c in problem.constraints)
-    return CvxpySolution(value, ours, cps, problem.status, residual, wall, solver_s)
+    return CvxpySolution(value, ours, cps, problem.status, residual, wall, solver_s, answer_s)
 
 
 def allocations(fn):
@@ -336,11 +341,13 @@ def run(quick: bool = False) -> list[dict]:
         raise RuntimeError("the result's durations are not among the loop's allocations")
     wall = sum(b.wall_s for b in base)
     solver = sum(b.solver_s for b in base)
+    answer = sum(b.answer_s for b in base)
     rel = (final.ours - final.value) / abs(final.value)
     rows.append(row("smooth: Algorithm 2 path (bug_path, paper mode), rpg-quad", size, med,
                     wall, 0.5, status=res.status.value, iterations=res.iterations,
                     cvxpy_qps=len(base), solver_s=round(solver, 3),
-                    solver_ratio=round(solver / med, 2), pieces=res.polynomial.n_pieces,
+                    solver_ratio=round(solver / med, 2), answer_s=round(answer, 3),
+                    answer_ratio=round(answer / med, 2), pieces=res.polynomial.n_pieces,
                     duration_s=round(res.duration, 2), certified=res.certified,
                     objective_rel_diff=f"{rel:.1e}", residual_m=f"{final.residual:.1e}",
                     cvxpy_status=final.status))
@@ -374,6 +381,7 @@ def run(quick: bool = False) -> list[dict]:
                     f"{res.polynomial.n_pieces} pieces", t_ours,
                     float(np.median([b.wall_s for b in again])), None,
                     solver_s=round(float(np.median([b.solver_s for b in again])), 3),
+                    answer_s=round(float(np.median([b.answer_s for b in again])), 3),
                     certified=sol.certified, cvxpy_status=final.status))
 
     # time optimality at the study's cruise speed
