@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
 import tempfile
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from .errors import ValidationError
@@ -68,3 +71,48 @@ def _umask() -> int:
 
 
 _UMASK = _umask()   # read once, at import (setting it is process-wide, so not per write)
+
+
+def check_outputs(paths: Iterable[str | os.PathLike], *, overwrite: bool, field: str = "out"
+                  ) -> None:
+    """Before any work: each folder of ``paths`` must be a folder (or not exist yet), and files
+    that exist already are replaced only with ``overwrite``.
+
+    Raises
+    ------
+    ValidationError
+        Naming ``field`` (the option that chose the folder) and the offending paths.
+    """
+    paths = [Path(p) for p in paths]
+    for folder in sorted({p.parent for p in paths}):
+        if folder.exists() and not folder.is_dir():
+            raise ValidationError(field, "must be a folder, not a file", str(folder))
+    existing = [str(p) for p in paths if p.exists()]
+    if existing and not overwrite:
+        raise ValidationError(field, "would overwrite existing files (pass --force or "
+                              "force=True to replace them)", existing)
+
+
+@contextlib.contextmanager
+def staged(folder: str | os.PathLike) -> Iterator[Path]:
+    """Write a set of files all or nothing: yield a hidden temporary folder inside ``folder``.
+
+    On success the files written into it are renamed into ``folder`` (replacing files of the
+    same names); on any exception the temporary folder is removed (and ``folder`` too, if this
+    call created it and it is empty), so a failing command leaves no partial output set.
+    """
+    target = Path(folder)
+    created = not target.exists()
+    target.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".riskopt-staging-", dir=target))
+    try:
+        yield stage
+        for f in sorted(stage.iterdir()):
+            os.replace(f, target / f.name)
+        stage.rmdir()
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        if created:
+            with contextlib.suppress(OSError):
+                target.rmdir()
+        raise

@@ -116,13 +116,9 @@ def _executor(args: argparse.Namespace, *, pool: bool = True):
 def _check_outputs(paths: list[Path], force: bool) -> None:
     """Before any work: --out must be a folder (or not exist yet), and existing files are
     replaced only with --force."""
-    for folder in {p.parent for p in paths}:
-        if folder.exists() and not folder.is_dir():
-            raise ValidationError("--out", "must be a folder, not a file", str(folder))
-    existing = [str(p) for p in paths if p.exists()]
-    if existing and not force:
-        raise ValidationError("--out", "would overwrite existing files (pass --force to "
-                              "replace them)", existing)
+    from ._io import check_outputs
+
+    check_outputs(paths, overwrite=force, field="--out")
 
 
 def _describe(entry: dict[str, Any]) -> str:
@@ -213,9 +209,9 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
         "Files are named PROBLEM-STRATEGY with the suffixes .csv .json .plan .waypoints "
         ".geojson\n.crazyflie.csv .px4.csv and -terrain/-risk/-controls.png.  Formats, the "
         "origin that\nplan/wpl/geojson need and existing files are checked before solving; "
-        "the files are\nwritten all or nothing.  The metrics printed are exact (risk: the linear "
-        "density\nw (r - d) integrated along the flown ground track, per the problem's "
-        "objective.per).\n\n"
+        "the files are\nwritten all or nothing.  The metrics printed are exact (risk: each zone's "
+        "own density\n(w (r - d) for the paper's linear zones) integrated along the flown "
+        "ground track, per\nthe problem's objective.per).\n\n"
         "exit codes: 0 solved; 1 solved with a FALLBACK or worse status (e.g. IPOPT stopped "
         "at\n--max-iter before beating the best seed), or not verified; 2 bad input.")
 
@@ -302,11 +298,12 @@ def _write_outputs(res: Any, prob: Any, out: Path | None, stem: str, formats: li
     """Exports and figures, all or nothing; one entry (file, format, ExportReport fields) each."""
     if out is None or not (formats or plot):
         return []
-    from .exports import _staged, export
+    from ._io import staged
+    from .exports import export
 
     written: list[dict[str, Any]] = []
     target = res.trajectory if res.trajectory is not None else res.path
-    with _staged(out) as stage:
+    with staged(out) as stage:
         for f in formats:
             obj = res.smoothing if (f == "crazyflie" and res.smoothing is not None) else target
             name = f"{stem}{_EXT[f]}"
@@ -370,7 +367,7 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 @command("sweep", "Pareto front of exact risk against flight time (weighted sums and risk "
          "budgets)")(_sweep_args)
 def _sweep(args: argparse.Namespace) -> int:
-    from .exports import _staged
+    from ._io import staged
     from .plot import save_figure
     from .problem import load_problem
     from .sweep import sweep
@@ -385,7 +382,7 @@ def _sweep(args: argparse.Namespace) -> int:
         front = sweep(prob, n=args.n, model=args.model, nodes=args.nodes, executor=executor,
                       workers=args.workers, n_budgets=args.budgets,
                       progress=Progress(f"sweep {prob.name}"), planner_options=options)
-    with _staged(args.out) as stage:
+    with staged(args.out) as stage:
         front.to_csv(stage / names[0])
         front.to_json(stage / names[1])
         save_figure(front.plot(), stage / names[2])

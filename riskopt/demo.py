@@ -15,7 +15,6 @@ from pathlib import Path as FsPath
 from typing import Any
 
 from ._io import atomic_write
-from .errors import ValidationError
 
 __all__ = ["run_demo", "DEMO_ORIGIN"]
 
@@ -67,7 +66,8 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
         :meth:`~riskopt.strategies.StrategyResult.summary` each), ``front`` (time, risk,
         energy, knee), ``files``, ``seconds``.
     """
-    from .exports import _staged, export
+    from ._io import check_outputs, staged
+    from .exports import export
     from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain, save_figure
     from .problem import Problem, load_problem
     from .scenarios import builtin_problems
@@ -76,12 +76,7 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
 
     t0 = time.perf_counter()
     folder = FsPath(out)
-    if folder.exists() and not folder.is_dir():
-        raise ValidationError("out", "must be a folder, not a file", str(folder))
-    existing = [str(folder / f) for f in _FILES if (folder / f).exists()]
-    if existing and not force:
-        raise ValidationError("out", "already holds demo files (pass --force to replace them)",
-                              existing)
+    check_outputs([folder / f for f in _FILES], overwrite=force, field="out")
     if problem is None:
         prob = builtin_problems()["paper-fig10-overlap"]
     elif isinstance(problem, Problem):
@@ -111,7 +106,7 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
             progress(done, total)
     origin = prob.origin if getattr(prob, "origin", None) is not None else DEMO_ORIGIN
     names: list[str] = []
-    with _staged(folder) as stage:
+    with staged(folder) as stage:
 
         def save(fig: Any, name: str) -> None:
             save_figure(fig, stage / name)

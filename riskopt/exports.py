@@ -21,15 +21,11 @@ the origin).  PX4 setpoints are written in NED (``x`` north, ``y`` east, ``z`` d
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import json
 import math
-import os
-import shutil
-import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path as FsPath
 from typing import Any
@@ -308,10 +304,10 @@ def _waypoints(obj: Any, *, zones: Any, altitude: float, max_deviation: float
         times, dense = None, _path_points(obj, altitude, fine, zones)
     idx = _douglas_peucker(dense, max_deviation - fine)
     if zones is not None and len(zones):
-        base = path_exposure(dense[:, 0:2], zones).total
+        base = path_exposure(dense[:, 0:2], zones, metric="profile").total
         for _ in range(60):
             wp = dense[idx]
-            per = path_exposure(wp[:, 0:2], zones).per_piece
+            per = path_exposure(wp[:, 0:2], zones, metric="profile").per_piece
             bad = np.flatnonzero(per > base + 1e-12)
             if not bad.size:
                 break
@@ -324,7 +320,8 @@ def _waypoints(obj: Any, *, zones: Any, altitude: float, max_deviation: float
                 notes.append("the waypoint polyline could not be made as safe as the input")
                 break
             idx = np.unique(np.concatenate([idx, added]))
-        if base == 0 and path_exposure(dense[idx][:, 0:2], zones).total == 0:
+        if base == 0 and path_exposure(dense[idx][:, 0:2], zones,
+                                       metric="profile").total == 0:
             notes.append("the waypoint polyline has zero exposure, like the input")
     return dense[idx], (None if times is None else times[idx]), max_deviation, notes
 
@@ -669,7 +666,8 @@ def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
     fit = _eval_pieces(dur, coef, check_t, traj.t[0])
     err = float(np.max(np.linalg.norm(fit[:, 0:3] - truth, axis=1)))
     if yaw is not None:
-        yaw_err = float(np.max(np.abs(fit[:, 3] - np.interp(check_t, traj.t, yaw))))
+        diff = fit[:, 3] - np.interp(check_t, traj.t, yaw)
+        yaw_err = float(np.max(np.abs(np.angle(np.exp(1j * diff)))))   # modulo 2 pi
         notes.append(f"yaw within {yaw_err:.2g} rad of the trajectory's (Mellinger convention)")
     if err > tolerance:
         raise ExportError(f"the Crazyflie fit with {len(dur)} pieces deviates {err:.3g} m from "
@@ -893,34 +891,6 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
         text, items = _px4(obj, positive(dt if dt is not None else 0.02, "dt"))
     path = atomic_write(target, text, overwrite=overwrite)
     return ExportReport(path, fmt, int(items), deviation, tuple(notes))
-
-
-# ----------------------------------------------------------------------------- file sets
-
-
-@contextlib.contextmanager
-def _staged(folder: str | FsPath) -> Iterator[FsPath]:
-    """Write a set of files all or nothing: yield a hidden temporary folder inside ``folder``.
-
-    On success the files written into it are renamed into ``folder`` (replacing files of the
-    same names); on any exception the temporary folder is removed (and ``folder`` too, if this
-    call created it and it is empty), so a failing command leaves no partial output set.
-    """
-    target = FsPath(folder)
-    created = not target.exists()
-    target.mkdir(parents=True, exist_ok=True)
-    stage = FsPath(tempfile.mkdtemp(prefix=".riskopt-staging-", dir=target))
-    try:
-        yield stage
-        for f in sorted(stage.iterdir()):
-            os.replace(f, target / f.name)
-        stage.rmdir()
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
-        if created:
-            with contextlib.suppress(OSError):
-                target.rmdir()
-        raise
 
 
 # ----------------------------------------------------------------------------- readers

@@ -330,7 +330,7 @@ def test_demo_quick(tiny, tmp_path, capsys):
     assert json.loads((out / "summary.json").read_text())["problem"] == "tiny"
     before = (out / "summary.json").read_bytes()
     assert main(["demo", "--quick", "--problem", str(tiny), "--out", str(out)]) == 2
-    assert "already holds demo files" in capsys.readouterr().err
+    assert "out would overwrite existing files" in capsys.readouterr().err
     assert (out / "summary.json").read_bytes() == before
 
 

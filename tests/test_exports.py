@@ -189,6 +189,18 @@ def smoothed():
     return smooth([[0, 0], [10, 0], [10, 6]], "rpg-quad", corridor=0.5, yaw=0.3)
 
 
+def test_crazyflie_yaw_note_is_modulo_two_pi(tmp_path):
+    """A yaw of 4 rad is -2.28 rad as the attitude says: the same heading, no error."""
+    from riskopt.trajopt.smoothing import smooth
+
+    res = smooth([[0, 0], [10, 0], [10, 6]], "rpg-quad", corridor=0.5, yaw=4.0)
+    rep = ex.export(res, tmp_path / "y.crazyflie.csv")
+    note = next(n for n in rep.notes if n.startswith("yaw within"))
+    assert float(note.split()[2]) < 1e-6, note
+    _dur, coef = ex.read_crazyflie(rep.path)
+    np.testing.assert_array_equal(coef[:, 0, 3], 4.0)
+
+
 def test_crazyflie_export_copies_the_pieces(smoothed, tmp_path):
     """All four dimensions are copied: yaw^0 is the smoothing's yaw, as PX4 and the fit say."""
     rep = ex.export(smoothed, tmp_path / "s.crazyflie.csv")
