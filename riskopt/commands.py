@@ -513,7 +513,7 @@ def _study(args: argparse.Namespace) -> int:
     if args.seeds is not None:
         cfg = cfg.replace(seeds=args.seeds)
     names = ["runs.csv", "summary.md", "fig11.png", "paper.md"]
-    if getattr(cfg, "sweep_configurations", 0):
+    if cfg.sweep_configurations and cfg.sweep_points:
         names += ["front.csv", "front.png"]         # StudyResult.write adds the sweep's front
     outputs = [args.out / n for n in names]
     _check_outputs(outputs, args.force)

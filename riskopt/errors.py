@@ -57,6 +57,12 @@ def suggest(name: str, valid: Iterable[str]) -> str:
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
+def _has_prefix(field: str, prefix: str) -> bool:
+    """Whether ``field`` already names ``prefix`` (``vehicle``, ``vehicle.mass``,
+    ``vehicle[0]``, ``vehicle key``)."""
+    return field == prefix or field.startswith((prefix + ".", prefix + "[", prefix + " "))
+
+
 def _fmt(value: Any) -> str:
     if isinstance(value, str):
         return repr(value)
@@ -96,8 +102,12 @@ class ValidationError(RiskoptError, ValueError):
         return f"{head}{self.expected}{got}{self.hint}"
 
     def prefixed(self, prefix: str) -> ValidationError:
-        """Return a copy whose field is ``prefix.field`` (or ``prefix[...]`` for indices)."""
-        if not prefix:
+        """Return a copy whose field is ``prefix.field`` (or ``prefix[...]`` for indices).
+
+        A field that already starts with ``prefix`` (``vehicle.mass`` under ``vehicle``) is
+        left as it is.
+        """
+        if not prefix or _has_prefix(self.field, prefix):
             return self
         if not self.field:
             field = prefix
@@ -127,7 +137,7 @@ class RiskoptTypeError(RiskoptError, TypeError):
     def prefixed(self, prefix: str) -> RiskoptTypeError:
         """Return a copy whose message starts with ``prefix.`` (or ``prefix`` before ``[``)."""
         text = str(self)
-        if not prefix:
+        if not prefix or _has_prefix(text, prefix):
             return self
         return type(self)(prefix + text if text.startswith("[") else f"{prefix}.{text}")
 

@@ -482,15 +482,14 @@ def _check_vehicle(spec: Any) -> None:
     try:
         make_vehicle(spec)
     except (ValidationError, RiskoptTypeError) as err:
-        if str(getattr(err, "field", err)).startswith("vehicle"):  # already names the field
-            raise
         raise err.prefixed("vehicle") from None
 
 
 def _read_mapping(path: Path) -> Any:
     suffix = path.suffix.lower()
     if suffix not in PROBLEM_SUFFIXES:
-        raise ProblemFileError(path, "has an unknown suffix: expected .yaml, .yml, .json or .toml")
+        raise ProblemFileError(path, "has an unknown suffix: expected "
+                               + ", ".join(PROBLEM_SUFFIXES))
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
@@ -510,16 +509,14 @@ def _read_mapping(path: Path) -> Any:
             return json.loads(text)
         except json.JSONDecodeError as exc:
             raise ProblemFileError(path, f"is not valid JSON: {exc}") from None
-    if suffix == ".toml":
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # Python 3.10
-            import tomli as tomllib
-        try:
-            return tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ProblemFileError(path, f"is not valid TOML: {exc}") from None
-    raise AssertionError(suffix)  # unreachable: PROBLEM_SUFFIXES was checked
+    try:                                           # .toml, the last of PROBLEM_SUFFIXES
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ProblemFileError(path, f"is not valid TOML: {exc}") from None
 
 
 def load_problem(path: str | Path) -> Problem:
