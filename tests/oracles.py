@@ -132,3 +132,22 @@ def circle_boundaries(centers, radii):
                         p[:, None, 1] - centers[None, :, 1]) - radii[None, :]
 
     return fn
+
+
+def dist_to_path(pts, path):
+    """Distance from each point (n, 2) to the exact path (arcs and straights), shape (n,)."""
+    from riskopt.geometry import Arc
+
+    best = np.full(len(pts), np.inf)
+    for pc in path:
+        if isinstance(pc, Arc):
+            rel = pts - pc.center
+            on = pc.contains_angle(np.arctan2(rel[:, 1], rel[:, 0]))
+            d = np.where(on, np.abs(np.hypot(*rel.T) - pc.radius),
+                         np.minimum(np.hypot(*(pts - pc.start).T), np.hypot(*(pts - pc.end).T)))
+        else:
+            seg = pc.b - pc.a
+            t = np.clip((pts - pc.a) @ seg / max(seg @ seg, 1e-300), 0, 1)
+            d = np.hypot(*(pts - pc.a - t[:, None] * seg).T)
+        best = np.minimum(best, d)
+    return best

@@ -33,6 +33,8 @@ from riskopt.planners.curvilinear import (
 )
 from riskopt.zones import CircleZone, PolygonZone, ZoneSet
 
+from .oracles import dist_to_path
+
 # ----------------------------------------------------------------------------- oracles and data
 
 
@@ -138,23 +140,6 @@ def min_clearance(pts, c, r):
         return math.inf
     return float((np.hypot(pts[:, None, 0] - c[None, :, 0], pts[:, None, 1] - c[None, :, 1])
                   - r[None, :]).min())
-
-
-def dist_to_path(pts, path):
-    """Distance from each point to the exact path (arcs and straights)."""
-    best = np.full(len(pts), np.inf)
-    for pc in path:
-        if isinstance(pc, Arc):
-            rel = pts - pc.center
-            on = pc.contains_angle(np.arctan2(rel[:, 1], rel[:, 0]))
-            d = np.where(on, np.abs(np.hypot(*rel.T) - pc.radius),
-                         np.minimum(np.hypot(*(pts - pc.start).T), np.hypot(*(pts - pc.end).T)))
-        else:
-            seg = pc.b - pc.a
-            t = np.clip((pts - pc.a) @ seg / max(seg @ seg, 1e-300), 0, 1)
-            d = np.hypot(*(pts - pc.a - t[:, None] * seg).T)
-        best = np.minimum(best, d)
-    return best
 
 
 def near_tangent_disks(rng, k, side, gaps=(0.0, 1e-12, 1e-3, 0.01, 0.05)):

@@ -23,6 +23,8 @@ from riskopt.geometry import (
 )
 from riskopt.zones import CircleZone, PolygonZone, ZoneSet
 
+from .oracles import dist_to_path
+
 
 def test_path_length_and_continuity():
     arc = Arc([1, 1], 1.0, -math.pi / 2, math.pi / 2)
@@ -142,23 +144,6 @@ def test_rectangle_zero_height_and_contains():
 
 
 # ----------------------------------------------------------------------------- zone-aware sampling
-
-
-def dist_to_path(pts, path):
-    """Distance from each point to the exact path (arcs and straights)."""
-    best = np.full(len(pts), np.inf)
-    for pc in path:
-        if isinstance(pc, Arc):
-            rel = pts - pc.center
-            on = pc.contains_angle(np.arctan2(rel[:, 1], rel[:, 0]))
-            d = np.where(on, np.abs(np.hypot(*rel.T) - pc.radius),
-                         np.minimum(np.hypot(*(pts - pc.start).T), np.hypot(*(pts - pc.end).T)))
-        else:
-            seg = pc.b - pc.a
-            t = np.clip((pts - pc.a) @ seg / max(seg @ seg, 1e-300), 0, 1)
-            d = np.hypot(*(pts - pc.a - t[:, None] * seg).T)
-        best = np.minimum(best, d)
-    return best
 
 
 def max_penetration(pts, c, r):
