@@ -630,14 +630,105 @@ def test_verify_failure_stretches_and_retries(monkeypatch):
     assert "verify failed for" in res.message and "stretched there" in res.message
     assert res.duration > blind.duration
     assert res.iterations <= 25 and res.certified and not res.budget_exhausted
-    # the budget runs out after a failure: the status says so, the result is the least
-    # violating one tried
+    # the budget runs out after a failure (the compressed allocation fails verify, and so
+    # does the stretched one): the first allocation to meet the sampled limits, which a
+    # smaller budget returns, is flown as a last resort and passes
     short = smooth(path, "crazyflie", verify=True, max_iterations=5, **kw)
-    assert short.status is SmoothStatus.LIMITS_VIOLATED, short.message
+    assert short.status is SmoothStatus.OPTIMAL, short.message
     assert short.budget_exhausted and short.iterations <= 5
-    assert short.report is not None and not short.report.ok
-    assert short.message.startswith("verify failed")
+    assert short.report.ok and short.trajectory.verify(reset=True).ok
+    assert "first allocation of search round 1" in short.message
     assert "max_iterations=5" in short.message
+    tiny = smooth(path, "crazyflie", verify=True, max_iterations=2, **kw)
+    assert tiny.status is SmoothStatus.OPTIMAL and tiny.report.ok, tiny.message
+    assert short.duration == pytest.approx(tiny.duration, rel=1e-9)
+    assert res.duration < tiny.duration
+
+
+def test_verify_failure_without_a_passing_allocation_is_limits_violated(monkeypatch):
+    """A candidate that meets the sampled limits but fails verify is not ``optimal``: with
+    the nominal profile at the full limits (not half) and the limit samples cut to the knots,
+    the first allocation fails verify and one QP solve leaves no retry."""
+    from riskopt.trajopt import smoothing as sm
+
+    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
+    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
+    monkeypatch.setattr(sm, "_S_START", 1.0)
+    monkeypatch.setattr(sm, "_RAMP_TARGET", 1.0)
+    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0)
+    res = smooth(path, "crazyflie", verify=True, max_iterations=1, **kw)
+    assert res.status is SmoothStatus.LIMITS_VIOLATED, res.message
+    assert res.limit_ratio <= 1.0 and res.budget_exhausted and res.iterations == 1
+    assert res.report is not None and not res.report.ok
+    assert res.message.startswith("verify failed")
+    assert "max_iterations=1" in res.message
+    # the QP guarantees still hold
+    assert res.max_deviation <= 0.3 + 1e-9
+
+
+def test_verify_retries_never_do_worse_with_more_budget(monkeypatch):
+    """Regression: with the budget gone after a verify failure, the result was the failing
+    compressed allocation although a smaller budget returns an earlier one that passes:
+    max_iterations 2-3 gave ``optimal`` (4.82 s), 4-6 ``limits-violated``, 7+ ``optimal``
+    (4.40 s).  Now the first allocation to meet the sampled limits is flown as a last resort:
+    the status never gets worse with more budget, nor the duration of an ``optimal`` one."""
+    from riskopt.trajopt import smoothing as sm
+
+    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
+    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
+    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0)
+    rank = {SmoothStatus.OPTIMAL: 3, SmoothStatus.LIMITS_VIOLATED: 2,
+            SmoothStatus.INACCURATE: 1, SmoothStatus.INFEASIBLE: 0}
+    prev = None
+    for budget in range(2, 9):
+        res = smooth(path, "crazyflie", verify=True, max_iterations=budget, **kw)
+        assert res.iterations <= budget, res.message
+        # honest: optimal means it met the sampled limits and passed verify
+        assert (res.status is SmoothStatus.OPTIMAL) == (res.limit_ratio <= 1.0 and
+                                                        res.report.ok), res.message
+        if prev is not None:
+            assert rank[res.status] >= rank[prev.status], (budget, res.message)
+            if res.status is SmoothStatus.OPTIMAL and prev.status is SmoothStatus.OPTIMAL:
+                assert res.duration <= prev.duration * (1 + 1e-9), (budget, res.message)
+        prev = res
+    assert prev.status is SmoothStatus.OPTIMAL and prev.duration < 4.6
+
+
+def test_verify_retry_that_solves_no_qp_keeps_the_earlier_rounds(monkeypatch):
+    """Regression: a search after a verify failure whose every QP failed went to the relaxed
+    fallback (past the budget; ``infeasible``, outside the bounds, and the result whenever
+    its curve passed verify) although an earlier round had found corridor-feasible curves --
+    here 10 solves for a budget of 8 and ``limits-violated``.  Now such a round adds nothing,
+    and the last resort flies the first round's first allocation to meet the limits."""
+    from riskopt.trajectory import Trajectory
+    from riskopt.trajopt import smoothing as sm
+
+    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
+    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
+    failures = [0]
+    real_verify, real_solve = Trajectory.verify, sm._QP.solve
+
+    def verify(self, **options):
+        report = real_verify(self, **options)
+        failures[0] += not report.ok
+        return report
+
+    def solve(self, dur, **options):
+        # every QP is infeasible once two allocations failed verify
+        if failures[0] >= 2:
+            return sm._QPSolution(False, "primal infeasible (test)", None, 0, 0.0)
+        return real_solve(self, dur, **options)
+
+    monkeypatch.setattr(Trajectory, "verify", verify)
+    monkeypatch.setattr(sm._QP, "solve", solve)
+    res = smooth([[0, 0], [6, 0], [6, 4]], "crazyflie", corridor=0.3, altitude=1.0,
+                 verify=True, max_iterations=8)
+    assert res.status is SmoothStatus.OPTIMAL and res.report.ok, res.message
+    assert res.iterations <= 8 and res.budget_exhausted
+    assert failures[0] == 2
+    assert "found no solvable QP" in res.message
+    assert "first allocation of search round 1" in res.message
+    assert res.max_deviation <= 0.3 + 1e-9
 
 
 @pytest.mark.parametrize("kwargs,error,pattern", [

@@ -157,13 +157,26 @@ stretched by ``1.15 max(1, excess)^(1/2)`` (``excess``: the value's distance fro
 zero, over the limit's), its two neighbours on each side by the powers 0.6 and 0.3 of that --
 and the search runs again from there on the same budget (stretching, then compression or the
 time-weight descent, neither below the floors), until an allocation passes.  The result is that
-verified allocation; if none passed when the budget ran out, the one with the fewest violated
-limits (the latest among equals), ``limits-violated``.  Only each round's final candidate is
-re-simulated: verify costs far more than a QP solve (1 to 2 s for the benchmark's 99 s,
-4700-node flight, against about 0.3 s for the whole smoothing), so a call whose first candidate
-passes costs one verify.  Without ``verify`` the loop decides on the sampled flat inputs alone
-(16 samples per piece, at most 0.05 s apart on the longest, with the 3 % margin; every flight
-of the paper study's 264 geometric runs passes verify with it).
+verified allocation.  A search after a failure that solves no QP (the budget ran out, or every
+allocation it tried was infeasible) adds nothing: it is not relaxed (``infeasible`` is for a
+first search only).  When no round's candidate passed, the first allocations that met the
+sampled limits in the first and in the last round -- what a smaller budget would have
+settled on -- are flown as a last resort, the cheaper first, no QP solve spent unless the
+budget has one left to certify; the first to pass is the result.  Otherwise the rounds'
+results are ranked by status (``optimal``, ``limits-violated``, ``inaccurate``,
+``infeasible``; a candidate that failed verify counts as ``limits-violated``), then a passed
+verify, then the fewest violated limits (the latest among equals).  On the tests' corner path
+with the limit samples cut to the knots, ``max_iterations`` 2 to 6 now give 4.82 s and 7 or
+more 4.40 s, all verified (before: 4 to 6 ``limits-violated``).  This is no guarantee that
+more budget never does worse: the search's path depends on the budget (compression keeps a
+solve in hand, stretching turns uniform after a third of it), and the stretched allocation a
+smaller budget solves after a failure may never be solved with a larger one.  Only each
+round's final candidate (and the last resort's at most two) is re-simulated: verify costs far
+more than a QP solve (1 to 2 s for the benchmark's 99 s, 4700-node flight, against about 0.3 s
+for the whole smoothing), so a call whose first candidate passes costs one verify.  Without
+``verify`` the loop decides on the sampled flat inputs alone (16 samples per piece, at most
+0.05 s apart on the longest, with the 3 % margin; every flight of the paper study's 264
+geometric runs passes verify with it).
 
 **Statuses** (:class:`SmoothStatus`): ``optimal`` (the QP for the final durations is solved --
 certified, or to OSQP's tolerance if the message says so --, its corridor, speed and
@@ -299,6 +312,13 @@ class SmoothStatus(Choice):
     LIMITS_VIOLATED = "limits-violated"
     INFEASIBLE = "infeasible"
     INACCURATE = "inaccurate"
+
+
+# how good a result of each status is, when :func:`smooth` picks among its rounds: the QP
+# guarantees hold for ``limits-violated`` (the vehicle limits do not), an ``inaccurate`` curve
+# misses its constraints, an ``infeasible`` one is relaxed
+_STATUS_RANK = {SmoothStatus.OPTIMAL: 3, SmoothStatus.LIMITS_VIOLATED: 2,
+                SmoothStatus.INACCURATE: 1, SmoothStatus.INFEASIBLE: 0}
 
 
 class SmoothObjective(Choice):
@@ -2700,9 +2720,10 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         Make :func:`~riskopt.trajectory.verify` (``reset=True``: re-simulation by
         ``solve_ivp`` and every limit) part of the loop: a candidate that fails it is
         stretched where it failed and solved again, within ``max_iterations``; the result is
-        the verified one (``result.report``), or, when the budget runs out first, the least
-        violating one with status ``limits-violated``.  Costs at least one re-simulation
-        (seconds for a minute-long flight, several times the smoothing itself).
+        the verified one (``result.report``), or, when the budget runs out first, an earlier
+        allocation that passes verify (module docstring), else the least violating one with
+        status ``limits-violated``.  Costs at least one re-simulation (seconds for a
+        minute-long flight, several times the smoothing itself).
 
     Returns
     -------
@@ -3025,8 +3046,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         tightly (feasible within the tightening), else its projection onto the equality
         constraints.  One QP solve (its stages chained)."""
         nonlocal qp_iters
-        cps, certified, feasible, qp_status = entry.cps, entry.certified, entry.feasible, \
-            entry.qp_status
+        cps, certified, feasible, exact, qp_status = entry.cps, entry.certified, \
+            entry.feasible, entry.exact, entry.qp_status
         dur = entry.dur
         qp.finish_budget = 1000
         runs = ((1e-3, 4000, False), (1e-6, 20000, True))
@@ -3048,16 +3069,19 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
             qp_iters += sol.iterations
             if sol.certified or (sol.feasible and not feasible) or \
                     (sol.feasible and sol.status.startswith("solved (active set")):
-                cps, certified, feasible = sol.control_points, sol.certified, True
+                cps, certified, feasible, exact = sol.control_points, sol.certified, True, \
+                    sol.exact
                 qp_status = sol.status
             if certified:
                 break
         if not feasible and sol is not None and sol.x is not None:
             cps_p = qp.project_equalities(dur, sol.x)
             if _constraint_check(corridor_obj, cps_p, dur, v_bar, amax)[0] <= 0.5 * margin:
-                cps, feasible = cps_p, True
+                cps, feasible, exact = cps_p, True, False
         worst, _, summary, per = _limit_ratios(model, cps, dur, alt, psi)
-        return _Entry(float(worst.max()), dur, cps, summary, per, certified, feasible, True,
+        # exact: the returned points are a finisher's working-set solution (the entry's own
+        # if no stage replaced them), not an OSQP point or its projection
+        return _Entry(float(worst.max()), dur, cps, summary, per, certified, feasible, exact,
                       qp.state(), qp_status, cost_of(cps, dur))
 
     def finalize(best: _Entry | None, feasible: list[_Entry], first_feasible: float,
@@ -3142,13 +3166,23 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     # rounds: search, certify, verify; a verify failure raises the floors of the pieces
     # where it failed (and their neighbours) and searches again from there
     dur_start = dur
-    rounds: list[tuple] = []
+    rounds: list[tuple] = []      # (entry, status, message, poly, traj, report)
+    firsts: list[tuple] = []      # (round, its first entry meeting the sampled limits)
     verify_failures: list[str] = []
+    lost_round = False            # a search after a verify failure solved no allocation
     while True:
         qp.finish_budget = 400
         first_round = not rounds
         best, feasible, first_feasible = search(dur_start, scale=rho is not None and
                                                 first_round)
+        if best is None and not first_round:
+            # no QP of this round was solvable (or the budget left none to try): the
+            # relaxed fallback would leave the corridor or the bounds, so this round adds
+            # nothing to the earlier rounds' results
+            lost_round = True
+            break
+        if feasible:
+            firsts.append((len(rounds) + 1, feasible[0]))
         note = ""
         if rho is not None and rho > 0 and best is not None and best.w <= 1.0:
             best, note = descend(best, feasible, "the global time scale's" if first_round
@@ -3181,11 +3215,38 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
         logger.debug("smooth: verify failed (%s); %d piece(s) stretched, searching again",
                      verify_failures[-1], int(np.count_nonzero(spread)))
 
-    # the result: a verified one if any, else the one with the fewest violated limits (the
-    # last tried among equals)
-    pick = max(range(len(rounds)), key=lambda i: (
-        rounds[i][5] is None or rounds[i][5].ok, rounds[i][1] is SmoothStatus.OPTIMAL,
-        -(len(rounds[i][5].violations) if rounds[i][5] is not None else 0), i))
+    n_rounds = len(rounds)
+    resorts: dict[int, int] = {}  # last-resort results (index in rounds: their search round)
+
+    def standing(i: int) -> tuple:
+        """How good result ``i`` is: its honest status first (``optimal`` only when verify
+        passed too), then a passed verify, fewer violated limits, the lower cost among
+        optimal ones, the later round among equals (a last resort's below them)."""
+        entry_, status_, _, _, _, report_ = rounds[i]
+        passed = report_ is None or report_.ok
+        if status_ is SmoothStatus.OPTIMAL and not passed:
+            status_ = SmoothStatus.LIMITS_VIOLATED
+        return (_STATUS_RANK[status_], passed,
+                -(len(report_.violations) if report_ is not None else 0),
+                -entry_.cost if status_ is SmoothStatus.OPTIMAL else 0.0, i < n_rounds, i)
+
+    pick = max(range(len(rounds)), key=standing)
+    if verify and standing(pick)[0] < _STATUS_RANK[SmoothStatus.OPTIMAL]:
+        # no round's result passed verify (the budget ran out, or the last search failed):
+        # fly the first allocations that met the sampled limits -- the last round's and the
+        # first round's, the cheaper first --, which a smaller budget would have settled on
+        tried = [r[0].dur for r in rounds]
+        for k, cand in sorted({id(f[1]): f for f in (firsts[:1] + firsts[-1:])}.values(),
+                              key=lambda f: f[1].cost):
+            if any(np.array_equal(cand.dur, d) for d in tried):
+                continue
+            tried.append(cand.dur)
+            out_, status_, message_ = finalize(cand, [cand], math.nan, "")
+            resorts[len(rounds)] = k
+            rounds.append((out_, status_, message_) + flown(out_))
+            pick = max(range(len(rounds)), key=standing)
+            if standing(pick)[0] == _STATUS_RANK[SmoothStatus.OPTIMAL]:
+                break
     entry, status, message, poly, traj, report = rounds[pick]
     if report is not None and not report.ok and status is SmoothStatus.OPTIMAL:
         status = SmoothStatus.LIMITS_VIOLATED
@@ -3193,6 +3254,13 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
     if verify_failures:
         message += (f"; verify failed for {len(verify_failures)} allocation(s) (first: "
                     f"{verify_failures[0]}), stretched there and solved again")
+    if lost_round:
+        message += "; the search after the last verify failure found no solvable QP"
+    if pick in resorts:
+        message += (f"; no round's allocation passed verify: returned, as a last resort, the "
+                    f"first allocation of search round {resorts[pick]} to meet the sampled "
+                    f"limits" + ("" if report.ok else
+                                 " (it fails verify too, with fewer violated limits)"))
     if budget_hit:
         message += f"; the budget of max_iterations={iters} QP solves ran out"
     if status is SmoothStatus.OPTIMAL:
