@@ -216,6 +216,33 @@ def test_risk_budget_on_a_uniform_zone_samples_the_step_more_finely():
     assert res.risk_estimate == pytest.approx(res.risk, rel=0.02)
 
 
+def test_mixed_zones_refine_the_linear_part_by_halving_kappa(monkeypatch):
+    # a linear zone on the route and a uniform one far from it: a coarse smoothing
+    # (kappa = 0.4) leaves the linear zone's estimate off, the uniform one's is exact (zero).
+    # The refinement must blame the linear part and halve kappa at each of its three steps;
+    # doubling the samples (the uniform zone's remedy, formerly applied to any problem with
+    # a uniform zone) would leave kappa at 0.4 and the linear estimate as bad
+    from riskopt.trajopt import ocp
+
+    monkeypatch.setattr(ocp, "_EXPLORE_KAPPAS", (0.4,))
+    monkeypatch.setattr(ocp, "_FINAL_KAPPA", 0.4)
+    prob = Problem("mixed", [CircleZone([5, 0.3], 1.5),
+                             CircleZone([5, 12.0], 1.5, profile="uniform")],
+                   start=[0, 0], goal=[10, 0], altitude=5, vehicle="crazyflie")
+    planner = Planner(prob, model="point-mass", nodes=12, subsamples=8)
+    res = planner.solve({"risk": 0.1, "time": 1.0}, seeds="straight")
+    check_feasible(res, planner)
+    assert res.stats.refinements == 3
+    assert res._warm["kappa"] == pytest.approx(0.4 / 8)              # halved three times
+    assert res._warm["spec"].subsamples == 8                         # M never doubled
+    # the step zones' exact risk is zero and so is their estimate: the whole gap is the
+    # linear zone's, and the refinement shrank it
+    monkeypatch.setattr(ocp, "_MAX_REFINEMENTS", 0)
+    coarse = planner.solve({"risk": 0.1, "time": 1.0}, seeds="straight")
+    assert coarse._warm["kappa"] == 0.4 and coarse.risk_estimate > 1.5 * coarse.risk
+    assert abs(res.risk_estimate - res.risk) < 0.5 * abs(coarse.risk_estimate - coarse.risk)
+
+
 def test_per_time_risk():
     prob = builtin_problems()["paper-fig1-single"]
     planner = Planner(prob, model="point-mass", nodes=30)

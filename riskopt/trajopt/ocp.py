@@ -65,13 +65,20 @@ checked against half the smallest size, and the NLP's estimate of ``R`` is compa
 exact risk of the trajectory (:meth:`~riskopt.trajectory.Trajectory.exposure`, closed forms on a
 1 cm polyline of the same Hermite curve).  If they differ by more than 2 % (and by more than
 ``1e-3 w r²`` of the largest zone -- for zero-risk paths the estimate is the softplus tail --
-and enough to move the objective by 0.1 %, or the budget by 2 %), ``kappa`` is halved and the
-NLP re-solved warm (no rebuild); if the samples' spacing is violated, ``M`` is doubled (a
-rebuild).  With a step density (``uniform`` circles, polygon zones) a mismatch doubles ``M``
-instead of halving ``kappa``: there the midpoint rule errs by up to a sample spacing at each
-boundary crossing, much more than the smoothing (``delta = 0.005 r``), and a sharper step only
-lets the solver place samples between the zone's boundary and the true crossing (a budget
-solve on a uniform zone then flew 3.63 s where 3.29 s meets the budget).  A ``risk_budget`` solve whose exact risk breaks the budget is always refined, even
+and enough to move the objective by 0.1 %, or the budget by 2 %), the NLP is refined; if the
+samples' spacing is violated, ``M`` is doubled (a rebuild).  The estimate and the exact risk
+are both split by zone kind, and each part that differs is refined its own way:
+
+- the smooth densities' (``linear``, ``quadratic`` circles): ``kappa`` is halved and the NLP
+  re-solved warm (no rebuild);
+- the step densities' (``uniform`` circles, polygon zones): ``M`` is doubled instead (up to a
+  cap, then ``kappa`` is halved).  There the midpoint rule errs by up to a sample spacing at
+  each boundary crossing, much more than the smoothing (``delta = 0.005 r``), and a sharper
+  step only lets the solver place samples between the zone's boundary and the true crossing
+  (a budget solve on a uniform zone then flew 3.63 s where 3.29 s meets the budget);
+
+both when both differ (when only the whole does, the part farther out of its tolerance).
+A ``risk_budget`` solve whose exact risk breaks the budget is always refined, even
 when the estimate is within those tolerances, with the NLP's budget tightened by 1.2 times the
 gap (the smoothed risk met its bound, the exact one did not: the solution is not admissible).
 A verification failure re-solves with a larger back-off (limits between nodes) or twice the
@@ -168,6 +175,7 @@ from ..errors import (
 )
 from ..exposure import Per
 from ..problem import FreeSide, Objective, Problem
+from ..zones import PROFILE_CODES, Profile
 from .models import Model, ModelKind, make_model
 from .vehicles import Vehicle
 from .vehicles import vehicle as _vehicle
@@ -194,6 +202,10 @@ SEED_NAMES = ("straight", "rectilinear", "bug-paper-cw", "bug-paper-ccw", "bug-b
 # parameter vector layout
 _P_WR, _P_WT, _P_WE, _P_JS, _P_KAPPA, _P_REG, _P_EPSV, _P_YAW = range(8)
 _NP = 8
+
+_LINEAR = PROFILE_CODES[Profile.LINEAR]
+_UNIFORM = PROFILE_CODES[Profile.UNIFORM]      # a step at the boundary, like polygon zones
+_QUADRATIC = PROFILE_CODES[Profile.QUADRATIC]
 
 _EXPLORE_KAPPAS = (0.1, 0.025)
 _FINAL_KAPPA = 0.005
@@ -464,12 +476,15 @@ class _Raw:
     build_time: float = 0.0      # of the warm-start solver, when this solve created it
 
 
-def _density(ca, spec: _Spec, px, py, kappa):
-    """Smoothed risk density at (px, py) (SX scalars)."""
-    rho = 0
+def _density(ca, spec: _Spec, px, py, kappa) -> tuple:
+    """Smoothed risk density at (px, py) (SX scalars), split by zone kind:
+    ``(step, smooth)`` -- the step densities (uniform circles, polygons) and the smooth ones
+    (linear and quadratic circles), whose estimates are refined differently (see
+    :meth:`Planner._refine`)."""
+    step, smooth = 0, 0
     if spec.circles:
         arr = np.array(spec.circles, dtype=float)
-        for code in (0, 1, 2):
+        for code in (_LINEAR, _UNIFORM, _QUADRATIC):
             sel = arr[arr[:, 4] == code]
             if not len(sel):
                 continue
@@ -477,21 +492,21 @@ def _density(ca, spec: _Spec, px, py, kappa):
             delta = kappa * r
             d = ca.sqrt((px - cx) ** 2 + (py - cy) ** 2 + delta ** 2)
             z = r - d
-            if code == 1:
-                val = 0.5 * (1 + ca.tanh(z / (2 * delta)))
-            else:
-                val = ca.fmax(z, 0) + delta * ca.log1p(ca.exp(-ca.fabs(z) / delta))
-                if code == 2:
-                    val = val * (r + d) / r
-            rho = rho + ca.dot(w, val)
+            if code == _UNIFORM:
+                step = step + ca.dot(w, 0.5 * (1 + ca.tanh(z / (2 * delta))))
+                continue
+            val = ca.fmax(z, 0) + delta * ca.log1p(ca.exp(-ca.fabs(z) / delta))
+            if code == _QUADRATIC:
+                val = val * (r + d) / r
+            smooth = smooth + ca.dot(w, val)
     for w, size, edges in spec.polygons:
         e = np.array(edges, dtype=float)
         delta = kappa * size
         s = (ca.DM(e[:, 2]) - (ca.DM(e[:, 0]) * px + ca.DM(e[:, 1]) * py)) / delta
         # product of logistic steps = exp(-sum softplus(-s))
         soft = ca.fmax(-s, 0) + ca.log1p(ca.exp(-ca.fabs(s)))
-        rho = rho + w * ca.exp(-ca.sum1(soft))
-    return rho
+        step = step + w * ca.exp(-ca.sum1(soft))
+    return step, smooth
 
 
 def _hermite_w(tau: float) -> tuple[float, float, float, float]:
@@ -544,12 +559,12 @@ class _NLP:
         # risk of one interval: midpoint rule on the Hermite curve
         M = spec.subsamples
         p0, v0, pe, ve = x[0:2], x[3:5], x1[0:2], x1[3:5]
-        risk = 0
+        risk_step, risk_smooth = 0, 0
         for j in range(M):
             tau = (j + 0.5) / M
             a00, a10, a01, a11 = _hermite_w(tau)
             pos = a00 * p0 + a10 * h * v0 + a01 * pe + a11 * h * ve
-            rho = _density(ca, spec, pos[0], pos[1], p[_P_KAPPA])
+            rho_step, rho_smooth = _density(ca, spec, pos[0], pos[1], p[_P_KAPPA])
             if spec.per == Per.DISTANCE.value:
                 d00 = 6 * tau * tau - 6 * tau
                 d10 = 3 * tau * tau - 4 * tau + 1
@@ -558,8 +573,12 @@ class _NLP:
                 weight = ca.sqrt(ca.sumsqr(hv) + (h * p[_P_EPSV]) ** 2)
             else:
                 weight = h
-            risk = risk + rho * weight
-        f_risk = ca.Function("risk", [x, x1, h, p], [risk / M])
+            risk_step = risk_step + rho_step * weight
+            risk_smooth = risk_smooth + rho_smooth * weight
+        f_risk = ca.Function("risk", [x, x1, h, p], [(risk_step + risk_smooth) / M])
+        # the same two parts apart, for the estimate only (the refinement treats them apart)
+        f_risk_split = ca.Function("risk_split", [x, x1, h, p],
+                                   [ca.vertcat(risk_step, risk_smooth) / M])
 
         # Hermite interior points for terrain / altitude
         coords = (0, 1, 2) if spec.terrain is not None else (2,)
@@ -638,7 +657,8 @@ class _NLP:
         self.solver = ca.nlpsol("riskopt_nlp", "ipopt", self._nlp, opts)
         self._warm_solver = None
         self._polish_solver = None
-        self.parts = ca.Function("parts", [wvec, P], [ca.sum2(rows), E, T]).expand()
+        split = ca.sum2(f_risk_split.map(N)(Xa, Xb, hh, P))
+        self.parts = ca.Function("parts", [wvec, P], [split[0], split[1], E, T]).expand()
         self.rows = ca.Function("rows", [wvec, P], [rows]).expand()
         self.build_time = _time.perf_counter() - t0
         logger.debug("built NLP %s (N=%d, steps=%d, M=%d): %d variables, %d constraints, %.2f s",
@@ -836,11 +856,12 @@ class _NLP:
             w, success, status = w0, False, status + " (non-finite)"
         return _Raw(w, lx, lg, status, success, iters, _time.perf_counter() - t0, built)
 
-    def estimate(self, w: np.ndarray, p: np.ndarray) -> tuple[float, float, float]:
-        """(R smoothed, E, T) at a solution."""
+    def estimate(self, w: np.ndarray, p: np.ndarray) -> tuple[float, float]:
+        """The smoothed risk ``R`` at a solution, split by zone kind: ``(step, smooth)``
+        (uniform circles and polygons; linear and quadratic circles)."""
         with _CASADI_LOCK:
-            R, E, T = self.parts(w, p)
-        return float(R), float(E), float(T)
+            R_step, R_smooth, _E, _T = self.parts(w, p)
+        return float(R_step), float(R_smooth)
 
 
 @dataclass(frozen=True)
@@ -1353,7 +1374,7 @@ class _Attempt:
     energy: float
     objective: float
     way: tuple
-    estimate: float = math.nan
+    estimate_parts: tuple = (math.nan, math.nan)   # the NLP's risk: (step, smooth) zones
     report: Any = None
     iterations: int = 0
     solve_time: float = 0.0
@@ -1361,6 +1382,12 @@ class _Attempt:
     backoff: float | None = None
     budget_nlp: float | None = None    # the budget given to the NLP (tightened by refinement)
     rotation: float | None = None      # rotation per interval allowed (tightened by refinement)
+    risk_parts: tuple | None = None    # the exact risk, (step, smooth) zones (when needed)
+
+    @property
+    def estimate(self) -> float:
+        """The NLP's smoothed estimate of the whole risk."""
+        return float(sum(self.estimate_parts))
 
 
 class Planner:
@@ -1491,8 +1518,20 @@ class Planner:
         self._polygons = _polygon_data(problem)
         self._terrain = problem.terrain.as_tuple() if problem.terrain is not None else None
         self._wr2 = _max_wr2(problem)
-        # uniform circles and polygons have a step at their boundary (see _refine)
-        self._steps_in_density = bool(self._polygons) or any(c[4] == 1 for c in self._circles)
+        # uniform circles and polygons have a step at their boundary, the other profiles are
+        # continuous: each kind's part of the risk estimate is refined its own way (_refine)
+        zs = problem.zones
+        self._step_zones = np.zeros(len(zs), dtype=bool)      # per zone, in zone order
+        self._step_zones[zs.circle_ids[zs.profile_codes == _UNIFORM]] = True
+        self._step_zones[zs.polygon_ids] = True
+        circle_wr2 = zs.weights * zs.radii ** 2
+        step_circle = zs.profile_codes == _UNIFORM
+        # the w r² scale of each kind, (step, smooth): its largest zone's (polygon pieces:
+        # weight times size squared, as _max_wr2)
+        self._wr2_parts = (
+            float(max([*circle_wr2[step_circle], *(w * size ** 2 for w, size, _ in
+                                                   self._polygons)], default=0.0)),
+            float(max(circle_wr2[~step_circle], default=0.0)))
 
     # -- validation --------------------------------------------------------------------
     @staticmethod
@@ -2064,7 +2103,7 @@ class Planner:
                 risk, T, E, obj = self._evaluate(traj, w, is_budget)
                 b = _Attempt(a.seed, "final", spec, raw, p, _FINAL_KAPPA, traj, risk, T, E, obj,
                              way_round(self._track(traj), self.problem),
-                             nlp.estimate(raw.w, p)[0], None, raw.iterations, raw.time)
+                             nlp.estimate(raw.w, p), None, raw.iterations, raw.time)
                 finals.append(self._refine(b, w, budget, stats))
             if not finals[-1].raw.success:
                 complete = False
@@ -2128,7 +2167,7 @@ class Planner:
         traj = self._trajectory(spec, raw.w)
         risk, T, E, obj = self._evaluate(traj, w, is_budget)
         a = _Attempt("warm-start", "final", spec, raw, p, kappa, traj, risk, T, E, obj,
-                     way_round(self._track(traj), self.problem), nlp.estimate(raw.w, p)[0],
+                     way_round(self._track(traj), self.problem), nlp.estimate(raw.w, p),
                      None, raw.iterations, raw.time, backoff=backoff, rotation=rotation)
         a = self._refine(a, w, budget, stats)
         candidates.append(self._candidate(a, "final"))
@@ -2176,6 +2215,34 @@ class Planner:
             return d > _MISMATCH_REL * max(budget, a.risk)
         return w.risk * d > 1e-3 * max(a.objective, 1e-12)
 
+    def _mismatch_causes(self, a: _Attempt, w: Objective) -> tuple[bool, bool]:
+        """Which zones' part of a mismatching risk estimate is off: ``(step, smooth)``.
+
+        The NLP's estimate and the exact risk are split alike (step densities: uniform circles
+        and polygons; smooth ones: linear and quadratic circles).  A part is off when it
+        differs by more than its share of the :meth:`_mismatch` tolerance (2 % of the part's
+        exact risk plus ``1e-3 w r²`` of its largest zone); when neither is (the whole differs,
+        or the exact risk breaks the budget, within the parts' tolerances), the part farther
+        out of its tolerance is blamed.  A problem with one kind blames that kind.
+        """
+        has = (bool(np.any(self._step_zones)), bool(np.any(~self._step_zones)))
+        if not all(has):
+            return has if any(has) else (False, True)
+        if a.risk_parts is None:
+            per_zone = a.trajectory.exposure(self.problem.zones, "profile",
+                                             w.per.value).per_zone
+            a.risk_parts = (float(math.fsum(per_zone[self._step_zones])),
+                            float(math.fsum(per_zone[~self._step_zones])))
+        ratios = []
+        for est, exact, wr2 in zip(a.estimate_parts, a.risk_parts, self._wr2_parts):
+            d = abs(est - exact)
+            ratios.append(d / (_MISMATCH_REL * exact + _MISMATCH_ABS * wr2)
+                          if math.isfinite(d) else math.inf)
+        off = (ratios[0] > 1, ratios[1] > 1)
+        if any(off):
+            return off
+        return (ratios[0] >= ratios[1], ratios[1] > ratios[0])
+
     def _refine(self, a: _Attempt, w: Objective, budget: float | None, stats: dict) -> _Attempt:
         """Re-solve until verified, the 2 % risk check and the sample spacing hold."""
         is_budget = budget is not None
@@ -2199,12 +2266,17 @@ class Planner:
             kappa = a.kappa
             backoff = a.backoff
             m_cap = max(spec.subsamples, 40000 // (spec.nodes * n_zones))
-            if mismatch and self._steps_in_density and spec.subsamples < m_cap:
-                # a step density (uniform circles, polygons): the midpoint rule's error is
-                # about a sample spacing per boundary crossing, far above the smoothing's; a
-                # sharper step would only alias between the samples, so sample more instead
+            steps_off, smooth_off = self._mismatch_causes(a, w) if mismatch else (False, False)
+            if steps_off and spec.subsamples < m_cap:
+                # the step densities' part (uniform circles, polygons): the midpoint rule's
+                # error is about a sample spacing per boundary crossing, far above the
+                # smoothing's; a sharper step would only alias between the samples, so
+                # sample more instead
                 spacing = True
-            elif mismatch:
+            elif steps_off:
+                smooth_off = True          # as many samples as allowed: sharpen the steps
+            if smooth_off:
+                # the smooth densities' part (linear, quadratic): the smoothing's error
                 kappa = kappa / 2
             if spacing:
                 spec = replace(spec, subsamples=min(2 * spec.subsamples, m_cap))
@@ -2221,8 +2293,9 @@ class Planner:
                     backoff = _BACKOFF_QUAD if a.spec.kind == ModelKind.QUADROTOR.value \
                         else _BACKOFF
                 backoff = min(backoff * 5, 0.05)
-            logger.info("refining (%s%s%s): M=%d, steps=%d, kappa=%.3g, backoff=%s",
-                        "risk " if mismatch else "", "spacing " if spacing else "",
+            logger.info("refining (%s%s%s%s): M=%d, steps=%d, kappa=%.3g, backoff=%s",
+                        "step-zone risk " if steps_off else "",
+                        "smooth-zone risk " if smooth_off else "", "spacing " if spacing else "",
                         "verify: " + "; ".join(str(v) for v in a.report.violations[:2])
                         if not a.report.ok else "", spec.subsamples, spec.steps, kappa, backoff)
             stats["refinements"] += 1
@@ -2244,7 +2317,7 @@ class Planner:
             traj = self._trajectory(spec, raw.w)
             risk, T, E, obj = self._evaluate(traj, w, is_budget)
             a = _Attempt(a.seed, a.stage, spec, raw, p, kappa, traj, risk, T, E, obj,
-                         way_round(self._track(traj), self.problem), new.estimate(raw.w, p)[0],
+                         way_round(self._track(traj), self.problem), new.estimate(raw.w, p),
                          None, a.iterations + raw.iterations, a.solve_time + raw.time,
                          a.refinements + 1, backoff, bud, rotation)
         return a  # pragma: no cover - loop always returns
@@ -2410,7 +2483,7 @@ class _Task:
 class _TaskResult:
     raws: tuple
     build_time: float
-    estimate: float
+    estimate: tuple           # (step, smooth), see _NLP.estimate
 
 
 def _run_task(task: _Task, cache: dict | None = None) -> _TaskResult:
@@ -2434,7 +2507,7 @@ def _run_task(task: _Task, cache: dict | None = None) -> _TaskResult:
             w0, lam_x, lam_g = raw.w, raw.lam_x, raw.lam_g
     p = task.p.copy()
     p[_P_KAPPA] = task.kappas[-1]
-    return _TaskResult(tuple(raws), build, nlp.estimate(raws[-1].w, p)[0])
+    return _TaskResult(tuple(raws), build, nlp.estimate(raws[-1].w, p))
 
 
 # ============================================================================ plan
