@@ -365,6 +365,12 @@ def test_bad_options_name_the_field():
         planner.solve(seeds=["zigzag"])
     with pytest.raises(ValueError, match="nodes"):
         Planner(p, nodes=1)
+    # a progress that cannot be called is an error, not silently ignored (DESIGN 6.5)
+    with pytest.raises(RiskoptTypeError,
+                       match=r"progress must be a callable \(done, total\).*got 5 \(int\)"):
+        planner.solve(progress=5)
+    with pytest.raises(RiskoptTypeError, match="progress .*got 'bar' \\(str\\)"):
+        plan(p, model="point-mass", nodes=10, progress="bar")
 
 
 # ---------------------------------------------------------------- boundary conditions

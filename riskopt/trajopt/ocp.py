@@ -1947,6 +1947,11 @@ class Planner:
         -------
         PlanResult
 
+        Raises
+        ------
+        RiskoptTypeError
+            ``progress`` or ``warm_start`` of the wrong type (before any solve).
+
         Examples
         --------
         >>> from riskopt.problem import Problem
@@ -1958,6 +1963,13 @@ class Planner:
         (True, True)
         """
         t_start = _time.perf_counter()
+        if progress is None:
+            tick = _no_progress
+        elif callable(progress):
+            tick = progress
+        else:
+            raise RiskoptTypeError(f"progress must be a callable (done, total) -> None, or None; "
+                                   f"got {progress!r} ({type(progress).__name__})")
         w = self._weights(weights, per)
         budget = None if risk_budget is None else nonnegative(risk_budget, "risk_budget")
         is_budget = budget is not None
@@ -1967,7 +1979,6 @@ class Planner:
         stats = {"iterations": 0, "solve_time": 0.0, "build_time": 0.0, "seed_time": 0.0,
                  "solves": 0, "refinements": 0}
         candidates: list[Candidate] = []
-        tick = progress if callable(progress) else (lambda done, total: None)
         if warm_start is not None:
             attempts, seed_list, complete = self._warm(warm_start, w, budget, stats, candidates)
             tick(1, 1)
@@ -1994,8 +2005,7 @@ class Planner:
                          seed.trajectory)
 
     def _cold(self, seeds: Any, w: Objective, budget: float | None, stats: dict,
-              candidates: list, executor: Any, tick: Any = None):
-        tick = tick or (lambda done, total: None)
+              candidates: list, executor: Any, tick: Any):
         is_budget = budget is not None
         seed_list = self._make_seeds(seeds, stats, w, is_budget)
         if not seed_list:
@@ -2449,6 +2459,10 @@ class Planner:
 
 
 # ============================================================================ worker tasks
+
+
+def _no_progress(done: int, total: int) -> None:
+    """The default ``progress`` of :meth:`Planner.solve`: report nothing."""
 
 
 def _traj_from(spec: _Spec, wv: np.ndarray):
