@@ -381,27 +381,28 @@ class _Pool:
         return sorted(self.items.values(), key=score)[: self.max_classes]
 
 
-def _meets(res: Any, budget: float) -> bool:
-    """Whether a solution's exact risk meets ``budget`` (a solve of this budget says so in
-    ``budget_met``; others are held to the Planner's relative tolerance)."""
+def _meets(res: Any, budget: float, planner: Any) -> bool:
+    """Whether a solution's exact risk meets ``budget``: a solve of this budget says so in
+    ``budget_met``; any other is held to the same tolerance, the planner's
+    :meth:`~riskopt.plan.Planner.budget_excess`."""
     if not _usable(res):
         return False
     if getattr(res, "risk_budget", None) == budget and getattr(res, "budget_met", None) \
             is not None:
         return bool(res.budget_met)
-    return float(res.risk) <= budget * (1 + 1e-6) + 1e-12
+    return planner.budget_excess(float(res.risk), budget) <= 0
 
 
-def _best(results: list, budget: float | None) -> Any:
-    """The best of several solves of one point: least objective (weights); for a budget, the
-    least objective among those meeting it (a converged NLP solution before a fallback at the
-    same objective), else the least risk."""
+def _best(results: list, budget: float | None, planner: Any = None) -> Any:
+    """The best of several solves of one point: least objective (weights); for a budget
+    (``planner`` judges whether it is met), the least objective among those meeting it (a
+    converged NLP solution before a fallback at the same objective), else the least risk."""
     ok = [r for r in results if _usable(r)]
     if not ok:
         return results[0]
     if budget is None:
         return min(ok, key=lambda r: r.objective)
-    met = [r for r in ok if _meets(r, budget)]
+    met = [r for r in ok if _meets(r, budget, planner)]
     if met:
         return min(met, key=lambda r: (round(float(r.objective), 9), _is_fallback(r)))
     return min(ok, key=lambda r: r.risk)
@@ -412,7 +413,7 @@ def _is_fallback(res: Any) -> bool:
     return st.lower() == "fallback"
 
 
-def _budget_starts(known: Sequence, budget: float, max_classes: int) -> list:
+def _budget_starts(known: Sequence, budget: float, max_classes: int, planner: Any) -> list:
     """Warm starts of a budget solve from the solutions already known.
 
     The fastest solution meeting the budget in each of the ``max_classes`` fastest homotopy
@@ -423,12 +424,12 @@ def _budget_starts(known: Sequence, budget: float, max_classes: int) -> list:
     ok = [r for r in known if _usable(r) and getattr(r, "trajectory", None) is not None]
     starts: list = []
     classes: set = set()
-    for r in sorted((r for r in ok if _meets(r, budget)), key=lambda r: float(r.time)):
+    for r in sorted((r for r in ok if _meets(r, budget, planner)), key=lambda r: float(r.time)):
         way = tuple(getattr(r, "way_round", ()) or ())
         if way not in classes and len(classes) < max(1, max_classes):
             classes.add(way)
             starts.append(r)
-    above = [r for r in ok if not _meets(r, budget)]
+    above = [r for r in ok if not _meets(r, budget, planner)]
     if above:
         starts.append(min(above, key=lambda r: (float(r.risk), float(r.time))))
     return starts
@@ -454,17 +455,17 @@ def _run(planner: Any, weights: list[float], budgets: list[float], per: Any, war
     seen = list(known) + out
     wts = {"risk": 0.0, "time": time_weight, "energy": energy_weight}
     for b in budgets:
-        starts = _budget_starts(seen, b, max_classes)
+        starts = _budget_starts(seen, b, max_classes, planner)
         tries = []
         if warm_start:
             tries = [planner.solve(weights=wts, per=per, risk_budget=b, warm_start=s)
                      for s in starts]
-        if not any(_meets(r, b) and not _is_fallback(r) for r in tries):
+        if not any(_meets(r, b, planner) and not _is_fallback(r) for r in tries):
             from .plan import SEED_NAMES
 
             seeds = list(SEED_NAMES) + [s.trajectory for s in starts]
             tries.append(planner.solve(weights=wts, per=per, risk_budget=b, seeds=seeds))
-        res = _best(tries, b)
+        res = _best(tries, b, planner)
         seen.append(res)
         out.append(res)
         if progress:

@@ -233,6 +233,32 @@ def test_bad_input(one_zone):
         sweep(one_zone, risk_weights=[0.0], executor=object())
 
 
+def test_a_point_meets_a_budget_exactly_when_the_planner_says_it_does(one_zone):
+    """One tolerance: the sweep counts a weighted-sum point as meeting a budget (warm starts,
+    best of several solves) exactly when the Planner's budget_met would say so."""
+    from types import SimpleNamespace as P
+
+    from riskopt.plan import Planner
+    from riskopt.sweep import _best, _meets
+
+    planner = Planner(one_zone, model="point-mass", nodes=10)        # no solve
+    scale = 1e-9 * 9.0                                               # 1e-9 w r² of the zone
+    for budget in (0.0, 2.0):
+        edge = budget * (1 + 1e-6)
+        for risk, met in ((budget, True), (edge + 0.5 * scale, True), (edge + 2 * scale, False)):
+            point = P(time=1.0, risk=risk, energy=0.0, status="optimal", objective=1.0)
+            assert _meets(point, budget, planner) is met
+            assert met is (planner.budget_excess(risk, budget) <= 0)
+    # a solve of that very budget keeps its own word (budget_met), decided the same way
+    solved = P(time=1.0, risk=2.0, energy=0.0, status="optimal", objective=1.0, risk_budget=2.0,
+               budget_met=False)
+    assert not _meets(solved, 2.0, planner)
+    # and the best of several tries prefers the one meeting the budget, at the Planner's edge
+    inside = P(time=2.0, risk=0.5 * scale, energy=0.0, status="optimal", objective=2.0)
+    outside = P(time=1.0, risk=2 * scale, energy=0.0, status="optimal", objective=1.0)
+    assert _best([outside, inside], 0.0, planner) is inside
+
+
 # ---------------------------------------------------------------- the knee, empty fronts
 
 

@@ -83,7 +83,8 @@ when the estimate is within those tolerances, with the NLP's budget tightened by
 gap (the smoothed risk met its bound, the exact one did not: the solution is not admissible).
 A verification failure re-solves with a larger back-off (limits between nodes) or twice the
 RK4 sub-steps (dynamics).  At most three refinements; the reported risk is always the exact
-one, and ``budget_met`` is decided on it (relative tolerance ``1e-6``).
+one, and ``budget_met`` is decided on it (relative tolerance ``1e-6`` plus ``1e-9 w r²``,
+:meth:`Planner.budget_excess`).
 
 Seeds and multi-start
 ---------------------
@@ -389,7 +390,8 @@ class PlanResult:
         The NLP's smoothed estimate of the risk (NaN for a fallback).
     risk_budget : float or None
     budget_met : bool or None
-        Whether the exact risk meets ``risk_budget``.
+        Whether the exact risk meets ``risk_budget`` (within :meth:`Planner.budget_excess`'s
+        tolerance).
     nodes : int
     message : str
 
@@ -1988,6 +1990,38 @@ class Planner:
         return self._finish(attempts, seed_list, complete, w, budget, stats, candidates,
                             t_start)
 
+    def budget_excess(self, risk: float, budget: float) -> float:
+        """How far an exact risk breaks a risk budget beyond the tolerance; 0 when it meets it.
+
+        The one tolerance of every budget decision (``budget_met``, the ranking of budget
+        solves, :func:`~riskopt.sweep.sweep` counting a point as meeting a budget): relative
+        ``1e-6`` plus ``1e-9 w r²`` of the problem's largest zone (its risk scale).
+
+        Parameters
+        ----------
+        risk : float
+            An exact risk (as in :attr:`PlanResult.risk`).
+        budget : float
+            The risk budget.
+
+        Returns
+        -------
+        float
+            ``max(0, risk - budget (1 + 1e-6) - 1e-9 w r²)``, in units of risk.
+
+        Examples
+        --------
+        >>> from riskopt.problem import Problem
+        >>> from riskopt.zones import CircleZone
+        >>> p = Problem("one", [CircleZone([10, 0.5], 2.0)], start=[0, 0], goal=[20, 0])
+        >>> planner = Planner(p, model="point-mass", nodes=10)       # no solve
+        >>> planner.budget_excess(1.0, 1.0), planner.budget_excess(1.0 + 1e-7, 1.0)
+        (0.0, 0.0)
+        >>> round(planner.budget_excess(1.5, 1.0), 6)
+        0.499999
+        """
+        return max(0.0, float(risk) - float(budget) * (1 + 1e-6) - 1e-9 * self._wr2)
+
     def _record(self, stats: dict, raw: _Raw) -> None:
         stats["build_time"] += raw.build_time
         stats["iterations"] += raw.iterations
@@ -2183,24 +2217,19 @@ class Planner:
         candidates.append(self._candidate(a, "final"))
         return [a], [seed], bool(a.raw.success)
 
-    def _over(self, risk: float, budget: float) -> float:
-        """How far an exact risk breaks a budget, beyond the tolerance of ``budget_met``
-        (relative ``1e-6`` plus ``1e-9 w r²`` of the largest zone); 0 when it meets it."""
-        return max(0.0, risk - budget * (1 + 1e-6) - 1e-9 * self._wr2)
-
     def _rank_explore(self, a: _Attempt, budget: float | None) -> tuple:
         """:meth:`_rank` with a budget broken by at most 2 % (plus ``1e-3 w r²``) as met: the
         refinement of a polished solution tightens the NLP's budget by such gaps."""
         if budget is None:
             return (0, a.objective)
-        over = self._over(a.risk, budget)
+        over = self.budget_excess(a.risk, budget)
         slack = _MISMATCH_REL * budget + _MISMATCH_ABS * self._wr2
         return (0, a.objective) if over <= slack else (1, over)
 
     def _rank(self, a: _Attempt, budget: float | None) -> tuple:
         if budget is None:
             return (0, a.objective)
-        over = self._over(a.risk, budget)
+        over = self.budget_excess(a.risk, budget)
         return (0, a.objective) if over <= 0 else (1, over)
 
     def _mismatch(self, a: _Attempt, w: Objective, budget: float | None) -> bool:
@@ -2214,7 +2243,7 @@ class Planner:
         d = abs(a.estimate - a.risk)
         if not math.isfinite(d):
             return True
-        if budget is not None and self._over(a.risk, budget) > 0:
+        if budget is not None and self.budget_excess(a.risk, budget) > 0:
             # the NLP met its (smoothed) budget but the exact risk breaks it, even by less
             # than the 2 % tolerance: it matters (the solution is not admissible), so refine
             # (halve kappa, tighten the NLP's budget by the gap)
@@ -2313,7 +2342,7 @@ class Planner:
             p = a.p.copy()
             p[_P_KAPPA] = kappa
             bud = a.budget_nlp if a.budget_nlp is not None else budget
-            if budget is not None and self._over(a.risk, budget) > 0:
+            if budget is not None and self.budget_excess(a.risk, budget) > 0:
                 # the smoothed risk underestimates here: tighten the NLP's budget by the gap
                 bud = max(bud - 1.2 * (a.risk - budget), 0.0)
             bounds = new.bounds(self._bc(new.model, backoff=backoff, risk_budget=bud,
@@ -2439,7 +2468,7 @@ class Planner:
             warm = None
         met = None
         if is_budget:
-            met = self._over(risk, budget) <= 0
+            met = self.budget_excess(risk, budget) <= 0
             if not met and status is not PlanStatus.FALLBACK and status is not PlanStatus.FAILED:
                 status = PlanStatus.BUDGET_EXCEEDED
         st = SolverStats(stats["iterations"], stats["solve_time"], stats["build_time"],
@@ -2454,7 +2483,7 @@ class Planner:
     def _rank_c(self, c: Candidate, budget: float | None) -> tuple:
         if budget is None:
             return (0, c.objective)
-        over = self._over(c.risk, budget)
+        over = self.budget_excess(c.risk, budget)
         return (0, c.objective) if over <= 0 else (1, over)
 
 
