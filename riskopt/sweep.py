@@ -187,12 +187,11 @@ class ParetoFront:
         knee = self.knee() if self.points else None
         out = []
         for p, w, b in zip(self.all, self.weights, self.budgets):
-            st = getattr(p, "status", "")
             out.append({"risk_weight": w, "risk_budget": b, "time": float(p.time),
                         "risk": float(p.risk), "energy": float(p.energy),
                         "length": float(getattr(p, "length", math.nan)),
                         "objective": float(getattr(p, "objective", math.nan)),
-                        "status": getattr(st, "value", str(st)),
+                        "status": _status_name(p),
                         "seed": str(getattr(p, "seed", "")),
                         "on_front": id(p) in front_ids, "knee": p is knee})
         return out
@@ -408,9 +407,14 @@ def _best(results: list, budget: float | None, planner: Any = None) -> Any:
     return min(ok, key=lambda r: r.risk)
 
 
+def _status_name(res: Any) -> str:
+    """A solution's status as its name (``"optimal"``; a PlanStatus or a plain string)."""
+    st = getattr(res, "status", "")
+    return str(getattr(st, "value", st))
+
+
 def _is_fallback(res: Any) -> bool:
-    st = getattr(getattr(res, "status", None), "value", str(getattr(res, "status", "")))
-    return st.lower() == "fallback"
+    return _status_name(res).lower() == "fallback"
 
 
 def _budget_starts(known: Sequence, budget: float, max_classes: int, planner: Any) -> list:
@@ -720,9 +724,8 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
 
 
 def _usable(res: Any) -> bool:
-    st = getattr(getattr(res, "status", None), "value", str(getattr(res, "status", "")))
-    return res is not None and st.lower() != "failed" and math.isfinite(float(res.risk)) and \
-        math.isfinite(float(res.time))
+    return res is not None and _status_name(res).lower() != "failed" and \
+        math.isfinite(float(res.risk)) and math.isfinite(float(res.time))
 
 
 def _executor_width(executor: Any) -> int:
