@@ -88,16 +88,17 @@ class ParetoFront:
 
     Examples
     --------
-    A 10 m hop past a zone 0.2 m off the straight line (a Crazyflie, point-mass model):
+    :func:`sweep` solves for a front (see its example); :meth:`from_results` makes one from any
+    solutions.  The examples here use the values of :func:`sweep`'s hop, without solving:
 
-    >>> from riskopt import CircleZone, Problem
-    >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
-    ...               altitude=5, vehicle="crazyflie")
-    >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
-    >>> [(round(p.time, 2), round(p.risk, 2)) for p in front.points]   # s, exact risk
-    [(2.02, 2.12), (2.09, 0.11), (2.11, 0.0)]
-    >>> len(front.all), front.weights
-    (3, (0.0, 0.1, 10.0))
+    >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
+    >>> sols = [Sol(time=2.02, risk=2.12, energy=27.1), Sol(time=2.09, risk=0.12, energy=30.4),
+    ...         Sol(time=2.30, risk=0.50, energy=31.0), Sol(time=2.11, risk=0.0, energy=30.7)]
+    >>> front = ParetoFront.from_results(sols, weights=[0.0, 0.1, 1.0, 10.0], problem="hop")
+    >>> [(p.time, p.risk) for p in front.points]           # the third is dominated by the fourth
+    [(2.02, 2.12), (2.09, 0.12), (2.11, 0.0)]
+    >>> len(front.all), front.weights, front.budgets[0]
+    (4, (0.0, 0.1, 1.0, 10.0), nan)
     """
 
     points: tuple
@@ -106,6 +107,56 @@ class ParetoFront:
     budgets: tuple
     problem: str = ""
     stats: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_results(cls, results: Sequence, *, weights: Sequence[float] | None = None,
+                     budgets: Sequence[float] | None = None, problem: str = "",
+                     stats: dict | None = None) -> ParetoFront:
+        """The front of some solutions: the usable ones (not failed, finite risk and time)
+        that no other dominates in (time, risk), sorted by time (:func:`non_dominated`).
+
+        Parameters
+        ----------
+        results : sequence of PlanResult
+            Or anything with ``time``, ``risk`` and ``energy`` (and optionally ``status``,
+            ``seed``, ``length``, ``objective``); becomes ``all``, in order.
+        weights, budgets : sequence of float, optional, keyword-only
+            The risk weight and the risk budget of each result (NaN when not used, the
+            default).
+        problem : str, keyword-only
+        stats : dict, optional, keyword-only
+
+        Returns
+        -------
+        ParetoFront
+
+        Raises
+        ------
+        ValidationError
+            ``weights`` or ``budgets`` not one per result.
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace as Sol
+        >>> sols = [Sol(time=1.0, risk=3.0, energy=0.0, status="optimal"),
+        ...         Sol(time=2.0, risk=3.0, energy=0.0, status="optimal"),   # dominated
+        ...         Sol(time=0.5, risk=9.0, energy=0.0, status="failed")]    # never on it
+        >>> front = ParetoFront.from_results(sols)
+        >>> front.points == (sols[0],), len(front.all), front.weights
+        (True, 3, (nan, nan, nan))
+        """
+        every = tuple(results)
+        cols = []
+        for name, vals in (("weights", weights), ("budgets", budgets)):
+            col = (math.nan,) * len(every) if vals is None else tuple(float(v) for v in vals)
+            if len(col) != len(every):
+                raise ValidationError(name, f"must give one value per result ({len(every)})",
+                                      list(col))
+            cols.append(col)
+        usable = [i for i, r in enumerate(every) if _usable(r)]
+        idx = non_dominated([every[i].time for i in usable], [every[i].risk for i in usable])
+        points = tuple(every[usable[i]] for i in idx)
+        return cls(points, every, cols[0], cols[1], problem, {} if stats is None else stats)
 
     def knee(self) -> Any:
         """The point of best trade-off: the front point farthest from the chord of its ends.
@@ -131,19 +182,22 @@ class ParetoFront:
 
         Examples
         --------
-        >>> from riskopt import CircleZone, Problem
-        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
-        ...               altitude=5, vehicle="crazyflie")
-        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        The hop's front (values of :func:`sweep`'s example): skirting the zone costs 3.5 %
+        more time for 94 % less risk, avoiding it 1 % more again -- the knee is the skirt.
+
+        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
+        >>> front = ParetoFront.from_results(
+        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
+        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
+        ...     weights=[0.0, 0.1, 10.0], problem="hop")
         >>> knee = front.knee()
-        >>> knee in front.points, round(knee.time, 2), round(knee.risk, 2)
-        (True, 2.09, 0.11)
+        >>> knee in front.points, knee.time, knee.risk
+        (True, 2.09, 0.12)
 
-        The rule on a hand-made front (anything with ``time`` and ``risk``): the middle point
-        of an L-shaped front is the knee, whatever the units.
+        The middle point of an L-shaped front is the knee, whatever the units:
 
-        >>> from types import SimpleNamespace as P
-        >>> pts = (P(time=100.0, risk=9.0), P(time=101.0, risk=1.0), P(time=130.0, risk=0.0))
+        >>> pts = (Sol(time=100.0, risk=9.0), Sol(time=101.0, risk=1.0),
+        ...        Sol(time=130.0, risk=0.0))
         >>> ParetoFront(pts, pts, (0.0,) * 3, (math.nan,) * 3).knee() is pts[1]
         True
         """
@@ -175,13 +229,16 @@ class ParetoFront:
 
         Examples
         --------
-        >>> from riskopt import CircleZone, Problem
-        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
-        ...               altitude=5, vehicle="crazyflie")
-        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
+        >>> front = ParetoFront.from_results(
+        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
+        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
+        ...     weights=[0.0, 0.1, 10.0], problem="hop")
         >>> rows = front.rows()
         >>> [(r["risk_weight"], r["status"], r["on_front"], r["knee"]) for r in rows]
         [(0.0, 'optimal', True, False), (0.1, 'optimal', True, True), (10.0, 'optimal', True, False)]
+        >>> rows[0]["risk_budget"], rows[0]["length"]          # not used, not given: NaN
+        (nan, nan)
         """
         front_ids = {id(p) for p in self.points}
         knee = self.knee() if self.points else None
@@ -212,10 +269,11 @@ class ParetoFront:
 
         Examples
         --------
-        >>> from riskopt import CircleZone, Problem
-        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
-        ...               altitude=5, vehicle="crazyflie")
-        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
+        >>> front = ParetoFront.from_results(
+        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
+        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
+        ...     weights=[0.0, 0.1, 10.0], problem="hop")
         >>> import csv, tempfile, pathlib
         >>> out = front.to_csv(pathlib.Path(tempfile.mkdtemp()) / "front.csv")
         >>> table = list(csv.DictReader(out.open()))
@@ -249,10 +307,11 @@ class ParetoFront:
 
         Examples
         --------
-        >>> from riskopt import CircleZone, Problem
-        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
-        ...               altitude=5, vehicle="crazyflie")
-        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
+        >>> front = ParetoFront.from_results(
+        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
+        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
+        ...     weights=[0.0, 0.1, 10.0], problem="hop")
         >>> import json, tempfile, pathlib
         >>> out = front.to_json(pathlib.Path(tempfile.mkdtemp()) / "front.json")
         >>> data = json.loads(out.read_text())
@@ -282,10 +341,11 @@ class ParetoFront:
 
         Examples
         --------
-        >>> from riskopt import CircleZone, Problem
-        >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
-        ...               altitude=5, vehicle="crazyflie")
-        >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=None, nodes=12)
+        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
+        >>> front = ParetoFront.from_results(
+        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
+        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
+        ...     weights=[0.0, 0.1, 10.0], problem="hop")
         >>> fig = front.plot()
         >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
         ('flight time, s', 'exact risk')
@@ -714,13 +774,12 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     every = results + budget_results
     w_all = tuple(float(w) for w in weights) + (math.nan,) * len(budget_results)
     b_all = (math.nan,) * len(results) + tuple(float(b) for b in budgets)
-    usable = [i for i, r in enumerate(every) if _usable(r)]
-    idx = non_dominated([every[i].time for i in usable], [every[i].risk for i in usable])
-    front = tuple(every[usable[i]] for i in idx)
-    stats = {"solves": len(every), "front_points": len(front),
-             "seconds": _time.perf_counter() - t_start,
+    stats = {"solves": len(every), "seconds": _time.perf_counter() - t_start,
              "executor": type(executor).__name__ if executor is not None else None}
-    return ParetoFront(front, tuple(every), w_all, b_all, problem.name, stats)
+    front = ParetoFront.from_results(every, weights=w_all, budgets=b_all, problem=problem.name,
+                                     stats=stats)
+    stats["front_points"] = len(front.points)
+    return front
 
 
 def _usable(res: Any) -> bool:

@@ -231,6 +231,8 @@ def test_bad_input(one_zone):
         sweep(one_zone, risk_weights=[-1.0])
     with pytest.raises(RiskoptTypeError, match="submit"):
         sweep(one_zone, risk_weights=[0.0], executor=object())
+    with pytest.raises(ValidationError, match="weights must give one value per result"):
+        ParetoFront.from_results([], weights=[0.0])
 
 
 def test_a_point_meets_a_budget_exactly_when_the_planner_says_it_does(one_zone):
