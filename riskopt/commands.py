@@ -415,7 +415,9 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _status(res: Any) -> str:
-    return str(getattr(res.status, "value", res.status))
+    from .sweep import _status_name
+
+    return _status_name(res)
 
 
 def _bad_point(res: Any) -> bool:

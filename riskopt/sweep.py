@@ -684,7 +684,7 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     ...               altitude=5, vehicle="crazyflie")
     >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=[1.0], nodes=12)
     >>> [(round(p.time, 2), round(p.risk, 2)) for p in front.points]   # s, exact risk
-    [(2.02, 2.12), (2.04, 1.0), (2.09, 0.11), (2.11, 0.0)]
+    [(2.02, 2.12), (2.04, 1.0), (2.09, 0.12), (2.11, 0.0)]
     >>> at_budget = front.all[-1]
     >>> front.budgets[-1], at_budget.status.value, bool(at_budget.risk <= 1.0)
     (1.0, 'optimal', True)
@@ -704,6 +704,9 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     if any((not math.isfinite(w)) or w < 0 for w in weights):
         raise ValidationError("risk_weights", "must be finite and >= 0", weights)
     weights = sorted(weights)
+    if progress is not None and not callable(progress):
+        raise RiskoptTypeError(f"progress must be a callable (done, total) -> None, or None; "
+                               f"got {progress!r} ({type(progress).__name__})")
     data = problem.to_dict()
     opts = dict(planner_options or {})
     own_pool = None

@@ -231,6 +231,8 @@ def test_bad_input(one_zone):
         sweep(one_zone, risk_weights=[-1.0])
     with pytest.raises(RiskoptTypeError, match="submit"):
         sweep(one_zone, risk_weights=[0.0], executor=object())
+    with pytest.raises(RiskoptTypeError, match=r"^progress must be a callable .*got 5 \(int\)"):
+        sweep(one_zone, risk_weights=[0.0], progress=5)
     with pytest.raises(ValidationError, match="weights must give one value per result"):
         ParetoFront.from_results([], weights=[0.0])
 
