@@ -29,6 +29,7 @@ __all__ = [
     "Piece",
     "Path",
     "Rectangle",
+    "line_circle_intersections",
     "segment_circle_intersections",
     "circle_circle_intersections",
     "tangents_from_point",
@@ -692,6 +693,51 @@ class Rectangle:
 # ----------------------------------------------------------------------------- circle math
 
 
+def line_circle_intersections(p: Iterable[float], direction: Iterable[float],
+                              centers: np.ndarray, radii: np.ndarray
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the infinite line through ``p`` along ``direction`` crosses each circle.
+
+    Parameters
+    ----------
+    p : array_like, shape (2,)
+        A point of the line, m.
+    direction : array_like, shape (2,)
+        Its direction (any non-zero length; normalised here).
+    centers : array_like, shape (k, 2)
+    radii : array_like, shape (k,)
+
+    Returns
+    -------
+    s_in, s_out : ndarray, shape (k,)
+        Signed distances along the unit direction from ``p`` (m) where the line enters and
+        leaves each open disk (``s_in < s_out``); both 0 where it does not enter.
+    hit : ndarray of bool, shape (k,)
+        True where the line crosses the open disk.  A tangent line (distance exactly r) is not
+        a crossing.
+
+    Examples
+    --------
+    >>> s0, s1, hit = line_circle_intersections([0, 0], [2, 0], [[5, 0], [5, 1]], [1, 1])
+    >>> s0.tolist(), s1.tolist(), hit.tolist()
+    ([4.0, 0.0], [6.0, 0.0], [True, False])
+    """
+    p = np.asarray(p, dtype=float)
+    d = np.asarray(direction, dtype=float)
+    norm = math.hypot(*d)
+    if not norm > 0:
+        raise GeometryError("direction", "must be a non-zero vector", d.tolist())
+    u = d / norm
+    c = np.atleast_2d(np.asarray(centers, dtype=float))
+    r = np.atleast_1d(np.asarray(radii, dtype=float))
+    rel = c - p
+    s_foot = rel @ u
+    h = np.abs(rel[:, 0] * u[1] - rel[:, 1] * u[0])
+    half = np.sqrt(np.clip((r - h) * (r + h), 0.0, None))
+    hit = h < r
+    return (np.where(hit, s_foot - half, 0.0), np.where(hit, s_foot + half, 0.0), hit)
+
+
 def segment_circle_intersections(a: Iterable[float], b: Iterable[float], centers: np.ndarray,
                                  radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Where the segment ``a -> b`` runs inside each circle (vectorized over circles).
@@ -720,20 +766,13 @@ def segment_circle_intersections(a: Iterable[float], b: Iterable[float], centers
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
-    c = np.atleast_2d(np.asarray(centers, dtype=float))
-    r = np.atleast_1d(np.asarray(radii, dtype=float))
-    d = b - a
-    length = math.hypot(*d)
+    length = math.hypot(*(b - a))
     if length == 0:
         raise GeometryError("b", "must differ from a (zero-length segment)", b.tolist())
-    u = d / length
-    rel = c - a
-    s_foot = rel @ u
-    h = np.abs(rel[:, 0] * u[1] - rel[:, 1] * u[0])
-    half = np.sqrt(np.clip((r - h) * (r + h), 0.0, None))
-    s0 = np.clip(s_foot - half, 0.0, length)
-    s1 = np.clip(s_foot + half, 0.0, length)
-    hit = (h < r) & (s1 > s0)
+    l0, l1, on_line = line_circle_intersections(a, b - a, centers, radii)
+    s0 = np.clip(l0, 0.0, length)
+    s1 = np.clip(l1, 0.0, length)
+    hit = on_line & (s1 > s0)
     t0 = np.where(hit, s0 / length, 0.0)
     t1 = np.where(hit, s1 / length, 0.0)
     return t0, t1, hit

@@ -18,6 +18,7 @@ from riskopt.geometry import (
     Straight,
     circle_circle_intersections,
     common_tangents,
+    line_circle_intersections,
     segment_circle_intersections,
     tangents_from_point,
 )
@@ -86,6 +87,35 @@ def test_segment_circle_tangency_is_not_a_crossing():
     # segment ending inside the disk
     t0, t1, hit = segment_circle_intersections([-5, 0], [0, 0], [[0, 0]], [1.0])
     assert hit[0] and t1[0] == 1.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-10, 10), st.floats(-10, 10), st.floats(0, 2 * math.pi),
+       st.floats(-5, 5), st.floats(-5, 5), st.floats(0.1, 4))
+def test_line_circle_points_lie_on_both_and_the_segment_agrees(px, py, theta, cx, cy, r):
+    u = np.array([math.cos(theta), math.sin(theta)])
+    s0, s1, hit = line_circle_intersections([px, py], 3.0 * u, [[cx, cy]], [r])
+    h = abs((cx - px) * u[1] - (cy - py) * u[0])          # distance from the centre to the line
+    assert bool(hit[0]) == (h < r)
+    if hit[0]:
+        for s in (s0[0], s1[0]):                            # on the line and on the circle
+            q = np.array([px, py]) + s * u
+            assert math.hypot(q[0] - cx, q[1] - cy) == pytest.approx(r, rel=1e-9, abs=1e-9)
+        assert s0[0] <= s1[0]
+        # the segment between two far points of the line sees the same crossing
+        a, b = np.array([px, py]) - 50 * u, np.array([px, py]) + 50 * u
+        t0, t1, seg_hit = segment_circle_intersections(a, b, [[cx, cy]], [r])
+        if s1[0] - s0[0] > 0:
+            assert seg_hit[0]
+            assert 100 * t0[0] - 50 == pytest.approx(s0[0], abs=1e-9)
+            assert 100 * t1[0] - 50 == pytest.approx(s1[0], abs=1e-9)
+
+
+def test_line_circle_tangency_and_bad_direction():
+    _, _, hit = line_circle_intersections([0, 1], [1, 0], [[0, 0], [0, 0.5]], [1.0, 1.0])
+    assert hit.tolist() == [False, True]                    # tangent: not a crossing
+    with pytest.raises(GeometryError, match="direction must be a non-zero vector"):
+        line_circle_intersections([0, 0], [0, 0], [[0, 0]], [1.0])
 
 
 def test_circle_circle_cases():
