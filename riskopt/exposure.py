@@ -82,6 +82,15 @@ class Metric(Choice):
     ``linear``, ``chord`` and ``quadratic`` apply that density to every circle zone; ``profile``
     uses each zone's own profile; ``segment`` is Lemma 1's area (straight pieces only).  Polygon
     zones always contribute their uniform density (``segment`` rejects them).
+
+    Examples
+    --------
+    >>> Metric.coerce("Chord") is Metric.CHORD, Metric("segment").value
+    (True, 'segment')
+    >>> Metric.coerce("area")
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.UnknownNameError: metric must be one of 'linear', 'chord', 'quadratic', 'segment', 'profile', got 'area'
     """
 
     LINEAR = "linear"
@@ -416,6 +425,13 @@ class ExposureReport:
         Contribution of each piece (straight, arc, or polyline segment).
     metric : Metric
     per : Per
+
+    Examples
+    --------
+    >>> from riskopt.zones import ZoneSet
+    >>> rep = path_exposure([[0, 0], [5, 0], [10, 0]], ZoneSet.from_circles([[5, 0]], [1.0]))
+    >>> rep.total, rep.per_zone.tolist(), rep.per_piece.tolist(), float(rep)
+    (1.0, [1.0], [0.5, 0.5], 1.0)
     """
 
     total: float

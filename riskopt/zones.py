@@ -509,7 +509,17 @@ class ZoneSet:
 
 
 def as_zoneset(zones: Any) -> ZoneSet:
-    """Accept a ZoneSet, a single zone, or a sequence of zones."""
+    """Accept a ZoneSet, a single zone, a sequence of zones, or None (no zones).
+
+    Examples
+    --------
+    >>> len(as_zoneset(CircleZone([0, 0], 1.0))), len(as_zoneset(None))
+    (1, 0)
+    >>> as_zoneset(3)
+    Traceback (most recent call last):
+    ...
+    riskopt.errors.RiskoptTypeError: zones must be a ZoneSet or a sequence of zones, got 3
+    """
     if isinstance(zones, ZoneSet):
         return zones
     if isinstance(zones, (CircleZone, PolygonZone)):
