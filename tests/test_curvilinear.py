@@ -203,8 +203,8 @@ def test_theorem5_overlapping_zones_boundary_mode_zero_risk_and_bug2_bound(seed)
     c = rng.uniform(1, side - 1, (k, 2))
     r = rng.uniform(0.5, 2.5, k)
     S, T = endpoints(rng, side, c, r)
-    if not connected(c, r, S, T, side):
-        pytest.skip("T enclosed (no zero-risk path) for this seed")
+    # the seeds are chosen so that a zero-risk path exists (a precondition, not a skip)
+    assert connected(c, r, S, T, side), "T enclosed for this seed: choose another seed"
     zs = ZoneSet.from_circles(c, r)
     polys = union_polygons(c, r)
     st = shapely.LineString([S, T])
@@ -248,8 +248,7 @@ def test_clearance_keeps_distance(seed):
     clr = 0.3
     S, T = endpoints(rng, side, c, r + clr)
     zs = ZoneSet.from_circles(c, r)
-    if not connected(c, r + clr, S, T, side):
-        pytest.skip("enclosed")
+    assert connected(c, r + clr, S, T, side), "T enclosed for this seed: choose another seed"
     for res in (bug_path(zs, S, T, mode="boundary", clearance=clr),
                 safest_path(zs, S, T, clearance=clr)):
         assert res.status is CurvilinearStatus.ZERO_RISK
@@ -395,8 +394,7 @@ def test_sampled_polylines_of_zero_risk_paths_stay_outside(seed):
     dev = 0.05
     S, T = endpoints(rng, side, c, r + dev)
     zs = ZoneSet.from_circles(c, r)
-    if not connected(c, r + dev, S, T, side):
-        pytest.skip("enclosed")
+    assert connected(c, r + dev, S, T, side), "T enclosed for this seed: choose another seed"
     # paper mode keeps the clearance only when the grown disks are disjoint too
     dc, dr = disjoint_disks(np.random.default_rng(seed), 10, side, gap=2 * dev + 1e-3)
     S2, T2 = endpoints(rng, side, dc, dr + dev)
