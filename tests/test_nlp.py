@@ -322,6 +322,26 @@ def test_warm_re_solve_at_the_same_weights_keeps_its_status_and_multipliers(symm
     check_feasible(third, planner)
 
 
+def test_warm_start_better_within_the_smoothing_resolution_is_not_a_fallback():
+    """Fig. 10 (point mass, 30 nodes): at w = 0.0104 IPOPT's converged point is 0.02 % worse
+    than its warm start in the exact objective (the smoothed risk's tail costs time for no
+    exact risk).  The warm start is returned, exactly measured, as locally-optimal, with
+    IPOPT's multipliers kept for the next warm start."""
+    prob = builtin_problems()["paper-fig10-overlap"]
+    planner = Planner(prob, model="point-mass", nodes=30)
+    prev = planner.solve(weights={"risk": 0.004768},
+                         warm_start=planner.solve(weights={"risk": 0.003248}))
+    res = planner.solve(weights={"risk": 0.0104}, warm_start=prev)
+    assert res.status is PlanStatus.LOCALLY_OPTIMAL, res.message
+    assert "worse than its warm start in the exact objective" in res.message
+    assert res.trajectory is prev.trajectory                  # never worse than the warm start
+    final = [c for c in res.candidates if c.stage == "final"]
+    assert final and all(c.objective > res.objective for c in final)
+    assert max(c.objective for c in final) <= res.objective * (1 + 1e-3)
+    assert res.risk == prev.risk and res._warm is not None
+    check_feasible(res, planner)
+
+
 def test_quadrotor_goes_round_a_zone():
     p = Problem("quad-zone", [CircleZone([15, 0.5], 4.0)], start=[0, 0], goal=[30, 0],
                 terrain=Rectangle(0, 30, -15, 15), altitude=5.0)

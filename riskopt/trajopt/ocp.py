@@ -120,7 +120,10 @@ Statuses (:class:`PlanStatus`)
 ``budget-exceeded``    ``risk_budget`` solve whose exact risk is above the budget
 ``fallback``           the best seed is returned (IPOPT failed everywhere, or nothing beat it;
                        a warm re-solve that converges back to its warm start within a relative
-                       ``1e-6`` keeps IPOPT's status and returns the warm start's trajectory)
+                       ``1e-6`` keeps IPOPT's status and returns the warm start's trajectory; one
+                       whose converged point is worse than its warm start by less than the
+                       smoothed risk's resolution, a relative ``1e-3`` of the objective, returns
+                       the warm start as ``locally-optimal`` and says so in its message)
 ``failed``             no verified trajectory at all (even the seeds fail :func:`verify`); the
                        result holds the best attempt and its report says why
 =====================  ==============================================================================
@@ -228,6 +231,7 @@ _SEED_KEEP = 3            # ... but the best three are always kept
 _SMOOTH_MAX_LENGTH = 2.0  # paths longer than this times |ST| get the fast flat seed
 _EXPLORE_MAX_M = 8
 _SAME_POINT = 1e-6        # relative objective gap under which a warm re-solve returned to its start
+_RESOLUTION = 1e-3        # relative objective error the smoothed risk may leave (see _mismatch)
 _POLISH_MU = 1e-3         # IPOPT's initial barrier parameter for the polish of a lifted guess
 _WARM_MU = 1e-6          # ... and of a primal-dual warm start (24/22/30 iterations on companion-14
                           # against 47/31/29 at 1e-5, quadrotor N = 100)
@@ -2252,7 +2256,7 @@ class Planner:
             return False
         if budget is not None:
             return d > _MISMATCH_REL * max(budget, a.risk)
-        return w.risk * d > 1e-3 * max(a.objective, 1e-12)
+        return w.risk * d > _RESOLUTION * max(a.objective, 1e-12)
 
     def _mismatch_causes(self, a: _Attempt, w: Objective) -> tuple[bool, bool]:
         """Which zones' part of a mismatching risk estimate is off: ``(step, smooth)``.
@@ -2404,9 +2408,11 @@ class Planner:
         kept = None
         if (fallback is not None and best is not None and best.raw.success
                 and fallback[1].name == "warm-start" and budget is None
-                and best.objective <= fallback[0].objective * (1 + _SAME_POINT) + 1e-12):
-            # IPOPT converged back to the warm start (within tolerance): the warm start's own
-            # trajectory is returned (never worse), with the converged status and multipliers
+                and best.objective <= fallback[0].objective * (1 + _RESOLUTION) + 1e-12):
+            # IPOPT converged to its warm start, or to a point worse than it by less than the
+            # smoothed risk's resolution (the smoothing's tail outside the zones costs a little
+            # time for no exact risk): the warm start's own trajectory is returned (never
+            # worse), with IPOPT's multipliers for the next warm start
             kept, fallback = fallback, None
         if fallback is not None:
             c, s = fallback
@@ -2441,8 +2447,17 @@ class Planner:
                 c, s = kept
                 traj, report = s.trajectory, s._report or self._verify(s.trajectory)
                 risk, T, E, obj = c.risk, c.time, c.energy, c.objective
-                message = ("IPOPT converged to the warm start (objective within "
-                           f"{_SAME_POINT:g}); returning the warm start's trajectory")
+                rel = best.objective / max(c.objective, 1e-300) - 1
+                if rel <= _SAME_POINT:
+                    message = ("IPOPT converged to the warm start (objective within "
+                               f"{_SAME_POINT:g}); returning the warm start's trajectory")
+                else:
+                    if status is PlanStatus.OPTIMAL:
+                        status = PlanStatus.LOCALLY_OPTIMAL
+                    message = (f"IPOPT's converged point is {100 * rel:.2g} % worse than its "
+                               "warm start in the exact objective, within the smoothed risk's "
+                               f"{100 * _RESOLUTION:g} % resolution; returning the warm "
+                               "start's trajectory")
             warm = {"planner": self, "spec": best.spec, "w": best.raw.w, "lam_x": best.raw.lam_x,
                     "lam_g": best.raw.lam_g, "kappa": best.kappa, "backoff": best.backoff,
                     "rotation": best.rotation,
