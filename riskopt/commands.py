@@ -406,9 +406,9 @@ def _sweep(args: argparse.Namespace) -> int:
             _out(f"{bad_all} of {len(front.all)} solves ended FALLBACK or worse"
                  + (f", {len(bad_front)} of them on the front: exit code 1" if bad_front
                     else " (none on the front)")
-                 + ".\nA FALLBACK sweep point returns its warm start or seed: IPOPT's own "
-                   "point was not better in the exact objective (often by less than the "
-                   "smoothed risk's 0.1 % resolution).")
+                 + ".\nA FALLBACK sweep point returns its warm start or seed: IPOPT failed, "
+                   "or its point was worse in the exact objective by more than the smoothed "
+                   "risk's 0.1 % resolution.")
         for o in outputs:
             _out(f"wrote {o}")
     return code
