@@ -286,21 +286,26 @@ def test_safest_between_inscribed_and_circumscribed_polygon_paths(seed):
         assert hi == math.inf
 
 
-def test_safest_bounds_close_in_as_polygons_refine():
-    rng = np.random.default_rng(7)
-    c = np.array([[6.0, 9.0], [10.0, 11.5], [14.0, 8.0], [11.0, 5.0]])
-    r = np.array([2.5, 1.8, 2.2, 1.5])
-    S, T = np.array([0.0, 9.5]), np.array([20.0, 8.5])
-    L = safest_path(ZoneSet.from_circles(c, r), S, T).length
+def polygon_bound_gaps(c, r, S, T, L):
+    """Gaps hi - lo of the inscribed / circumscribed polygon bounds for n = 8, 16, 32, 64
+    vertices, each checked to bracket the exact length ``L``."""
     gaps = []
     for n in (8, 16, 32, 64):
         lo = polygon_shortest(c, r, S, T, n, "in")
         hi = polygon_shortest(c, r, S, T, n, "out")
         assert lo - 1e-9 <= L <= hi + 1e-9
         gaps.append(hi - lo)
+    return gaps
+
+
+def test_safest_bounds_close_in_as_polygons_refine():
+    c = np.array([[6.0, 9.0], [10.0, 11.5], [14.0, 8.0], [11.0, 5.0]])
+    r = np.array([2.5, 1.8, 2.2, 1.5])
+    S, T = np.array([0.0, 9.5]), np.array([20.0, 8.5])
+    L = safest_path(ZoneSet.from_circles(c, r), S, T).length
+    gaps = polygon_bound_gaps(c, r, S, T, L)
     assert all(a > b for a, b in zip(gaps, gaps[1:]))
     assert gaps[-1] < 2e-3 * L
-    del rng
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -316,12 +321,7 @@ def test_safest_bounds_close_in_on_random_instances(seed):
     res = safest_path(ZoneSet.from_circles(c, r), S, T)
     assert res.status is CurvilinearStatus.ZERO_RISK and res.path.arcs
     L = res.length
-    gaps = []
-    for n in (8, 16, 32, 64):
-        lo = polygon_shortest(c, r, S, T, n, "in")
-        hi = polygon_shortest(c, r, S, T, n, "out")
-        assert lo - 1e-9 <= L <= hi + 1e-9
-        gaps.append(hi - lo)
+    gaps = polygon_bound_gaps(c, r, S, T, L)
     assert gaps[0] > 0
     assert all(b < 0.4 * a for a, b in zip(gaps, gaps[1:]))
     assert gaps[-1] < 2e-3 * L
