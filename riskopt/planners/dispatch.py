@@ -1,0 +1,159 @@
+"""The one strategy dispatch: from a strategy name to a geometric path.
+
+Strategies (:class:`Strategy`, accepting their string names):
+
+============  ===================================================================================
+straight      the straight line from start to goal (the companion code's "rectilinear" run)
+rectilinear   the paper's best rectilinear crossing: Theorem 4 (:func:`best_ray`) from a fixed
+              start to the side ``x = x_max`` (the flight ends where the best ray leaves the
+              terrain, the goal being free on that side); Corollary 3 (:func:`best_crossing`)
+              when the start is free too
+paper         Algorithm 2 as written (:func:`bug_path`, ``mode="paper"``)
+boundary      zero-risk boundary following (:func:`bug_path`, ``mode="boundary"``)
+safest        the shortest zero-risk path (:func:`safest_path`)
+nlp           the CasADi NLP trading risk against time and energy (:func:`riskopt.plan`); not a
+              geometric strategy, so :func:`plan_path` refuses it
+============  ===================================================================================
+
+The curvilinear strategies are planned with a clearance ``c`` from the zones
+(:func:`default_clearance` unless given); their results carry it
+(:attr:`CurvilinearResult.clearance`), so whoever smooths the path can keep a zero-risk path
+zero-risk with a corridor of ``c``.
+
+Examples
+--------
+>>> from riskopt import load_problem
+>>> prob = load_problem("problems/paper-fig8-detour.yaml")
+>>> path, raw, status = plan_path(prob, "boundary")
+>>> round(path.length, 3) > 200, status
+(True, 'zero-risk')
+>>> plan_path(prob, Strategy.STRAIGHT)[2]
+'ok'
+>>> [s.value for s in GEOMETRIC]
+['straight', 'rectilinear', 'paper', 'boundary', 'safest']
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .._validation import Choice, nonnegative
+from ..errors import ValidationError
+from ..geometry import Path, Straight
+from ..problem import Problem
+from ..results import status_name
+from .curvilinear import bug_path, safest_path
+from .rectilinear import best_crossing, best_ray
+
+__all__ = ["Strategy", "GEOMETRIC", "default_clearance", "plan_path"]
+
+
+class Strategy(Choice):
+    """The strategies riskopt can run (accepts the string names)."""
+
+    STRAIGHT = "straight"
+    RECTILINEAR = "rectilinear"
+    PAPER = "paper"
+    BOUNDARY = "boundary"
+    SAFEST = "safest"
+    NLP = "nlp"
+
+
+#: the strategies :func:`plan_path` answers (all but the NLP)
+GEOMETRIC = (Strategy.STRAIGHT, Strategy.RECTILINEAR, Strategy.PAPER, Strategy.BOUNDARY,
+             Strategy.SAFEST)
+
+
+def default_clearance(problem: Problem) -> float:
+    """Clearance used to plan zero-risk paths that are then smoothed: 1 % of the problem's size
+    (terrain diagonal, else |ST|), at least 0.05 m.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    float
+        Clearance, m.
+
+    Examples
+    --------
+    >>> from riskopt import load_problem
+    >>> round(default_clearance(load_problem("problems/paper-fig8-detour.yaml")), 4) > 0.05
+    True
+    """
+    if problem.terrain is not None:
+        size = math.hypot(problem.terrain.width, problem.terrain.height)
+    else:
+        s, g = problem.endpoints()
+        size = float(np.hypot(*(g - s)))
+    return max(0.05, 0.01 * size)
+
+
+def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | None = None,
+              turn: str = "shorter", metric: str = "segment",
+              tol: float | None = None) -> tuple[Path, Any, str]:
+    """The geometric path of a strategy: ``(path, raw result, status)``.
+
+    Parameters
+    ----------
+    problem : Problem
+    strategy : Strategy or str
+        One of :data:`GEOMETRIC`.
+    clearance : float, m, optional
+        Clearance of the curvilinear strategies from the zones (default
+        :func:`default_clearance`).
+    turn : {"shorter", "cw", "ccw"}
+        Turning rule of Algorithm 2 and boundary following.
+    metric : str
+        Risk metric the rectilinear planners minimise (``"segment"``: Lemma 1's area, the
+        strategies' default; ``"linear"``: the paper's linear density, as the NLP's seeds use).
+    tol : float, optional
+        Optimality tolerance of the rectilinear branch and bound (default: the planner's own).
+
+    Returns
+    -------
+    path : Path
+    raw : RectilinearResult, CurvilinearResult or None
+        The planner's result (None for the straight line, or the rectilinear strategy without a
+        terrain or with polygon zones, which falls back to the straight line).
+    status : str
+        The planner's one-word status (:func:`riskopt.results.status_name`).
+
+    Notes
+    -----
+    The rectilinear strategy runs :func:`best_crossing` when the start is a free side, else
+    :func:`best_ray` from the start; it needs a terrain and circle zones only (otherwise the
+    straight line is returned, with status ``"straight (no terrain or polygon zones)"``).
+    """
+    st = Strategy.coerce(strategy, "strategy")
+    c = default_clearance(problem) if clearance is None else nonnegative(clearance, "clearance")
+    zones = problem.zones
+    s, g = problem.endpoints()
+    if st is Strategy.STRAIGHT:
+        return Path([Straight(s, g)]), None, "ok"
+    if st is Strategy.RECTILINEAR:
+        terrain = problem.terrain
+        if terrain is None or not zones.all_circles:
+            return Path([Straight(s, g)]), None, "straight (no terrain or polygon zones)"
+        kw: dict[str, Any] = {"metric": metric}
+        if tol is not None:
+            kw["tol"] = tol
+        if problem.has_free_start:
+            res = best_crossing(zones, terrain, **kw)
+        else:
+            res = best_ray(zones, terrain, s, **kw)
+        return res.path, res, status_name(res)
+    if st in (Strategy.PAPER, Strategy.BOUNDARY):
+        res = bug_path(zones, s, g, mode=st.value, turn=turn, clearance=c,
+                       terrain=problem.terrain)
+        return res.path, res, status_name(res)
+    if st is Strategy.SAFEST:
+        res = safest_path(zones, s, g, clearance=c, terrain=problem.terrain)
+        return res.path, res, status_name(res)
+    raise ValidationError("strategy", "must be a geometric strategy here (straight, "
+                          "rectilinear, paper, boundary, safest)", st.value)
