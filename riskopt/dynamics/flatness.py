@@ -341,7 +341,7 @@ def flat_trajectory(model: Model, position: Callable | Any, t: Any, *, yaw: Any 
     >>> bool(tr.verify().max_position_error < 1e-9)
     True
     """
-    from ..trajectory import Interpolation, Trajectory
+    from .trajectory import Interpolation, Trajectory
 
     interp = Interpolation.coerce(interpolation, "interpolation")
     tt = np.asarray(t, dtype=float)

@@ -44,9 +44,9 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import Choice, nonnegative, positive
-from .errors import MetricError, RiskoptTypeError, UnknownNameError, ValidationError
-from .trajopt.models import Model, ModelKind, model_from_dict
+from .._validation import Choice, nonnegative, positive
+from ..errors import MetricError, RiskoptTypeError, UnknownNameError, ValidationError
+from .models import Model, ModelKind, model_from_dict
 
 __all__ = [
     "Interpolation",
@@ -455,8 +455,8 @@ class Trajectory:
         >>> round(tr.exposure(zs).total, 9), round(tr.exposure(zs, per="time").total, 9)
         (1.0, 0.5)
         """
-        from .exposure import Metric, Per, path_exposure
-        from .zones import as_zoneset
+        from ..exposure import Metric, Per, path_exposure
+        from ..zones import as_zoneset
 
         delta = positive(max_deviation, "max_deviation")
         zs = as_zoneset(zones)
@@ -554,8 +554,8 @@ class Trajectory:
         >>> round(tr.battery(power="swarmlab").final_percent, 2)
         95.61
         """
-        from .trajopt.energy import Battery, battery_discharge, rotor_speed, swarmlab_motor_power
-        from .trajopt.vehicles import _battery_from_mapping
+        from .energy import Battery, battery_discharge, rotor_speed, swarmlab_motor_power
+        from .vehicles import _battery_from_mapping
 
         step = positive(dt, "dt")
         pm = PowerModel.coerce(power, "power")
@@ -655,8 +655,8 @@ class Trajectory:
 
 
 def _zone_density(zone: Any, metric: Any, points: np.ndarray) -> np.ndarray:
-    from .exposure import Metric
-    from .zones import CircleZone
+    from ..exposure import Metric
+    from ..zones import CircleZone
 
     if not isinstance(zone, CircleZone) or metric is Metric.PROFILE:
         return np.asarray(zone.density(points), dtype=float).reshape(len(points))
