@@ -82,6 +82,7 @@ from .._validation import Choice, as_float, as_point, nonnegative
 from ..errors import InfeasibleProblemError, RiskoptTypeError, ValidationError
 from ..exposure import path_exposure
 from ..geometry import Arc, Path, Rectangle, Straight
+from ..results import Status
 from ..zones import ZoneSet, as_zoneset
 from .graph import TWO_PI, Disks, TangentGraph, arc_inside
 
@@ -120,8 +121,21 @@ class Turn(Choice):
     SHORTER = "shorter"
 
 
-class CurvilinearStatus(Choice):
-    """Outcome of a curvilinear planner (see the module docstring; accepts the string names)."""
+class CurvilinearStatus(Status):
+    """Outcome of a curvilinear planner (see the module docstring; accepts the string names).
+
+    Every status carries a path (``has_solution`` is always True: a ``terrain-blocked`` path
+    crosses the zones along ST, a ``no-zero-risk-path`` one is the best length/risk compromise
+    found).  Only ``zero-risk`` is optimal in the risk: a ``weighted`` or ``no-zero-risk-path``
+    path is the optimum over the crossing graph, an upper bound on the continuous optimum with an
+    a-posteriori certificate (``stats["relative_gap"]``), not a proven optimum.
+
+    Examples
+    --------
+    >>> [(s.name, s.has_solution, s.is_optimal) for s in CurvilinearStatus]
+    [('zero-risk', True, True), ('through-zone', True, False), ('terrain-blocked', True, False),
+     ('no-zero-risk-path', True, False), ('weighted', True, False)]
+    """
 
     ZERO_RISK = "zero-risk"
     THROUGH_ZONE = "through-zone"
@@ -172,6 +186,11 @@ class CurvilinearResult:
     zones : ZoneSet or None
         The zones the path was planned against (as given, without the clearance); used by
         :meth:`sample`.  Not compared.
+    clearance : float, metres
+        The clearance the path was planned with (the ``clearance`` given to :func:`bug_path`,
+        :func:`safest_path` or :func:`safest_tradeoff`): circles were followed at ``r +
+        clearance``, so a zero-risk path smoothed within a corridor of ``clearance`` stays
+        zero-risk.
     """
 
     path: Path
@@ -182,6 +201,7 @@ class CurvilinearResult:
     status: CurvilinearStatus
     stats: dict = field(default_factory=dict, compare=False)
     zones: ZoneSet | None = field(default=None, compare=False, repr=False)
+    clearance: float = 0.0
 
     def sample(self, max_deviation: float) -> np.ndarray:
         """A polyline within ``max_deviation`` metres of the path that enters no zone the path
@@ -286,7 +306,7 @@ def _finish(pb: _Problem, pieces: list, detours: list, status: CurvilinearStatus
         tol = 1e-12 * max(1.0, pb.r_max ** 2)
         status = CurvilinearStatus.ZERO_RISK if total <= tol else CurvilinearStatus.THROUGH_ZONE
     return CurvilinearResult(path, path.length, total, per_zone, tuple(detours), status, stats,
-                             pb.zones)
+                             pb.zones, pb.clearance)
 
 
 # ============================================================================ chords of ST
@@ -763,6 +783,8 @@ def bug_path(zones: Any, start: Any, goal: Any, *, mode: BugMode | str = "paper"
     'ccw'
     >>> bug_path(zs, [0, 1], [10, 1]).length           # tangent: no detour
     10.0
+    >>> bug_path(zs, [0, 0], [10, 0], clearance=0.5).clearance   # the result keeps its clearance
+    0.5
     >>> two = ZoneSet.from_circles([[4, 0], [5.5, 0]], [1.0, 1.0])   # overlapping zones
     >>> bug_path(two, [0, 0], [10, 0]).status.value    # the paper's arc crosses the other zone
     'through-zone'

@@ -25,8 +25,8 @@ Examples
 >>> from riskopt import load_problem
 >>> prob = load_problem("problems/paper-fig8-detour.yaml")
 >>> path, raw, status = plan_path(prob, "boundary")
->>> round(path.length, 3) > 200, status
-(True, 'zero-risk')
+>>> round(path.length, 3) > 200, status, raw.clearance == default_clearance(prob)
+(True, 'zero-risk', True)
 >>> plan_path(prob, Strategy.STRAIGHT)[2]
 'ok'
 >>> [s.value for s in GEOMETRIC]

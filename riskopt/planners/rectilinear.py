@@ -119,10 +119,11 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import Choice, as_float, as_point
+from .._validation import as_float, as_point
 from ..errors import MetricError, RiskoptTypeError, ValidationError
 from ..exposure import Metric, chord_length, linear_integral, quadratic_integral, segment_area
 from ..geometry import Path, Rectangle, Straight
+from ..results import Status
 from ..zones import ZoneSet, as_zoneset
 
 __all__ = [
@@ -146,11 +147,17 @@ _MAX_ROUNDS = 400
 _MAX_PAIRS = 40_000_000  # (cell, zone) pairs per round: a memory guard (stops with GAP_LIMIT)
 
 
-class RectilinearStatus(Choice):
+class RectilinearStatus(Status):
     """Outcome of a rectilinear search (accepts the string names).
 
     ``OPTIMAL``: ``gap <= tol * max(1, exposure)``.  ``GAP_LIMIT``: the evaluation budget ran out
-    first; the result is the best line found and ``lower_bound`` is still proven.
+    first; the result is the best line found and ``lower_bound`` is still proven.  Both carry a
+    line (``has_solution``); only ``OPTIMAL`` is optimal.
+
+    Examples
+    --------
+    >>> [(s.name, s.has_solution, s.is_optimal) for s in RectilinearStatus]
+    [('optimal', True, True), ('gap-limit', True, False)]
     """
 
     OPTIMAL = "optimal"
@@ -1203,6 +1210,9 @@ class RectilinearResult:
         ``"offset"``, ``"ray"`` or ``"crossing"``.
     parameter : ndarray
         The optimal parameter: ``[c]``, ``[y_exit]`` or ``[y_in, y_out]``.
+    clearance : float, metres
+        The clearance the line was planned with: always 0.0 (a rectilinear crossing minimises
+        the exposure; it keeps no distance from the zones).
     """
 
     entry: np.ndarray
@@ -1218,6 +1228,7 @@ class RectilinearResult:
     problem: str
     parameter: np.ndarray
     _profile: Callable[[np.ndarray], np.ndarray] = field(repr=False, compare=False)
+    clearance: float = 0.0
 
     def profile(self, values: Any) -> Any:
         """Exposure as a function of the problem's parameter (vectorized, for plotting).
