@@ -4,7 +4,8 @@
 the weighted-sum form) and then, to find the points a weighted sum cannot reach on a non-convex
 front, for a set of risk budgets (the epsilon-constraint form: minimise time subject to the
 risk <= budget).  Every solution is re-evaluated exactly (its trajectory's exact risk, time and
-energy); a non-dominated filter on (time, risk) gives the front.
+energy); a non-dominated filter on (time, risk) gives the front
+(:class:`~riskopt.pareto.ParetoFront`, re-exported here).
 
 Budget solves start from what the weighted sums found: each is warm-started from the fastest
 known solution meeting its budget and from the one just above it, so a budget point is never
@@ -21,351 +22,27 @@ the same within solver tolerance.
 
 from __future__ import annotations
 
-import csv
-import io
-import json
+import dataclasses
 import logging
 import math
+import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from pathlib import Path as FsPath
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
 
-from ._io import atomic_write
 from .errors import RiskoptTypeError, ValidationError
+from .exposure import Per, path_exposure
+from .geometry import Straight
+from .pareto import ParetoFront, _is_fallback, _usable, non_dominated
+from .plan import SEED_NAMES, Planner
+from .problem import Objective, problem_from_dict
+from .results import status_name as _status_name  # noqa: F401  (riskopt.commands' old name)
 
 __all__ = ["ParetoFront", "sweep", "default_risk_weights", "non_dominated"]
 
 log = logging.getLogger(__name__)
-
-
-def non_dominated(times: Sequence[float], risks: Sequence[float], *, rtol: float = 1e-6
-                  ) -> np.ndarray:
-    """Indices of the points not dominated in (time, risk) (both minimised), sorted by time.
-
-    A point is dominated when another is no worse in both and better in one (beyond ``rtol``
-    relative, so that solver noise does not remove points).
-
-    Examples
-    --------
-    >>> non_dominated([1, 2, 3, 2.5], [5, 3, 1, 4]).tolist()
-    [0, 1, 2]
-    """
-    t = np.asarray(times, dtype=float)
-    r = np.asarray(risks, dtype=float)
-    order = np.lexsort((r, t))
-    keep: list[int] = []
-    best = math.inf
-    for i in order:
-        tol = rtol * max(1.0, abs(best)) if math.isfinite(best) else 0.0
-        if r[i] < best - tol:
-            keep.append(int(i))
-            best = r[i]
-    return np.array(keep, dtype=int)
-
-
-@dataclass(frozen=True)
-class ParetoFront:
-    """A risk/time Pareto front (what :func:`sweep` returns).
-
-    Attributes
-    ----------
-    points : tuple of PlanResult
-        The non-dominated solutions, sorted by time (each with exact ``risk``, ``time``,
-        ``energy``).  Empty when every solve failed.
-    all : tuple of PlanResult
-        Every solution computed (weighted sums and budgets), in the order solved.
-    weights : tuple of float
-        Risk weight of each entry of ``all`` (NaN for a budget solve).
-    budgets : tuple of float
-        Risk budget of each entry of ``all`` (NaN for a weighted-sum solve).
-    problem : str
-        The problem's name.
-    stats : dict
-        Timing and counts.
-
-    Examples
-    --------
-    :func:`sweep` solves for a front (see its example); :meth:`from_results` makes one from any
-    solutions.  The examples here use the values of :func:`sweep`'s hop, without solving:
-
-    >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
-    >>> sols = [Sol(time=2.02, risk=2.12, energy=27.1), Sol(time=2.09, risk=0.12, energy=30.4),
-    ...         Sol(time=2.30, risk=0.50, energy=31.0), Sol(time=2.11, risk=0.0, energy=30.7)]
-    >>> front = ParetoFront.from_results(sols, weights=[0.0, 0.1, 1.0, 10.0], problem="hop")
-    >>> [(p.time, p.risk) for p in front.points]           # the third is dominated by the fourth
-    [(2.02, 2.12), (2.09, 0.12), (2.11, 0.0)]
-    >>> len(front.all), front.weights, front.budgets[0]
-    (4, (0.0, 0.1, 1.0, 10.0), nan)
-    """
-
-    points: tuple
-    all: tuple
-    weights: tuple
-    budgets: tuple
-    problem: str = ""
-    stats: dict = field(default_factory=dict)
-
-    @classmethod
-    def from_results(cls, results: Sequence, *, weights: Sequence[float] | None = None,
-                     budgets: Sequence[float] | None = None, problem: str = "",
-                     stats: dict | None = None) -> ParetoFront:
-        """The front of some solutions: the usable ones (not failed, finite risk and time)
-        that no other dominates in (time, risk), sorted by time (:func:`non_dominated`).
-
-        Parameters
-        ----------
-        results : sequence of PlanResult
-            Or anything with ``time``, ``risk`` and ``energy`` (and optionally ``status``,
-            ``seed``, ``length``, ``objective``); becomes ``all``, in order.
-        weights, budgets : sequence of float, optional, keyword-only
-            The risk weight and the risk budget of each result (NaN when not used, the
-            default).
-        problem : str, keyword-only
-        stats : dict, optional, keyword-only
-
-        Returns
-        -------
-        ParetoFront
-
-        Raises
-        ------
-        ValidationError
-            ``weights`` or ``budgets`` not one per result.
-
-        Examples
-        --------
-        >>> from types import SimpleNamespace as Sol
-        >>> sols = [Sol(time=1.0, risk=3.0, energy=0.0, status="optimal"),
-        ...         Sol(time=2.0, risk=3.0, energy=0.0, status="optimal"),   # dominated
-        ...         Sol(time=0.5, risk=9.0, energy=0.0, status="failed")]    # never on it
-        >>> front = ParetoFront.from_results(sols)
-        >>> front.points == (sols[0],), len(front.all), front.weights
-        (True, 3, (nan, nan, nan))
-        """
-        every = tuple(results)
-        cols = []
-        for name, vals in (("weights", weights), ("budgets", budgets)):
-            col = (math.nan,) * len(every) if vals is None else tuple(float(v) for v in vals)
-            if len(col) != len(every):
-                raise ValidationError(name, f"must give one value per result ({len(every)})",
-                                      list(col))
-            cols.append(col)
-        usable = [i for i, r in enumerate(every) if _usable(r)]
-        idx = non_dominated([every[i].time for i in usable], [every[i].risk for i in usable])
-        points = tuple(every[usable[i]] for i in idx)
-        return cls(points, every, cols[0], cols[1], problem, {} if stats is None else stats)
-
-    def knee(self) -> Any:
-        """The point of best trade-off: the front point farthest from the chord of its ends.
-
-        Method ("maximum distance to the chord"): time and risk are scaled to [0, 1] over the
-        front (``(t - t_min) / (t_max - t_min)``, likewise risk; an axis with no spread stays
-        0); the knee is the point at the largest perpendicular distance from the straight line
-        between the fastest point and the safest one (the front's ends).  Ties go to the
-        faster point; with one or two points on the front the knee is the fastest.
-
-        Returns
-        -------
-        PlanResult
-            A member of ``points``.  When the front is empty (every solve failed, see
-            :class:`~riskopt.plan.PlanStatus`), the least-bad solution of ``all`` (least exact
-            risk, then least time, finite values first), whose ``status`` says that it failed:
-            like a failed solve, never ``None``.
-
-        Raises
-        ------
-        ValidationError
-            When the front holds no solution at all (``all`` is empty).
-
-        Examples
-        --------
-        The hop's front (values of :func:`sweep`'s example): skirting the zone costs 3.5 %
-        more time for 94 % less risk, avoiding it 1 % more again -- the knee is the skirt.
-
-        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
-        >>> front = ParetoFront.from_results(
-        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
-        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
-        ...     weights=[0.0, 0.1, 10.0], problem="hop")
-        >>> knee = front.knee()
-        >>> knee in front.points, knee.time, knee.risk
-        (True, 2.09, 0.12)
-
-        The middle point of an L-shaped front is the knee, whatever the units:
-
-        >>> pts = (Sol(time=100.0, risk=9.0), Sol(time=101.0, risk=1.0),
-        ...        Sol(time=130.0, risk=0.0))
-        >>> ParetoFront(pts, pts, (0.0,) * 3, (math.nan,) * 3).knee() is pts[1]
-        True
-        """
-        pts = self.points
-        if not pts:
-            return _least_bad(self.all)
-        if len(pts) < 3:
-            return pts[0]
-        t = np.array([p.time for p in pts], dtype=float)
-        r = np.array([p.risk for p in pts], dtype=float)
-        tn = (t - t.min()) / max(t.max() - t.min(), 1e-300)
-        rn = (r - r.min()) / max(r.max() - r.min(), 1e-300)
-        a = np.array([tn[0], rn[0]])
-        b = np.array([tn[-1], rn[-1]])
-        d = b - a
-        dist = np.abs(d[0] * (rn - a[1]) - d[1] * (tn - a[0])) / max(np.hypot(*d), 1e-300)
-        return pts[int(np.argmax(dist))]
-
-    def rows(self) -> list[dict[str, Any]]:
-        """One mapping per solution of ``all``, in order: weight or budget, exact values,
-        status, seed, and whether it is on the front and the knee.
-
-        Returns
-        -------
-        list of dict
-            Keys ``risk_weight``, ``risk_budget`` (NaN when not used), ``time`` (s), ``risk``
-            (exact), ``energy`` (J), ``length`` (m), ``objective``, ``status``, ``seed``,
-            ``on_front``, ``knee``.
-
-        Examples
-        --------
-        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
-        >>> front = ParetoFront.from_results(
-        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
-        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
-        ...     weights=[0.0, 0.1, 10.0], problem="hop")
-        >>> rows = front.rows()
-        >>> [(r["risk_weight"], r["status"], r["on_front"], r["knee"]) for r in rows]
-        [(0.0, 'optimal', True, False), (0.1, 'optimal', True, True), (10.0, 'optimal', True, False)]
-        >>> rows[0]["risk_budget"], rows[0]["length"]          # not used, not given: NaN
-        (nan, nan)
-        """
-        front_ids = {id(p) for p in self.points}
-        knee = self.knee() if self.points else None
-        out = []
-        for p, w, b in zip(self.all, self.weights, self.budgets):
-            out.append({"risk_weight": w, "risk_budget": b, "time": float(p.time),
-                        "risk": float(p.risk), "energy": float(p.energy),
-                        "length": float(getattr(p, "length", math.nan)),
-                        "objective": float(getattr(p, "objective", math.nan)),
-                        "status": _status_name(p),
-                        "seed": str(getattr(p, "seed", "")),
-                        "on_front": id(p) in front_ids, "knee": p is knee})
-        return out
-
-    def to_csv(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:
-        """Write every solution as CSV (atomically): one row of :meth:`rows` per solution.
-
-        Parameters
-        ----------
-        file : str or Path
-        overwrite : bool, keyword-only
-            Replace an existing file (otherwise an existing file is an error).
-
-        Returns
-        -------
-        Path
-            The file written.
-
-        Examples
-        --------
-        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
-        >>> front = ParetoFront.from_results(
-        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
-        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
-        ...     weights=[0.0, 0.1, 10.0], problem="hop")
-        >>> import csv, tempfile, pathlib
-        >>> out = front.to_csv(pathlib.Path(tempfile.mkdtemp()) / "front.csv")
-        >>> table = list(csv.DictReader(out.open()))
-        >>> len(table), table[0]["risk_weight"], table[1]["knee"]
-        (3, '0.0', 'True')
-        """
-        rows = self.rows()
-        buf = io.StringIO()
-        names = list(rows[0]) if rows else ["risk_weight", "risk_budget", "time", "risk"]
-        w = csv.DictWriter(buf, fieldnames=names, lineterminator="\n")
-        w.writeheader()
-        for r in rows:
-            w.writerow(r)
-        return atomic_write(file, buf.getvalue(), overwrite=overwrite)
-
-    def to_json(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:
-        """Write the front, every solution and the knee as JSON (atomically).
-
-        The document holds ``problem``, ``riskopt_version``, ``units``, ``knee_method``,
-        ``solutions`` (:meth:`rows`, NaN as ``null``) and ``stats``.
-
-        Parameters
-        ----------
-        file : str or Path
-        overwrite : bool, keyword-only
-
-        Returns
-        -------
-        Path
-            The file written.
-
-        Examples
-        --------
-        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
-        >>> front = ParetoFront.from_results(
-        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
-        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
-        ...     weights=[0.0, 0.1, 10.0], problem="hop")
-        >>> import json, tempfile, pathlib
-        >>> out = front.to_json(pathlib.Path(tempfile.mkdtemp()) / "front.json")
-        >>> data = json.loads(out.read_text())
-        >>> data["problem"], len(data["solutions"]), data["solutions"][0]["risk_budget"]
-        ('hop', 3, None)
-        """
-        from . import __version__
-
-        rows = self.rows()
-        clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                  for k, v in r.items()} for r in rows]
-        data = {"problem": self.problem, "riskopt_version": __version__,
-                "units": {"time": "s", "risk": "exact exposure (each zone's profile)",
-                          "energy": "J", "length": "m"},
-                "knee_method": "maximum distance to the chord between the front's ends, on "
-                               "time and risk scaled to [0, 1]",
-                "solutions": clean, "stats": self.stats}
-        return atomic_write(file, json.dumps(data, indent=2) + "\n", overwrite=overwrite)
-
-    def plot(self):
-        """:func:`riskopt.plot.plot_pareto` of this front: risk against time, coloured by
-        energy, the knee marked (matplotlib is imported here).
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-
-        Examples
-        --------
-        >>> from types import SimpleNamespace as Sol         # anything with time, risk, energy
-        >>> front = ParetoFront.from_results(
-        ...     [Sol(time=t, risk=r, energy=e, status="optimal") for t, r, e in
-        ...      [(2.02, 2.12, 27.1), (2.09, 0.12, 30.4), (2.11, 0.0, 30.7)]],
-        ...     weights=[0.0, 0.1, 10.0], problem="hop")
-        >>> fig = front.plot()
-        >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
-        ('flight time, s', 'exact risk')
-        """
-        from .plot import plot_pareto
-
-        return plot_pareto(self)
-
-
-def _least_bad(results: Sequence) -> Any:
-    """The least-bad of failed solutions: least exact risk, then time, finite values first."""
-    if not results:
-        raise ValidationError("front", "has no solution to choose a knee from (all is empty)")
-
-    def key(r: Any) -> tuple:
-        risk, t = float(r.risk), float(r.time)
-        finite = math.isfinite(risk) and math.isfinite(t)
-        return (not finite, risk if finite else math.inf, t if finite else math.inf)
-
-    return min(results, key=key)
 
 
 def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarray:
@@ -382,9 +59,6 @@ def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarr
     >>> len(w), float(w[0])
     (5, 0.0)
     """
-    from .exposure import path_exposure
-    from .geometry import Straight
-
     if n < 2:
         raise ValidationError("n", "must be >= 2", n)
     s, g = problem.endpoints()
@@ -398,9 +72,6 @@ def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarr
 
 
 def _make_planner(problem_data: dict, model: str, nodes: Any, planner_options: dict):
-    from .plan import Planner
-    from .problem import problem_from_dict
-
     prob = problem_from_dict(problem_data)
     return Planner(prob, model=model, nodes=nodes, **planner_options)
 
@@ -431,13 +102,35 @@ class _Pool:
         key = tuple(way) if way is not None else ()
         self.items[key] = start
 
-    def starts(self, weights: dict[str, float]) -> list[Any]:
+    def starts(self, objective: Objective) -> list[Any]:
+        """The ``max_classes`` best starts under ``objective``: least ``w_time T + w_risk R``
+        (plus ``w_energy E`` when the energy weight is positive)."""
         def score(item: Any) -> float:
             traj = getattr(item, "trajectory", item)
-            return weights["time"] * traj.duration + weights["risk"] * float(
+            value = objective.time * traj.duration + objective.risk * float(
                 getattr(item, "risk", 0.0) or 0.0)
+            if objective.energy:
+                value += objective.energy * _energy(item)
+            return value
 
         return sorted(self.items.values(), key=score)[: self.max_classes]
+
+
+def _energy(item: Any) -> float:
+    """Energy (J) of a pool item: a result's ``energy``, or a trajectory's ``energy()``."""
+    e = getattr(item, "energy", 0.0)
+    return float((e() if callable(e) else e) or 0.0)
+
+
+def _objective(problem: Any, risk: float, time_weight: float, energy_weight: float,
+               per: Any) -> Objective:
+    """The :class:`~riskopt.problem.Objective` of one solve (risk per ``per``, default the
+    problem's), with the field names :meth:`~riskopt.plan.Planner.solve` uses in its errors."""
+    per = problem.objective.per if per is None else Per.coerce(per, "per")
+    try:
+        return Objective(risk, time_weight, energy_weight, per)
+    except ValidationError as exc:
+        raise exc.prefixed("weights") from None
 
 
 def _meets(res: Any, budget: float, planner: Any) -> bool:
@@ -467,16 +160,6 @@ def _best(results: list, budget: float | None, planner: Any = None) -> Any:
     return min(ok, key=lambda r: r.risk)
 
 
-def _status_name(res: Any) -> str:
-    """A solution's status as its name (``"optimal"``; a PlanStatus or a plain string)."""
-    st = getattr(res, "status", "")
-    return str(getattr(st, "value", st))
-
-
-def _is_fallback(res: Any) -> bool:
-    return _status_name(res).lower() == "fallback"
-
-
 def _budget_starts(known: Sequence, budget: float, max_classes: int, planner: Any) -> list:
     """Warm starts of a budget solve from the solutions already known.
 
@@ -499,10 +182,14 @@ def _budget_starts(known: Sequence, budget: float, max_classes: int, planner: An
     return starts
 
 
-def _run(planner: Any, weights: list[float], budgets: list[float], per: Any, warm_start: bool,
-         time_weight: float, energy_weight: float, max_classes: int,
+def _run(planner: Any, objectives: list[Objective], budgets: list[float],
+         budget_objective: Objective | None, warm_start: bool, max_classes: int,
          progress: Callable[[], None] | None = None, known: Sequence = ()) -> list:
-    """Solve weights, then budgets, with one Planner (weights first, in their order).
+    """Solve weighted sums, then budgets, with one Planner (weighted sums first, in order).
+
+    ``objectives`` are the weighted sums' objectives and ``budget_objective`` the budget
+    solves' (risk weight 0; None when there are no budgets); each goes to
+    :meth:`~riskopt.plan.Planner.solve` as it is.
 
     Weighted sums: the first and the last solve are cold (multi-start from every seed, which
     finds the homotopy classes that matter at both ends of the weight range); the others are
@@ -514,21 +201,19 @@ def _run(planner: Any, weights: list[float], budgets: list[float], per: Any, war
     solutions as extra seeds, runs when no warm solve meets the budget or when
     ``warm_start`` is False.
     """
-    out = _run_weights(planner, weights, per, warm_start, time_weight, energy_weight,
-                       max_classes, progress) if weights else []
+    out = _run_weights(planner, objectives, warm_start, max_classes, progress) \
+        if objectives else []
     seen = list(known) + out
-    wts = {"risk": 0.0, "time": time_weight, "energy": energy_weight}
+    wts = budget_objective
     for b in budgets:
         starts = _budget_starts(seen, b, max_classes, planner)
         tries = []
         if warm_start:
-            tries = [planner.solve(weights=wts, per=per, risk_budget=b, warm_start=s)
+            tries = [planner.solve(weights=wts, risk_budget=b, warm_start=s)
                      for s in starts]
         if not any(_meets(r, b, planner) and not _is_fallback(r) for r in tries):
-            from .plan import SEED_NAMES
-
             seeds = list(SEED_NAMES) + [s.trajectory for s in starts]
-            tries.append(planner.solve(weights=wts, per=per, risk_budget=b, seeds=seeds))
+            tries.append(planner.solve(weights=wts, risk_budget=b, seeds=seeds))
         res = _best(tries, b, planner)
         seen.append(res)
         out.append(res)
@@ -537,31 +222,27 @@ def _run(planner: Any, weights: list[float], budgets: list[float], per: Any, war
     return out
 
 
-def _run_weights(planner: Any, weights: list[float], per: Any, warm_start: bool,
-                 time_weight: float, energy_weight: float, max_classes: int,
-                 progress: Callable[[], None] | None = None) -> list:
+def _run_weights(planner: Any, objectives: list[Objective], warm_start: bool,
+                 max_classes: int, progress: Callable[[], None] | None = None) -> list:
     pool = _Pool(max_classes)
     out = []
-    jobs = list(weights)
+    jobs = list(objectives)
     cold = {0, len(jobs) - 1} if warm_start else set(range(len(jobs)))
     early: dict[int, Any] = {}
     if warm_start and len(jobs) > 1:      # the last job's cold solve first, to fill the pool
-        w = jobs[-1]
-        early[len(jobs) - 1] = planner.solve(
-            weights={"risk": w, "time": time_weight, "energy": energy_weight}, per=per)
+        early[len(jobs) - 1] = planner.solve(weights=jobs[-1])
         pool.add(early[len(jobs) - 1])
-    for j, w in enumerate(jobs):
-        wts = {"risk": w, "time": time_weight, "energy": energy_weight}
+    for j, wts in enumerate(jobs):
         if j in early:
             res = early[j]
             if pool.items:
-                tries = [res] + [planner.solve(weights=wts, per=per, warm_start=s)
+                tries = [res] + [planner.solve(weights=wts, warm_start=s)
                                  for s in pool.starts(wts)]
                 res = _best(tries, None)
         elif j in cold or not pool.items:
-            res = planner.solve(weights=wts, per=per)
+            res = planner.solve(weights=wts)
         else:
-            tries = [planner.solve(weights=wts, per=per, warm_start=s)
+            tries = [planner.solve(weights=wts, warm_start=s)
                      for s in pool.starts(wts)]
             res = _best(tries, None)
             for r in tries:
@@ -577,26 +258,24 @@ def _shippable(res: Any, *, light: bool = False) -> Any:
     """A result to send between processes: without the CasADi warm-start data (it refers to
     one process's solver); ``light`` also drops the candidate list (the trajectory of every
     local solution), for results sent only as warm starts."""
-    import dataclasses
-
     if dataclasses.is_dataclass(res) and hasattr(res, "_warm"):
         extra = {"candidates": ()} if light and hasattr(res, "candidates") else {}
         return dataclasses.replace(res, _warm=None, **extra)
     return res
 
 
-def _solve_chunk(problem_data: dict, model: str, nodes: Any, weights: list[float],
-                 budgets: list[float], per: Any, warm_start: bool, planner_options: dict,
-                 time_weight: float, energy_weight: float, max_classes: int = 2,
-                 known: Sequence = ()) -> list:
-    """Solve a chunk of weights (then budgets) with its own Planner (an executor task)."""
+def _solve_chunk(problem_data: dict, model: str, nodes: Any, objectives: list[Objective],
+                 budgets: list[float], budget_objective: Objective | None, warm_start: bool,
+                 planner_options: dict, max_classes: int = 2, known: Sequence = ()) -> list:
+    """Solve a chunk of weighted sums (then budgets) with its own Planner (an executor task;
+    the objectives travel pickled, as they are)."""
     planner = _make_planner(problem_data, model, nodes, planner_options)
-    out = _run(planner, weights, budgets, per, warm_start, time_weight, energy_weight,
-               max_classes, known=known)
+    out = _run(planner, objectives, budgets, budget_objective, warm_start, max_classes,
+               known=known)
     return [_shippable(r) for r in out]
 
 
-def _chunks(values: Sequence[float], k: int) -> list[list[float]]:
+def _chunks(values: Sequence, k: int) -> list[list]:
     k = max(1, min(k, len(values)))
     bounds = np.linspace(0, len(values), k + 1).round().astype(int)
     return [list(values[bounds[i]:bounds[i + 1]]) for i in range(k) if bounds[i + 1] > bounds[i]]
@@ -693,9 +372,7 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     weight of this grid lands.  ``workers=2`` (a process pool) or ``executor=client`` (Dask)
     run the same sweep in parallel.
     """
-    import time as _time
-
-    t_start = _time.perf_counter()
+    t_start = time.perf_counter()
     if n_budgets is None:
         n_budgets = max(2, n // 4)
     weights = list(default_risk_weights(problem, n) if risk_weights is None else risk_weights)
@@ -704,6 +381,7 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     if any((not math.isfinite(w)) or w < 0 for w in weights):
         raise ValidationError("risk_weights", "must be finite and >= 0", weights)
     weights = sorted(weights)
+    objectives = [_objective(problem, w, time_weight, energy_weight, per) for w in weights]
     if progress is not None and not callable(progress):
         raise RiskoptTypeError(f"progress must be a callable (done, total) -> None, or None; "
                                f"got {progress!r} ({type(progress).__name__})")
@@ -711,8 +389,6 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     opts = dict(planner_options or {})
     own_pool = None
     if executor is None and workers:
-        from concurrent.futures import ProcessPoolExecutor
-
         own_pool = executor = ProcessPoolExecutor(max_workers=int(workers))
     try:
         results: list = []
@@ -729,18 +405,16 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
         planner = None
         if executor is None:
             planner = _make_planner(data, model, nodes, opts)
-            results = _run(planner, weights, [], per, warm_start, time_weight, energy_weight,
-                           max_classes, tick)
+            results = _run(planner, objectives, [], None, warm_start, max_classes, tick)
         else:
             if not hasattr(executor, "submit"):
                 raise RiskoptTypeError("executor must have a submit() method (a "
                                        "concurrent.futures.Executor or a dask Client), got "
                                        f"{type(executor).__name__}")
             k = _executor_width(executor)
-            futures = [executor.submit(_solve_chunk, data, model, nodes, chunk, [], per,
-                                       warm_start, opts, time_weight, energy_weight,
-                                       max_classes)
-                       for chunk in _chunks(weights, k)]
+            futures = [executor.submit(_solve_chunk, data, model, nodes, chunk, [], None,
+                                       warm_start, opts, max_classes)
+                       for chunk in _chunks(objectives, k)]
             for fut in futures:
                 part = fut.result()
                 results.extend(part)
@@ -758,14 +432,15 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
                 progress(done, total)
         budget_results: list = []
         if budgets:
+            budget_objective = _objective(problem, 0.0, time_weight, energy_weight, per)
             if executor is None:
-                budget_results = _run(planner, [], budgets, per, warm_start, time_weight,
-                                      energy_weight, max_classes, tick, known=results)
+                budget_results = _run(planner, [], budgets, budget_objective, warm_start,
+                                      max_classes, tick, known=results)
             else:
                 known = [_shippable(r, light=True) for r in results]
-                futures = [executor.submit(_solve_chunk, data, model, nodes, [], chunk, per,
-                                           warm_start, opts, time_weight, energy_weight,
-                                           max_classes, known)
+                futures = [executor.submit(_solve_chunk, data, model, nodes, [], chunk,
+                                           budget_objective, warm_start, opts, max_classes,
+                                           known)
                            for chunk in _chunks(budgets, _executor_width(executor))]
                 for fut in futures:
                     part = fut.result()
@@ -777,17 +452,12 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     every = results + budget_results
     w_all = tuple(float(w) for w in weights) + (math.nan,) * len(budget_results)
     b_all = (math.nan,) * len(results) + tuple(float(b) for b in budgets)
-    stats = {"solves": len(every), "seconds": _time.perf_counter() - t_start,
+    stats = {"solves": len(every), "seconds": time.perf_counter() - t_start,
              "executor": type(executor).__name__ if executor is not None else None}
     front = ParetoFront.from_results(every, weights=w_all, budgets=b_all, problem=problem.name,
                                      stats=stats)
     stats["front_points"] = len(front.points)
     return front
-
-
-def _usable(res: Any) -> bool:
-    return res is not None and _status_name(res).lower() != "failed" and \
-        math.isfinite(float(res.risk)) and math.isfinite(float(res.time))
 
 
 def _executor_width(executor: Any) -> int:
