@@ -14,9 +14,14 @@ safest        the shortest zero-risk path (:func:`safest_path`)
 nlp           the CasADi NLP trading risk against time and energy (:func:`riskopt.plan`)
 ============  ===================================================================================
 
+The dispatch from a strategy to its geometric path is :mod:`riskopt.planners.dispatch`
+(:class:`Strategy`, :data:`GEOMETRIC`, :func:`default_clearance`, :func:`plan_path`, re-exported
+here), the one the NLP's seeds use too.
+
 Geometric strategies are flown by the same vehicle: planned with a clearance ``c`` from the
-zones, then smoothed (:func:`riskopt.smooth`) at the same cruise speed with a corridor of ``c``,
-so a zero-risk path stays zero-risk.  Every metric is measured on the flown trajectory, exactly.
+zones, then smoothed (:func:`riskopt.smooth`) at the same cruise speed with a corridor of ``c``
+(the clearance the planner's result carries), so a zero-risk path stays zero-risk.  Every metric
+is measured on the flown trajectory, exactly.
 """
 
 from __future__ import annotations
@@ -29,30 +34,21 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import Choice, nonnegative, positive
+from ._validation import nonnegative, positive
 from .errors import ValidationError
+from .exposure import path_exposure
 from .geometry import Path, Straight
+from .plan import plan
+from .planners.dispatch import GEOMETRIC, Strategy, default_clearance, plan_path
 from .problem import Problem
+from .results import status_name
+from .trajopt.smoothing import smooth
+from .zones import as_zoneset
 
 __all__ = ["Strategy", "StrategyResult", "plan_path", "fly", "run_strategy", "companion_risk",
            "GEOMETRIC", "default_clearance"]
 
 log = logging.getLogger(__name__)
-
-
-class Strategy(Choice):
-    """The strategies riskopt can run (accepts the string names)."""
-
-    STRAIGHT = "straight"
-    RECTILINEAR = "rectilinear"
-    PAPER = "paper"
-    BOUNDARY = "boundary"
-    SAFEST = "safest"
-    NLP = "nlp"
-
-
-GEOMETRIC = (Strategy.STRAIGHT, Strategy.RECTILINEAR, Strategy.PAPER, Strategy.BOUNDARY,
-             Strategy.SAFEST)
 
 
 @dataclass(frozen=True)
@@ -125,73 +121,36 @@ class StrategyResult:
         return out
 
 
-def default_clearance(problem: Problem) -> float:
-    """Clearance used to plan zero-risk paths that are then smoothed: 1 % of the problem's size
-    (terrain diagonal, else |ST|), at least 0.05 m."""
-    if problem.terrain is not None:
-        size = math.hypot(problem.terrain.width, problem.terrain.height)
-    else:
-        s, g = problem.endpoints()
-        size = float(np.hypot(*(g - s)))
-    return max(0.05, 0.01 * size)
-
-
-def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | None = None,
-              turn: str = "shorter") -> tuple[Path, Any, str]:
-    """The geometric path of a strategy: ``(path, raw result, status)``.
-
-    Examples
-    --------
-    >>> from riskopt import load_problem
-    >>> prob = load_problem("problems/paper-fig8-detour.yaml")
-    >>> path, raw, status = plan_path(prob, "boundary")
-    >>> round(path.length, 3) > 200, status
-    (True, 'zero-risk')
-    """
-    st = Strategy.coerce(strategy, "strategy")
-    c = default_clearance(problem) if clearance is None else nonnegative(clearance, "clearance")
-    zones = problem.zones
-    s, g = problem.endpoints()
-    if st is Strategy.STRAIGHT:
-        return Path([Straight(s, g)]), None, "ok"
-    if st is Strategy.RECTILINEAR:
-        from .planners.rectilinear import best_crossing, best_ray
-
-        terrain = problem.terrain
-        if terrain is None or not zones.all_circles:
-            return Path([Straight(s, g)]), None, "straight (no terrain or polygon zones)"
-        if problem.has_free_start:
-            res = best_crossing(zones, terrain, metric="segment")
-        else:
-            res = best_ray(zones, terrain, s, metric="segment")
-        return res.path, res, getattr(res.status, "value", str(res.status))
-    if st in (Strategy.PAPER, Strategy.BOUNDARY):
-        from .planners.curvilinear import bug_path
-
-        res = bug_path(zones, s, g, mode=st.value, turn=turn, clearance=c,
-                       terrain=problem.terrain)
-        return res.path, res, getattr(res.status, "value", str(res.status))
-    if st is Strategy.SAFEST:
-        from .planners.curvilinear import safest_path
-
-        res = safest_path(zones, s, g, clearance=c, terrain=problem.terrain)
-        return res.path, res, getattr(res.status, "value", str(res.status))
-    raise ValidationError("strategy", "must be a geometric strategy here (straight, "
-                          "rectilinear, paper, boundary, safest)", st.value)
-
-
-def fly(path: Path, problem: Problem, *, vehicle: Any = None, cruise_speed: float | None = None,
+def fly(path: Any, problem: Problem, *, vehicle: Any = None, cruise_speed: float | None = None,
         corridor: float | None = None) -> Any:
-    """Smooth a path into a flown trajectory at ``cruise_speed`` (m/s) within ``corridor`` (m)."""
-    from .trajopt.smoothing import smooth
+    """Smooth a path into a flown trajectory at ``cruise_speed`` (m/s) within ``corridor`` (m).
 
+    Parameters
+    ----------
+    path : Path, or a planner result with ``path`` and ``clearance``
+        A result (:class:`~riskopt.planners.CurvilinearResult`) flies its path, within its
+        clearance by default (when positive), so a zero-risk path stays zero-risk.
+    problem : Problem
+    vehicle : preset name, mapping or Vehicle, optional, keyword-only
+        Default: the problem's.
+    cruise_speed : float, m/s, optional, keyword-only
+    corridor : float, m, optional, keyword-only
+        Default: the result's clearance, else :func:`riskopt.smooth`'s default.
+
+    Returns
+    -------
+    SmoothResult
+    """
+    geo = getattr(path, "path", path)
+    if corridor is None and getattr(path, "clearance", 0.0):
+        corridor = path.clearance
     veh = problem.vehicle if vehicle is None else vehicle
     kw: dict[str, Any] = {"altitude": problem.altitude}
     if cruise_speed is not None:
         kw["v_max"] = positive(cruise_speed, "cruise_speed")
     if corridor is not None:
         kw["corridor"] = positive(corridor, "corridor")
-    return smooth(path, veh, **kw)
+    return smooth(geo, veh, **kw)
 
 
 def companion_risk(trajectory: Any, zones: Any, *, period: float = 0.5, threshold: float = 10.0,
@@ -205,8 +164,6 @@ def companion_risk(trajectory: Any, zones: Any, *, period: float = 0.5, threshol
     -------
     counter, min_distance : float
     """
-    from .zones import as_zoneset
-
     zs = as_zoneset(zones)
     tt = np.arange(trajectory.t[0], trajectory.t[-1] + 1e-9, period)
     if len(zs.radii) == 0:
@@ -223,8 +180,6 @@ def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]
     zones = problem.zones
     out: dict[str, float] = {}
     if path is not None:
-        from .exposure import path_exposure
-
         out["path_risk"] = path_exposure(path, zones, metric="profile").total
         if all(isinstance(pc, Straight) for pc in path) and zones.all_circles:
             out["segment"] = path_exposure(path, zones, metric="segment").total
@@ -283,8 +238,6 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
     detail: Any = None
     sm: Any = None
     if st is Strategy.NLP:
-        from .plan import plan
-
         kw = dict(plan_options or {})
         if weights is not None:
             kw["weights"] = weights
@@ -292,14 +245,14 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
             kw["nodes"] = nodes
         detail = plan(problem, model=model, **kw)
         traj = detail.trajectory
-        status = getattr(detail.status, "value", str(detail.status))
+        status = status_name(detail)
     else:
         path, detail, status = plan_path(problem, st, clearance=c, turn=turn)
         if fly_path:
-            sm = fly(path, problem, vehicle=vehicle, cruise_speed=cruise_speed,
-                     corridor=max(c, 1e-3))
+            sm = fly(path if detail is None else detail, problem, vehicle=vehicle,
+                     cruise_speed=cruise_speed, corridor=_corridor(detail, c))
             traj = sm.trajectory
-            status = f"{status}; smoothing {getattr(sm.status, 'value', sm.status)}"
+            status = f"{status}; smoothing {status_name(sm)}"
     elapsed = time.perf_counter() - t0
     m = _metrics(problem, traj, path)
     ok = False
@@ -317,3 +270,8 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
         planning_time=elapsed, detail=detail, smoothing=sm)
 
 
+def _corridor(raw: Any, clearance: float) -> float:
+    """The smoothing corridor of a geometric path, m: the clearance its planner's result carries
+    (a curvilinear result's planning clearance); a path planned without one (the straight line,
+    the rectilinear crossings) is flown within the strategy's ``clearance``.  At least 1 mm."""
+    return max(getattr(raw, "clearance", 0.0) or clearance, 1e-3)
