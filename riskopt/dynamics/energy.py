@@ -35,7 +35,7 @@ propeller constant ``T = C_prop omega²``.
 
 Examples
 --------
->>> from riskopt.trajopt.vehicles import vehicle
+>>> from riskopt.dynamics.vehicles import vehicle
 >>> round(hover_power(vehicle("swarmlab-quad")), 2)      # W, momentum theory
 13.99
 >>> rpm = rotor_speed(0.296 * 9.81 / 4, 2.98e-6) * 30 / 3.141592653589793
@@ -152,7 +152,7 @@ def rotor_power(thrust: Any, vehicle: Any, *, smoothing: float = DEFAULT_SMOOTHI
 
     Examples
     --------
-    >>> from riskopt.trajopt.vehicles import vehicle
+    >>> from riskopt.dynamics.vehicles import vehicle
     >>> v = vehicle("rpg-quad")
     >>> p = rotor_power(v.mass * v.gravity / 4, v)
     >>> round(p, 2)
@@ -182,7 +182,7 @@ def quadrotor_power(thrusts: Any, vehicle: Any, *, smoothing: float = DEFAULT_SM
 
     Examples
     --------
-    >>> from riskopt.trajopt.vehicles import vehicle
+    >>> from riskopt.dynamics.vehicles import vehicle
     >>> v = vehicle("crazyflie")
     >>> round(quadrotor_power([v.mass * v.gravity / 4] * 4, v), 2)   # = hover_power(v)
     8.6
@@ -224,7 +224,7 @@ def point_mass_power(thrust_accel: Any, vehicle: Any, *,
 
     Examples
     --------
-    >>> from riskopt.trajopt.vehicles import vehicle
+    >>> from riskopt.dynamics.vehicles import vehicle
     >>> v = vehicle("rpg-quad")
     >>> bool(abs(point_mass_power([0, 0, v.gravity], v) - hover_power(v)) < 1e-9)
     True
@@ -252,7 +252,7 @@ def hover_power(vehicle: Any) -> float:
 
     Examples
     --------
-    >>> from riskopt.trajopt.vehicles import vehicle
+    >>> from riskopt.dynamics.vehicles import vehicle
     >>> round(hover_power(vehicle("rpg-quad")), 1)
     147.4
     """

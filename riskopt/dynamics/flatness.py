@@ -3,7 +3,7 @@ r"""Differential flatness: from a smooth position trajectory (and yaw) to states
 **Point mass.**  ``x = [p, v]`` and ``u = f = a + g ẑ + c_d v``: position to acceleration.
 
 **Quadrotor** (Mellinger & Kumar 2011, with the isotropic linear drag of
-:mod:`riskopt.trajopt.models`).  With the thrust acceleration ``t = a + g ẑ + c_d v``
+:mod:`riskopt.dynamics.models`).  With the thrust acceleration ``t = a + g ẑ + c_d v``
 (``t' = j + c_d a``, ``t'' = s + c_d j``):
 
 - collective thrust ``F = m |t|``, body axis ``z_b = t / |t|``;
@@ -38,7 +38,7 @@ inputs reproduce the smooth flat inputs depends on the interpolation rule, with 
 Examples
 --------
 >>> import numpy as np
->>> from riskopt.trajopt import Quadrotor
+>>> from riskopt.dynamics import Quadrotor
 >>> m = Quadrotor("rpg-quad")
 >>> d = np.zeros((5, 1, 3)); d[2, 0] = [1.0, 0.0, 0.0]    # 1 m/s² forward, at rest
 >>> s = flat_state(m, d)
@@ -87,7 +87,7 @@ class FlatState:
 
     Examples
     --------
-    >>> from riskopt.trajopt import PointMass
+    >>> from riskopt.dynamics import PointMass
     >>> d = np.zeros((3, 2, 3))
     >>> flat_state(PointMass("rpg-quad"), d).u.tolist()
     [[0.0, 0.0, 9.81], [0.0, 0.0, 9.81]]
@@ -243,7 +243,7 @@ def flat_state(model: Model, derivatives: Any, *, yaw: Any = None,
     --------
     Hover is the trivial flat output:
 
-    >>> from riskopt.trajopt import Quadrotor
+    >>> from riskopt.dynamics import Quadrotor
     >>> m = Quadrotor("crazyflie")
     >>> s = flat_state(m, np.zeros((5, 1, 3)))
     >>> bool(np.allclose(s.u, m.hover_input()) and np.allclose(s.x, m.hover_state()))
@@ -333,7 +333,7 @@ def flat_trajectory(model: Model, position: Callable | Any, t: Any, *, yaw: Any 
     Examples
     --------
     >>> from scipy.interpolate import PPoly
-    >>> from riskopt.trajopt import PointMass
+    >>> from riskopt.dynamics import PointMass
     >>> m = PointMass("rpg-quad")
     >>> coef = np.zeros((4, 1, 3)); coef[0, 0] = [0.1, -0.05, 0.02]   # a cubic, 0 <= t <= 5
     >>> path = PPoly(coef, [0.0, 5.0])

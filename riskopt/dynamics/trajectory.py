@@ -1,8 +1,8 @@
 r"""Trajectories of a vehicle model, their metrics, and independent feasibility verification.
 
 A :class:`Trajectory` holds node times ``t (n,)``, states ``x (n, nx)`` and inputs ``u`` of a
-model (:class:`~riskopt.trajopt.models.Quadrotor` or
-:class:`~riskopt.trajopt.models.PointMass`), and says how the inputs run between the nodes:
+model (:class:`~riskopt.dynamics.models.Quadrotor` or
+:class:`~riskopt.dynamics.models.PointMass`), and says how the inputs run between the nodes:
 
 - ``"zoh"`` (default, multiple shooting): ``u`` has shape ``(n - 1, nu)``; row ``i`` is held
   on ``[t_i, t_{i+1})`` (and at ``t_n``, the last row).
@@ -22,7 +22,7 @@ steps over a change of input), compares the states, and checks every limit.
 
 Examples
 --------
->>> from riskopt.trajopt import PointMass
+>>> from riskopt.dynamics import PointMass
 >>> m = PointMass("rpg-quad")
 >>> traj = simulate(m, m.hover_state([0, 0, 10]), [0.0, 1.0, 2.0],
 ...                 [[1.0, 0.0, 9.81], [-1.0, 0.0, 9.81]])
@@ -74,7 +74,7 @@ class Interpolation(Choice):
 class PowerModel(Choice):
     """Power model for :meth:`Trajectory.battery`.
 
-    ``momentum``: momentum theory (:mod:`riskopt.trajopt.energy`), as :meth:`Trajectory.energy`.
+    ``momentum``: momentum theory (:mod:`riskopt.dynamics.energy`), as :meth:`Trajectory.energy`.
     ``swarmlab``: SwarmLab's rpm-power fit, rotor speeds from the vehicle's ``prop_constant``.
     """
 
@@ -129,7 +129,7 @@ class Trajectory:
 
     Examples
     --------
-    >>> from riskopt.trajopt import Quadrotor
+    >>> from riskopt.dynamics import Quadrotor
     >>> m = Quadrotor("crazyflie")
     >>> hover = Trajectory([0.0, 1.0], [m.hover_state(), m.hover_state()],
     ...                    [m.hover_input()], m)
@@ -239,7 +239,7 @@ class Trajectory:
 
         Examples
         --------
-        >>> from riskopt.trajopt import PointMass
+        >>> from riskopt.dynamics import PointMass
         >>> m = PointMass()
         >>> tr = Trajectory([0, 1, 2], [m.hover_state()] * 3, [[0, 0, 1], [0, 0, 3]], m)
         >>> tr.input_at([0.5, 1.0, 2.0])[:, 2].tolist()
@@ -259,7 +259,7 @@ class Trajectory:
 
         Examples
         --------
-        >>> from riskopt.trajopt import PointMass
+        >>> from riskopt.dynamics import PointMass
         >>> m = PointMass()
         >>> x = [[0, 0, 0, 1, 0, 0], [1, 0, 0, 1, 0, 0]]
         >>> tr = Trajectory([0.0, 1.0], x, [[0, 0, 9.81]], m)
@@ -390,7 +390,7 @@ class Trajectory:
 
         Examples
         --------
-        >>> from riskopt.trajopt import PointMass
+        >>> from riskopt.dynamics import PointMass
         >>> m = PointMass()
         >>> x = [[0, 0, 5, 0, 0, 0], [10, 0, 5, 0, 0, 0]]       # rest to rest: curved in time
         >>> times, pts = Trajectory([0.0, 4.0], x, [[0, 0, 9.81]], m).dense_positions(0.01)
@@ -446,7 +446,7 @@ class Trajectory:
 
         Examples
         --------
-        >>> from riskopt.trajopt import PointMass
+        >>> from riskopt.dynamics import PointMass
         >>> from riskopt.zones import ZoneSet
         >>> m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
         >>> x = [[0, 0, 5, 2, 0, 0], [10, 0, 5, 2, 0, 0]]       # 2 m/s along y = 0
@@ -491,7 +491,7 @@ class Trajectory:
 
         Examples
         --------
-        >>> from riskopt.trajopt import PointMass
+        >>> from riskopt.dynamics import PointMass
         >>> m = PointMass("crazyflie")
         >>> tr = Trajectory([0.0, 1.0], [m.hover_state()] * 2, [m.hover_input()], m)
         >>> tr.power().round(2).tolist()
@@ -501,14 +501,14 @@ class Trajectory:
         return np.asarray(self.model.power(self.input_at(tq)), dtype=float)
 
     def energy(self) -> float:
-        """Electrical energy of the flight, J (momentum theory, :mod:`riskopt.trajopt.energy`).
+        """Electrical energy of the flight, J (momentum theory, :mod:`riskopt.dynamics.energy`).
 
         Exact for ``zoh`` (constant power per interval); 8-point Gauss-Legendre per interval
         for ``linear``/``cubic``.
 
         Examples
         --------
-        >>> from riskopt.trajopt import Quadrotor
+        >>> from riskopt.dynamics import Quadrotor
         >>> m = Quadrotor("rpg-quad")
         >>> tr = Trajectory([0.0, 10.0], [m.hover_state()] * 2, [m.hover_input()], m)
         >>> round(tr.energy() / 3600, 4)      # Wh
@@ -545,7 +545,7 @@ class Trajectory:
 
         Examples
         --------
-        >>> from riskopt.trajopt import Quadrotor
+        >>> from riskopt.dynamics import Quadrotor
         >>> m = Quadrotor("swarmlab-quad")
         >>> tr = Trajectory([0.0, 60.0], [m.hover_state()] * 2, [m.hover_input()], m)
         >>> s = tr.battery()
@@ -597,7 +597,7 @@ class Trajectory:
 
         Examples
         --------
-        >>> from riskopt.trajopt import PointMass
+        >>> from riskopt.dynamics import PointMass
         >>> m = PointMass()
         >>> Trajectory([0, 1], [m.hover_state()] * 2, [m.hover_input()], m).verify().ok
         True
@@ -610,7 +610,7 @@ class Trajectory:
         Examples
         --------
         >>> import json
-        >>> from riskopt.trajopt import PointMass
+        >>> from riskopt.dynamics import PointMass
         >>> m = PointMass("crazyflie")
         >>> tr = Trajectory([0, 1], [m.hover_state()] * 2, [m.hover_input()], m)
         >>> back = Trajectory.from_dict(json.loads(json.dumps(tr.to_dict())))
@@ -871,7 +871,7 @@ def simulate(model: Model, x0: Any, t: Any, u: Any, *, interpolation: Any = "zoh
 
     Examples
     --------
-    >>> from riskopt.trajopt import PointMass
+    >>> from riskopt.dynamics import PointMass
     >>> m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
     >>> tr = simulate(m, np.zeros(6), [0.0, 1.0], [[0.0, 0.0, 0.0]])    # free fall
     >>> round(float(tr.x[-1, 2]), 9)
@@ -966,7 +966,7 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
 
     Examples
     --------
-    >>> from riskopt.trajopt import Quadrotor
+    >>> from riskopt.dynamics import Quadrotor
     >>> m = Quadrotor("rpg-quad")
     >>> up = m.hover_input() * 1.1
     >>> tr = simulate(m, m.hover_state(), [0.0, 1.0, 2.0], [up, [7.0, 7.0, 7.0, 7.0]])

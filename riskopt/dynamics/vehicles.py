@@ -3,7 +3,7 @@ r"""Vehicle parameters, presets and the :func:`vehicle` factory.
 A :class:`Vehicle` is a frozen, validated set of physical parameters in SI units.  It is the
 single source of the numbers both vehicle models use: ``Quadrotor(vehicle)`` (rigid body, four
 rotor thrusts) and ``PointMass(vehicle)`` (mass-normalised thrust vector), or equivalently
-``vehicle.quadrotor()`` / ``vehicle.point_mass()`` (see :mod:`riskopt.trajopt.models`).
+``vehicle.quadrotor()`` / ``vehicle.point_mass()`` (see :mod:`riskopt.dynamics.models`).
 
 Presets
 -------
@@ -123,7 +123,7 @@ class Vehicle:
     prop_constant : float or None
         ``C_prop`` in ``T = C_prop omega²`` (N s²/rad²), if known (for rotor speeds).
     battery : Battery or mapping
-        Pack parameters for :func:`~riskopt.trajopt.energy.battery_discharge`.
+        Pack parameters for :func:`~riskopt.dynamics.energy.battery_discharge`.
     gravity : float
         m/s² (9.81).
     air_density : float
@@ -132,6 +132,13 @@ class Vehicle:
         A label (the preset's name, or ``"custom"``).
     source : str
         Where the numbers come from.
+
+    Notes
+    -----
+    ``vehicle.quadrotor()`` and ``vehicle.point_mass()`` return ``Quadrotor(vehicle)`` and
+    ``PointMass(vehicle)``; they are attached by :mod:`riskopt.dynamics.quadrotor` and
+    :mod:`riskopt.dynamics.pointmass` (which sit above this module), loaded with
+    :mod:`riskopt.dynamics`.
 
     Examples
     --------
@@ -285,30 +292,6 @@ class Vehicle:
                 value = value.to_dict()
             out[f.name] = value
         return out
-
-    def quadrotor(self):
-        """The rigid-body model of this vehicle, ``Quadrotor(self)``.
-
-        Examples
-        --------
-        >>> vehicle("rpg-quad").quadrotor().nx
-        13
-        """
-        from .models import Quadrotor
-
-        return Quadrotor(self)
-
-    def point_mass(self):
-        """The point-mass model of this vehicle, ``PointMass(self)``.
-
-        Examples
-        --------
-        >>> vehicle("rpg-quad").point_mass().nu
-        3
-        """
-        from .models import PointMass
-
-        return PointMass(self)
 
 
 _FIELD_NAMES = tuple(f.name for f in fields(Vehicle))
