@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from .io._common import _cumulative_risk, _risk_units
+
 __all__ = ["plot_terrain", "plot_risk", "plot_controls", "plot_pareto", "plot_fig11",
            "save_figure"]
 
@@ -214,8 +216,6 @@ def plot_terrain(problem_or_zones: Any, paths: Any = None, *, terrain: Any = Non
 
 
 def _risk_series(traj: Any, zones: Any, per: str, n: int = 600):
-    from .exports import _cumulative_risk
-
     tt = np.linspace(traj.t[0], traj.t[-1], n)
     state = traj.sample(tt)
     rho = np.asarray(zones.density(state[:, 0:2]), dtype=float) if len(zones) else np.zeros(n)
@@ -253,7 +253,6 @@ def plot_risk(trajectories: Any, zones: Any, *, per: str = "distance"):
     >>> bottom.get_ylabel()
     'cumulative risk, m^2'
     """
-    from .exports import _risk_units
     from .zones import as_zoneset
 
     zs = as_zoneset(zones)

@@ -1,0 +1,215 @@
+"""Writers (and readers) for the files users fly with: CSV, JSON, QGroundControl ``.plan``,
+MAVLink ``QGC WPL 110``, GeoJSON, Crazyflie polynomial trajectories and PX4 setpoints.
+
+:func:`export` takes a :class:`~riskopt.dynamics.Trajectory`, a :class:`~riskopt.geometry.Path`
+(or a piece or an (n, 2|3) polyline), or any result object with a ``trajectory`` or ``path``
+attribute (plans, smoothing, planners), and hands it to the :class:`Writer` of the format.
+
+* Geometric formats (``csv``, ``json``, ``plan``, ``wpl``, ``geojson``) accept paths and
+  trajectories.  Time-based formats (``crazyflie``, ``px4``; :attr:`Writer.needs_trajectory`)
+  need a trajectory: smooth a path first (:func:`riskopt.smooth`), since a path with corners
+  has no kinematically consistent time law.
+* Geographic formats (``plan``, ``wpl``, ``geojson``; :attr:`Writer.geographic`) need an
+  ``origin`` (lat, lon, alt of the local frame's origin), given directly or by the problem;
+  positions are converted exactly (:mod:`riskopt.geo`).
+* Every file is written atomically (a temporary file, then a rename): a failure leaves no
+  partial file and an existing file untouched.
+
+Frames: riskopt's local frame is East-North-Up (``x`` east, ``y`` north, ``z`` altitude above
+the origin).  PX4 setpoints are written in NED (``x`` north, ``y`` east, ``z`` down).
+
+One module per format: :mod:`~riskopt.io.csv_json`, :mod:`~riskopt.io.qgc` (``.plan``),
+:mod:`~riskopt.io.wpl`, :mod:`~riskopt.io.geojson`, :mod:`~riskopt.io.crazyflie`,
+:mod:`~riskopt.io.px4`; what they share is in ``_common``, the registry in ``_registry``.
+
+Adding a format
+---------------
+A format is one module: a :class:`Writer` subclass (its ``name``, ``suffixes``, whether it
+``needs_trajectory`` or is ``geographic``, and ``write(obj, request)`` returning the file's
+text as :class:`Written`) and a :func:`register_writer` call at the bottom.  :func:`export`,
+its suffix lookup and ``riskopt solve --export`` (its ``--help`` lists :func:`formats`) take it
+from the registry.  A built-in format's module is imported below; a user's own module
+registers its writer when it is imported.
+
+>>> import tempfile, pathlib
+>>> from riskopt.geometry import Straight
+>>> class LengthWriter(Writer):      # a toy format: the route's length, in metres
+...     name = "length"
+...     suffixes = (".len.txt",)
+...     def write(self, obj, request):
+...         return Written(f"{obj.length:g} m", items=1)
+>>> _ = register_writer(LengthWriter())
+>>> "length" in formats()
+True
+>>> d = pathlib.Path(tempfile.mkdtemp())
+>>> rep = export(Straight([0, 0], [3, 4]), d / "route.len.txt")
+>>> rep.format, rep.items, rep.path.read_text()
+('length', 1, '5 m')
+>>> unregister_writer("length").name, "length" in formats()
+('length', False)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path as FsPath
+from typing import Any
+
+from .._io import atomic_write
+from .._validation import positive
+from ..dynamics.trajectory import Trajectory
+from ..errors import ExportError
+from ..zones import as_zoneset
+
+# isort: off
+# the built-in formats: importing a module registers its writer, in the order of formats()
+from . import csv_json  # noqa: F401
+from . import qgc  # noqa: F401
+from . import wpl  # noqa: F401
+from . import geojson  # noqa: F401
+from . import crazyflie  # noqa: F401
+from . import px4  # noqa: F401
+# isort: on
+from ._common import _as_path, _cumulative_risk, _origin, _risk_units, _unwrap, _yaw_of
+from ._registry import (
+    ExportFormat,
+    ExportReport,
+    ExportRequest,
+    Writer,
+    Written,
+    formats,
+    register_writer,
+    report_format,
+    unregister_writer,
+    writer,
+    writer_for_file,
+    writers,
+)
+from .crazyflie import CRAZYFLIE_MAX_PIECES, _eval_pieces, read_crazyflie
+from .csv_json import read_csv, read_json
+from .px4 import read_px4
+from .qgc import read_plan
+from .wpl import read_wpl
+
+__all__ = ["export", "ExportFormat", "ExportReport", "ExportRequest", "Writer", "Written",
+           "register_writer", "unregister_writer", "writers", "formats", "writer",
+           "writer_for_file", "read_csv", "read_json", "read_plan", "read_wpl",
+           "read_crazyflie", "read_px4", "CRAZYFLIE_MAX_PIECES"]
+
+#: private helpers that ``riskopt.exports`` (this package, under its old name) offered
+_LEGACY = (_cumulative_risk, _risk_units, _yaw_of, _eval_pieces)
+
+
+def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat | str | None = None,
+           origin: Any = None, problem: Any = None, zones: Any = None, altitude: float | None = None,
+           per: str = "distance", overwrite: bool = True, max_deviation: float = 1.0,
+           dt: float | None = None, takeoff: bool = True, land: bool = True,
+           speed_tolerance: float = 0.5, cruise_speed: float | None = None,
+           max_pieces: int = CRAZYFLIE_MAX_PIECES, tolerance: float = 0.05) -> ExportReport:
+    """Write a trajectory or a path to a file that users fly with.
+
+    Parameters
+    ----------
+    trajectory_or_path : Trajectory, Path, Straight, Arc, ndarray (n, 2|3), or a result object
+        Results with a ``trajectory`` (plans, smoothing) or ``path`` (planners) attribute are
+        unwrapped; a smoothing result's polynomial pieces are written as they are to Crazyflie.
+    file : path-like
+    format : ExportFormat or str, keyword-only, optional
+        Any registered format (:func:`formats`).  Default from the file name's suffix
+        (:func:`writer_for_file`): ``.csv``, ``.json``, ``.plan``, ``.waypoints``/``.wpl``,
+        ``.geojson``, ``.crazyflie.csv`` and ``.px4.csv``.
+    origin : Origin, (lat, lon, alt) or mapping, optional
+        Geo-reference of the local frame (required by plan, wpl, geojson unless ``problem`` has
+        one).  ``alt`` is the home altitude (AMSL); waypoint altitudes are relative to it.
+    problem : Problem, optional
+        Supplies the name, zones, altitude and origin.
+    zones : ZoneSet, optional
+        Adds risk rate and cumulative risk columns (CSV/JSON), keeps waypoints as safe as the
+        input (plan/wpl), and writes the zones (GeoJSON).
+    altitude : float, m, optional
+        Altitude of a 2-D path (default: the problem's, else 30 m).
+    per : {"distance", "time"}
+        How the risk columns integrate.
+    overwrite : bool
+        With ``False`` an existing file raises instead of being replaced.
+    max_deviation : float, m
+        Plan/WPL: the polyline through the waypoints stays within this distance of the input.
+    dt : float, s, optional
+        CSV/JSON of a trajectory: sample every ``dt`` (default: the node times); PX4: setpoint
+        period (default 0.02 s).
+    takeoff, land : bool
+        Plan/WPL: start with a takeoff item at the first point, end with a land item.
+    speed_tolerance : float, m/s
+        Plan/WPL: a DO_CHANGE_SPEED item is written where the speed changes by more than this.
+    cruise_speed : float, m/s, optional
+        Plan: the mission's cruise speed (default: the trajectory's median speed, else 5).
+    max_pieces : int
+        Crazyflie: most polynomial pieces (the firmware holds 31).
+    tolerance : float, m
+        Crazyflie: largest allowed fit error.
+
+    Returns
+    -------
+    ExportReport
+
+    Raises
+    ------
+    ExportError
+        A path given to a time-based format (crazyflie, px4), or a fit beyond its tolerance.
+    ValidationError, UnknownNameError
+        A bad option, an unknown format, or a missing origin for a geographic format.
+
+    Notes
+    -----
+    CSV/JSON columns of a trajectory: ``t``; ``x, y, z`` (m); ``vx, vy, vz`` (m/s);
+    ``ax, ay, az`` (m/s², from the dynamics); ``qw, qx, qy, qz`` (attitude; for the point mass,
+    the thrust direction with zero yaw); ``wx, wy, wz`` (body rates, rad/s; NaN for the point
+    mass); the inputs (``T0..T3`` in N, or ``fx, fy, fz`` in m/s²); with zones ``risk_rate``
+    (dR/dt: the zones' density times the ground speed per distance, the density per time) and
+    ``cumulative_risk`` (exact exposure of the dense ground track up to t, each zone's own
+    profile); ``power`` (W) and ``cumulative_energy`` (J).  A path gives ``s, x, y, z``.
+
+    The density is ``weight x metres`` inside linear and quadratic circle zones and the bare
+    weight inside uniform circles and polygons, so with linear zones ``risk_rate`` is in m²/s
+    and ``cumulative_risk`` in m² per distance (m and m·s per time); the JSON ``units`` state
+    them (``density*m`` and the like when the profiles are mixed).
+
+    Crazyflie: a smoothing result's pieces (``x, y, z, yaw``) are copied as they are; otherwise
+    degree-7 pieces are fitted to the trajectory.  The yaw written is the heading the
+    Crazyflie's controller takes (Mellinger's: ``x_c = (cos yaw, sin yaw, 0)``, body ``y``
+    perpendicular to it), PX4's yaw is the Z-Y-X Euler yaw its setpoints take; the two differ
+    while the vehicle is tilted.  ``max_deviation`` of the report is the fit's position error.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, json
+    >>> from riskopt.geometry import Path, Straight
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> rep = export(Path([Straight([0, 0], [100, 0])]), d / "line.plan",
+    ...              origin=(45.0, -75.0, 70.0))
+    >>> plan = json.loads((d / "line.plan").read_text())
+    >>> plan["fileType"], [it["command"] for it in plan["mission"]["items"]]
+    ('Plan', [22, 16, 21])
+    """
+    target = FsPath(file)
+    inner, original = _unwrap(trajectory_or_path)
+    obj = inner if isinstance(inner, Trajectory) else _as_path(inner)
+    w = writer_for_file(target) if format is None else writer(format)
+    if zones is None and problem is not None:
+        zones = problem.zones
+    if zones is not None:
+        zones = as_zoneset(zones)
+    alt = float(altitude) if altitude is not None else float(getattr(problem, "altitude", 30.0))
+    max_dev = positive(max_deviation, "max_deviation")
+    org = _origin(origin, problem, w.geographic, w.name)
+    if w.needs_trajectory and not isinstance(obj, Trajectory):
+        raise ExportError(f"the '{w.name}' format needs a time-parameterised trajectory, got "
+                          "a path; smooth it first: riskopt.smooth(path, vehicle)")
+    request = ExportRequest(original=original, problem=problem, zones=zones, altitude=alt,
+                            per=per, origin=org, max_deviation=max_dev, dt=dt, takeoff=takeoff,
+                            land=land, speed_tolerance=speed_tolerance,
+                            cruise_speed=cruise_speed, max_pieces=max_pieces,
+                            tolerance=tolerance)
+    out = w.write(obj, request)
+    path = atomic_write(target, out.text, overwrite=overwrite)
+    return ExportReport(path, report_format(w), int(out.items), out.max_deviation,
+                        tuple(out.notes))
