@@ -45,8 +45,9 @@ from ..errors import ValidationError
 from ..geometry import Path, Straight
 from ..problem import Problem
 from ..results import status_name
-from .curvilinear import bug_path, safest_path
+from .bug import bug_path
 from .rectilinear import best_crossing, best_ray
+from .safest import safest_path
 
 __all__ = ["Strategy", "GEOMETRIC", "default_clearance", "plan_path"]
 
