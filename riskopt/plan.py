@@ -4,7 +4,8 @@
 a CasADi/IPOPT nonlinear program over the quadrotor (or point-mass) dynamics, multi-started
 from the paper's strategies; :class:`Planner` builds the program once and re-solves it for new
 weights, risk budgets or warm starts (Pareto sweeps).  The method, its smoothing and its
-guarantees are described in :mod:`riskopt.trajopt.ocp`.
+guarantees are described in :mod:`riskopt.trajopt.ocp`; its tuning is a
+:class:`PlannerOptions` (``options=``).
 
 This module does not import CasADi: it loads with the first solve.
 
@@ -26,12 +27,15 @@ from .trajopt.ocp import (
     SEED_NAMES,
     Candidate,
     Planner,
+    PlannerOptions,
     PlanResult,
     PlanStatus,
     SolverStats,
     Transcription,
+    WarmStartPool,
     minimum_time_bound,
     plan,
+    start_objective,
     way_round,
 )
 
@@ -40,10 +44,13 @@ __all__ = [
     "Planner",
     "PlanResult",
     "PlanStatus",
+    "PlannerOptions",
     "Candidate",
     "SolverStats",
     "Transcription",
     "way_round",
     "minimum_time_bound",
     "SEED_NAMES",
+    "WarmStartPool",
+    "start_objective",
 ]

@@ -10,18 +10,29 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from riskopt.dynamics import verify
 from riskopt.errors import InfeasibleProblemError, RiskoptTypeError, UnknownNameError
 from riskopt.exposure import Per
 from riskopt.geometry import Rectangle
-from riskopt.plan import Planner, PlanStatus, minimum_time_bound, plan, way_round
+from riskopt.plan import (
+    Planner,
+    PlannerOptions,
+    PlanStatus,
+    WarmStartPool,
+    minimum_time_bound,
+    plan,
+    start_objective,
+    way_round,
+)
 from riskopt.planners.curvilinear import safest_path
 from riskopt.problem import Problem
 from riskopt.scenarios import builtin_problems
-from riskopt.trajectory import verify
 from riskopt.zones import CircleZone
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
@@ -222,14 +233,11 @@ def test_mixed_zones_refine_the_linear_part_by_halving_kappa(monkeypatch):
     # The refinement must blame the linear part and halve kappa at each of its three steps;
     # doubling the samples (the uniform zone's remedy, formerly applied to any problem with
     # a uniform zone) would leave kappa at 0.4 and the linear estimate as bad
-    from riskopt.trajopt import ocp
-
-    monkeypatch.setattr(ocp, "_EXPLORE_KAPPAS", (0.4,))
-    monkeypatch.setattr(ocp, "_FINAL_KAPPA", 0.4)
+    coarse_options = PlannerOptions(explore_kappas=(0.4,), final_kappa=0.4)
     prob = Problem("mixed", [CircleZone([5, 0.3], 1.5),
                              CircleZone([5, 12.0], 1.5, profile="uniform")],
                    start=[0, 0], goal=[10, 0], altitude=5, vehicle="crazyflie")
-    planner = Planner(prob, model="point-mass", nodes=12, subsamples=8)
+    planner = Planner(prob, model="point-mass", nodes=12, subsamples=8, options=coarse_options)
     res = planner.solve({"risk": 0.1, "time": 1.0}, seeds="straight")
     check_feasible(res, planner)
     assert res.stats.refinements == 3
@@ -237,7 +245,7 @@ def test_mixed_zones_refine_the_linear_part_by_halving_kappa(monkeypatch):
     assert res._warm["spec"].subsamples == 8                         # M never doubled
     # the step zones' exact risk is zero and so is their estimate: the whole gap is the
     # linear zone's, and the refinement shrank it
-    monkeypatch.setattr(ocp, "_MAX_REFINEMENTS", 0)
+    monkeypatch.setattr(planner, "options", replace(coarse_options, max_refinements=0))
     coarse = planner.solve({"risk": 0.1, "time": 1.0}, seeds="straight")
     assert coarse._warm["kappa"] == 0.4 and coarse.risk_estimate > 1.5 * coarse.risk
     assert abs(res.risk_estimate - res.risk) < 0.5 * abs(coarse.risk_estimate - coarse.risk)
@@ -438,3 +446,44 @@ def test_point_mass_rk4_refinement_adds_sub_steps_not_rotation_limits():
     (row,) = run_configuration(cfg, StudyConfig(strategies=(), nlp_weights=(1.0,)))
     assert row["status"] == "optimal", row["status"]
     assert row["verified"]
+
+
+def test_warm_start_pool_ranks_by_the_full_objective_energy_included():
+    # two ways round: a fast start that spends more energy and a slower, frugal one. Ranked by
+    # risk and time only (the sweep's old pool) the fast one always came first; the full
+    # objective puts the frugal one first once energy is weighted
+    from riskopt.problem import Objective
+
+    fast = SimpleNamespace(way_round=(), trajectory="fast", risk=0.1, time=2.0, energy=60.0,
+                           candidates=())
+    frugal = SimpleNamespace(way_round=((0, 1),), trajectory="frugal", risk=0.1, time=2.5,
+                             energy=40.0, candidates=())
+    pool = WarmStartPool(1)
+    pool.add(fast)
+    pool.add(frugal)
+    no_energy = Objective(risk=1.0, time=1.0, energy=0.0)
+    with_energy = Objective(risk=1.0, time=1.0, energy=0.1)
+    assert [s.trajectory for s in pool.starts(no_energy)] == ["fast"]
+    assert [s.trajectory for s in pool.starts(with_energy)] == ["frugal"]
+    # the ranking function is the objective w_risk risk + w_time time + w_energy energy
+    assert start_objective(fast, with_energy) == pytest.approx(0.1 + 2.0 + 6.0)
+    assert start_objective(frugal, {"risk": 1.0, "time": 1.0, "energy": 0.1}) == \
+        pytest.approx(0.1 + 2.5 + 4.0)
+
+
+def test_objective_weights_pass_through_solve_and_the_pool_unchanged():
+    # an Objective given to solve is the result's weights (no dict round trip), and the
+    # pool of real results ranks their candidates by it
+    from riskopt.problem import Objective
+
+    prob = Problem("hop", [], start=[0, 0], goal=[8, 0], altitude=5)
+    planner = Planner(prob, model="point-mass", nodes=10)
+    w = Objective(risk=0.0, time=1.0, energy=0.01)
+    res = planner.solve(weights=w, seeds="straight")
+    assert res.weights == w
+    pool = WarmStartPool(2)
+    pool.add(res)
+    starts = pool.starts(w)
+    assert starts and starts[0] is res
+    again = planner.solve(weights=w, warm_start=starts[0])
+    assert again.weights == w and again.status.has_solution

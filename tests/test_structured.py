@@ -1,4 +1,4 @@
-"""Structured NLP derivatives (riskopt.trajopt._structured) against CasADi's own.
+"""Structured NLP derivatives (riskopt.trajopt.ocp._structured) against CasADi's own.
 
 Oracle: the same NLP built with ``riskopt.structured = False``, whose Lagrangian Hessian and
 constraint Jacobian CasADi derives from the whole expanded program.  They are compared entry by
@@ -14,11 +14,15 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from riskopt.dynamics import ModelKind
 from riskopt.plan import Planner
 from riskopt.problem import Problem
 from riskopt.scenarios import builtin_problems
-from riskopt.trajopt import _structured, ocp
-from riskopt.trajopt.models import ModelKind
+from riskopt.trajopt.ocp import _structured
+from riskopt.trajopt.ocp.guesses import _resample
+from riskopt.trajopt.ocp.options import solver_options
+from riskopt.trajopt.ocp.seeds import make_seeds
+from riskopt.trajopt.ocp.transcription import _NLP, _NP, _P_KAPPA
 from riskopt.zones import CircleZone, PolygonZone
 
 N = 6
@@ -34,14 +38,14 @@ def _problems():
 
 def _point(nlp, planner, rng):
     """A point near a real trajectory: the straight seed's states, perturbed."""
-    seed = planner._make_seeds(["straight"], {"seed_time": 0.0}, planner.problem.objective,
-                               False)[0]
-    X, U = ocp._resample(seed.trajectory, nlp.model, nlp.N)
+    seed = make_seeds(planner, ["straight"], {"seed_time": 0.0}, planner.problem.objective,
+                      False)[0]
+    X, U = _resample(seed.trajectory, nlp.model, nlp.N)
     w = nlp.pack(X, U, seed.trajectory.duration)
     w = w * (1 + 0.02 * rng.normal(size=w.size)) + 0.01 * rng.normal(size=w.size)
     w[nlp.i_C:] = rng.normal(size=nlp.N + 1)
-    p = np.abs(rng.normal(size=ocp._NP)) + 0.1
-    p[ocp._P_KAPPA] = 0.05
+    p = np.abs(rng.normal(size=_NP)) + 0.1
+    p[_P_KAPPA] = 0.05
     return w, p, rng.normal(), rng.normal(size=nlp.n_g)
 
 
@@ -66,8 +70,8 @@ def test_structured_derivatives_match_casadi(name, kind, per):
     prob = _problems()[name]
     planner = Planner(prob, model=kind, nodes=N)
     spec = planner._spec(ModelKind(kind), N, per, 20.0)
-    a = ocp._NLP(spec, ocp._solver_options(None))
-    b = ocp._NLP(spec, ocp._solver_options({"riskopt.structured": False}))
+    a = _NLP(spec, solver_options(None))
+    b = _NLP(spec, solver_options({"riskopt.structured": False}))
     assert a.structured and not b.structured
     rng = np.random.default_rng(len(name) + len(kind) + len(per))
     for _ in range(2):
@@ -84,9 +88,9 @@ def test_free_entry_velocity_and_no_terrain_and_fallback(monkeypatch, tmp_path):
     assert spec.free_q0
     monkeypatch.setenv("RISKOPT_COMPILE", "0")
     monkeypatch.setenv("RISKOPT_CACHE_DIR", str(tmp_path))
-    a = ocp._NLP(spec, ocp._solver_options(None))
+    a = _NLP(spec, solver_options(None))
     assert not any(tmp_path.rglob("*.so"))          # nothing was compiled
-    b = ocp._NLP(spec, ocp._solver_options({"riskopt.structured": False}))
+    b = _NLP(spec, solver_options({"riskopt.structured": False}))
     rng = np.random.default_rng(7)
     _compare(a, b, *_point(a, planner, rng))
 

@@ -37,9 +37,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import format_table, median_time, row
 
+from riskopt.dynamics import Trajectory
 from riskopt.plan import Planner
 from riskopt.scenarios import builtin_problems
-from riskopt.trajectory import Trajectory
 
 CASES = ("paper-fig10-overlap", "companion-14-fixed")
 NEW_WEIGHTS = ({"risk": 2.0}, {"risk": 0.5}, {"risk": 1.0, "energy": 1e-3})
@@ -120,7 +120,7 @@ def fresh_cache_row(name: str, nodes: int) -> dict:
     import os
     import tempfile
 
-    from riskopt.trajopt import _structured
+    from riskopt.trajopt.ocp import _structured
 
     prob = problem(name)
     old = os.environ.get("RISKOPT_CACHE_DIR")

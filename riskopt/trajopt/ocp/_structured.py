@@ -41,8 +41,11 @@ import numpy as np
 
 logger = logging.getLogger(__name__)
 
+
 _LOCK = threading.Lock()
 _LOADED: dict[str, object] = {}     # shared object path -> loaded functions (per process)
+
+
 _FLAGS = ("-O1", "-fPIC", "-shared")
 
 
@@ -160,7 +163,7 @@ def build_derivatives(*, quad: bool, N: int, nx: int, nu: int, steps_fn, path_fn
     ``steps_fn(x, u, h) -> (x_next, mids)``, ``path_fn(x1, u)``, ``herm_fn(x, x1, h)``,
     ``power_fn(u)`` and ``risk_fn(x, x1, h, p)`` are the NLP's own SX functions; the layout
     arguments say where each block sits in the variable and constraint vectors (see
-    :class:`riskopt.trajopt.ocp._NLP`).
+    :class:`riskopt.trajopt.ocp.transcription.MultipleShooting`).
     """
     import casadi as ca
 
