@@ -3,9 +3,14 @@
 The layer above :mod:`riskopt.exposure` and below :mod:`riskopt.problem`: a :class:`Vehicle`
 (physical parameters, :mod:`~riskopt.dynamics.vehicles`), its battery and power
 (:mod:`~riskopt.dynamics.energy`), a dynamics :class:`Model` (:class:`PointMass`,
-:class:`Quadrotor`, :mod:`~riskopt.dynamics.models`), the flat outputs
-(:mod:`~riskopt.dynamics.flatness`), and a :class:`Trajectory` of a model with its independent
-feasibility check :func:`verify` (:mod:`~riskopt.dynamics.trajectory`).
+:class:`Quadrotor`, :mod:`~riskopt.dynamics.models`), a :class:`Trajectory` of a model
+(:mod:`~riskopt.dynamics.trajectory`), its integration :func:`simulate` and independent
+feasibility check :func:`verify`, and the flat outputs (:mod:`~riskopt.dynamics.flatness`).
+
+Modules, bottom up (each imports only those before it): ``energy``, ``vehicles``, ``model``,
+``quadrotor``, ``pointmass``, ``models``, ``curves``, ``power``, ``groundtrack``,
+``_trajectory`` (the class), ``simulate``, ``verify``, ``trajectory`` (the trajectory API:
+the class, :func:`simulate` and :func:`verify`), ``flatness``.
 
 Importing this package does not import CasADi: the models build their CasADi functions on
 first use.
@@ -18,6 +23,7 @@ Examples
 (13, 4)
 """
 
+from ._trajectory import Interpolation, Trajectory
 from .energy import (
     Battery,
     BatteryState,
@@ -32,16 +38,10 @@ from .energy import (
 )
 from .flatness import FlatState, flat_state, flat_trajectory
 from .models import Constraint, Model, ModelKind, PointMass, Quadrotor, make_model, model_from_dict
-from .trajectory import (
-    FeasibilityReport,
-    Interpolation,
-    PowerModel,
-    Trajectory,
-    Violation,
-    simulate,
-    verify,
-)
+from .power import PowerModel, battery_along
+from .simulate import simulate
 from .vehicles import Vehicle, preset_names, vehicle
+from .verify import FeasibilityReport, Violation, verify
 
 __all__ = [
     "Battery",
@@ -58,6 +58,7 @@ __all__ = [
     "Trajectory",
     "Vehicle",
     "Violation",
+    "battery_along",
     "battery_discharge",
     "flat_state",
     "flat_trajectory",

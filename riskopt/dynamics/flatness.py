@@ -57,7 +57,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import RiskoptTypeError, ValidationError
-from .models import Model, ModelKind
+from ._trajectory import Interpolation, Trajectory
+from .model import Model, ModelKind
 
 __all__ = ["FlatState", "flat_state", "flat_trajectory", "rotation_to_quaternion"]
 
@@ -341,8 +342,6 @@ def flat_trajectory(model: Model, position: Callable | Any, t: Any, *, yaw: Any 
     >>> bool(tr.verify().max_position_error < 1e-9)
     True
     """
-    from .trajectory import Interpolation, Trajectory
-
     interp = Interpolation.coerce(interpolation, "interpolation")
     tt = np.asarray(t, dtype=float)
     if tt.ndim != 1 or len(tt) < 2:

@@ -1,0 +1,336 @@
+r"""Independent feasibility verification of a trajectory: :func:`verify`, its
+:class:`FeasibilityReport` and :class:`Violation`.
+
+The model is re-integrated under the trajectory's inputs by the integrator of
+:mod:`riskopt.dynamics.simulate`, the states compared, and every limit of the vehicle checked.
+This module also attaches :meth:`Trajectory.verify <riskopt.dynamics.trajectory.Trajectory>`.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._validation import nonnegative, positive
+from ..errors import RiskoptTypeError, ValidationError
+from ._trajectory import Trajectory, _ro
+from .curves import thrust_tilt, tilt
+from .model import ModelKind
+from .simulate import _integrate
+
+__all__ = ["Violation", "FeasibilityReport", "verify"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One violated limit (its worst instance).
+
+    Attributes
+    ----------
+    limit : str
+        What: ``"thrust[2].max"``, ``"body_rate_z"``, ``"tilt"``, ``"speed"``,
+        ``"thrust_accel.min"``, ``"quaternion_norm"``, ``"terrain.x_max"``,
+        ``"altitude.min"``, ``"dynamics.position"`` (stored and re-simulated states differ),
+        ``"integration"``.
+    time : float
+        When the violation is worst, s.
+    value : float
+        The offending value there.
+    bound : float
+        The limit (or the tolerance, for ``dynamics.*`` and ``quaternion_norm``).
+    amount : float
+        By how much the bound is exceeded (> 0), in ``unit``.
+    unit : str
+    count : int
+        Number of checked samples that violate it.
+
+    Examples
+    --------
+    >>> print(Violation("thrust[2].max", 1.25, 7.5, 6.88, 0.62, "N", 3))
+    thrust[2].max violated at t = 1.25 s: 7.5 N > 6.88 N (by 0.62 N; 3 samples)
+    """
+
+    limit: str
+    time: float
+    value: float
+    bound: float
+    amount: float
+    unit: str = ""
+    count: int = 1
+
+    def __str__(self) -> str:
+        u = f" {self.unit}" if self.unit else ""
+        op = ">" if self.value > self.bound else "<"
+        samples = "sample" if self.count == 1 else "samples"
+        what = ""
+        if self.limit.startswith("dynamics."):
+            what = (f" [{self.limit[9:]} differs from the re-simulation of the inputs by more "
+                    "than the tolerance]")
+        elif self.limit == "quaternion_norm":
+            what = " [|q| must be 1 within the tolerance]"
+        return (f"{self.limit} violated at t = {self.time:.6g} s: {self.value:.6g}{u} {op} "
+                f"{self.bound:.6g}{u} (by {self.amount:.3g}{u}; {self.count} {samples}){what}")
+
+
+@dataclass(frozen=True, eq=False)
+class FeasibilityReport:
+    """Result of :func:`verify`.
+
+    Attributes
+    ----------
+    ok : bool
+        No violation (``bool(report)`` is ``ok``).
+    max_position_error : float
+        Largest distance between stored and re-simulated node positions, m.
+    violations : tuple of Violation
+        Worst instance of each violated limit.
+    state_errors : dict
+        Largest error per state group (``position`` m, ``velocity`` m/s, ``attitude``
+        (quaternion distance, up to sign), ``body_rate`` rad/s).
+    simulated : ndarray, shape (n, nx)
+        The re-simulated states at the nodes.
+    tol : float
+        The state tolerance used.
+    reset : bool
+        Whether each interval restarted from the stored state (shooting defects) rather than
+        integrating once from ``x0``.
+
+    Examples
+    --------
+    >>> r = FeasibilityReport(True, 0.0, (), {}, np.zeros((1, 6)), 1e-3, False)
+    >>> print(r)
+    feasible: max position error 0 m (open loop from x0, tolerance 0.001), no limit violated
+    """
+
+    ok: bool
+    max_position_error: float
+    violations: tuple
+    state_errors: dict
+    simulated: np.ndarray
+    tol: float
+    reset: bool
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    def __str__(self) -> str:
+        mode = "per interval from the stored states" if self.reset else "open loop from x0"
+        head = (f"{'feasible' if self.ok else 'NOT feasible'}: max position error "
+                f"{self.max_position_error:.3g} m ({mode}, tolerance {self.tol:g})")
+        if not self.violations:
+            return head + ", no limit violated"
+        return head + "\n" + "\n".join(f"  - {v}" for v in self.violations)
+
+
+class _Checker:
+    def __init__(self, limit_tol: float):
+        self.limit_tol = limit_tol
+        self.found: list[Violation] = []
+
+    def upper(self, limit: str, times: np.ndarray, values: np.ndarray, bound: float,
+              unit: str, *, slack: float | None = None) -> None:
+        self._check(limit, times, values - bound, values, bound, unit, slack)
+
+    def lower(self, limit: str, times: np.ndarray, values: np.ndarray, bound: float,
+              unit: str, *, slack: float | None = None) -> None:
+        self._check(limit, times, bound - values, values, bound, unit, slack)
+
+    def _check(self, limit, times, excess, values, bound, unit, slack) -> None:
+        if len(excess) == 0:
+            return
+        allowed = self.limit_tol * max(1.0, abs(bound)) if slack is None else slack
+        bad = excess > allowed
+        if np.any(bad):
+            k = int(np.argmax(excess))
+            self.found.append(Violation(limit, float(times[k]), float(values[k]), float(bound),
+                                        float(excess[k]), unit, int(np.count_nonzero(bad))))
+
+
+def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6,
+           quaternion_tol: float = 1e-6, terrain: Any = None, altitude: Any = None,
+           reset: bool = False, rtol: float = 1e-10, atol: float = 1e-10,
+           substeps: int = 4) -> FeasibilityReport:
+    """Check a trajectory independently: re-simulate its inputs and check every limit.
+
+    **Dynamics.**  The model is integrated from the stored ``x0`` (or, with ``reset=True``,
+    from each stored ``x_i`` over its interval: the multiple-shooting defects, the right check
+    for long trajectories of the open-loop unstable quadrotor, whose open-loop error grows like
+    ``g t²`` times the attitude error) with the trajectory's inputs under its interpolation
+    rule, by scipy's ``solve_ivp`` (DOP853, ``rtol``, ``atol``), one call per interval so the
+    integrator never steps across an input change.  At every node the stored and simulated
+    states are compared per group: position (m), velocity (m/s), attitude (quaternion
+    distance, up to sign), body rate (rad/s); a group whose largest difference exceeds ``tol``
+    is a ``dynamics.<group>`` violation.
+
+    **Limits** (from the vehicle), each reported once at its worst instance when exceeded by
+    more than ``limit_tol * max(1, |bound|)``: rotor thrusts (quadrotor; exact extrema under
+    every interpolation rule) or thrust magnitude and tilt (point mass; the input rows, or the
+    nodes and 8 interior points per interval);
+    body rates, tilt and speed at the stored nodes and, when the dynamics agree, also at
+    ``substeps`` simulated points inside each interval; the quaternion norm (``||q| - 1| <=
+    quaternion_tol``) at the nodes; and, when given, the terrain rectangle (x, y) and the
+    altitude band (z), at the nodes and ``substeps`` Hermite samples per interval.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+    tol : float, keyword-only
+        State tolerance, SI units (default 1e-3).
+    limit_tol : float, keyword-only
+        Relative slack on the limits.
+    quaternion_tol : float, keyword-only
+    terrain : Rectangle, optional
+        Anything with ``x_min, x_max, y_min, y_max`` (m).
+    altitude : (float, float), optional
+        ``(min, max)`` altitude, m.
+    reset : bool, keyword-only
+        Restart every interval from the stored state (see above).
+    rtol, atol : float, keyword-only
+        Integrator tolerances.
+    substeps : int, keyword-only
+        Interior samples per interval for the state and terrain checks.
+
+    Returns
+    -------
+    FeasibilityReport
+
+    Examples
+    --------
+    >>> from riskopt.dynamics import Quadrotor, simulate
+    >>> m = Quadrotor("rpg-quad")
+    >>> up = m.hover_input() * 1.1
+    >>> tr = simulate(m, m.hover_state(), [0.0, 1.0, 2.0], [up, [7.0, 7.0, 7.0, 7.0]])
+    >>> report = verify(tr)
+    >>> report.ok
+    False
+    >>> print(report.violations[0])
+    thrust[0].max violated at t = 1 s: 7 N > 6.87926 N (by 0.121 N; 1 sample)
+    >>> verify(tr, altitude=(0.0, 5.0)).violations[-1].limit
+    'altitude.max'
+    """
+    if not isinstance(trajectory, Trajectory):
+        raise RiskoptTypeError(f"trajectory must be a Trajectory, got "
+                               f"{type(trajectory).__name__}")
+    tol = positive(tol, "tol")
+    limit_tol = nonnegative(limit_tol, "limit_tol")
+    quaternion_tol = positive(quaternion_tol, "quaternion_tol")
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 0:
+        raise ValidationError("substeps", "must be an integer >= 0", substeps)
+    tr = trajectory
+    model = tr.model
+    veh = model.vehicle
+    quad = model.kind is ModelKind.QUADROTOR
+    check = _Checker(limit_tol)
+
+    nodes, it, ix, err = _integrate(tr, tr.x[0], reset=bool(reset), rtol=rtol, atol=atol,
+                                    substeps=int(substeps))
+    groups: dict[str, tuple[slice, str]] = {"position": (slice(0, 3), "m"),
+                                            "velocity": (slice(3, 6), "m/s")}
+    if quad:
+        groups["attitude"] = (slice(6, 10), "")
+        groups["body_rate"] = (slice(10, 13), "rad/s")
+    reached = np.all(np.isfinite(nodes), axis=1)
+    state_errors: dict[str, float] = {}
+    for name, (sl, unit) in groups.items():
+        a, b = tr.x[reached, sl], nodes[reached, sl]
+        e = np.linalg.norm(a - b, axis=1)
+        if name == "attitude":
+            e = np.minimum(e, np.linalg.norm(a + b, axis=1))
+        state_errors[name] = float(np.max(e)) if len(e) else math.nan
+        check.upper(f"dynamics.{name}", tr.t[reached], e, tol, unit, slack=0.0)
+    if err is not None:
+        check.found.append(Violation("integration", err[0], math.nan, math.nan, math.inf, "",
+                                     1))
+    max_pos = state_errors["position"]
+    dynamics_ok = not any(v.limit.startswith(("dynamics.", "integration"))
+                          for v in check.found)
+
+    # inputs
+    ts, us = tr._input_samples()
+    if quad:
+        for j in range(4):
+            check.upper(f"thrust[{j}].max", ts, us[:, j], veh.thrust_max, "N")
+            check.lower(f"thrust[{j}].min", ts, us[:, j], veh.thrust_min, "N")
+    else:
+        fmag = np.linalg.norm(us, axis=1)
+        check.upper("thrust_accel.max", ts, fmag, veh.thrust_accel_max, "m/s²")
+        check.lower("thrust_accel.min", ts, fmag, veh.thrust_accel_min, "m/s²")
+        check.upper("tilt", ts, thrust_tilt(us), veh.max_tilt, "rad")
+
+    # states: stored nodes, plus simulated interior points when the dynamics agree
+    st_t, st_x = tr.t, tr.x
+    if dynamics_ok and it:
+        st_t = np.concatenate([st_t] + it)
+        st_x = np.concatenate([st_x] + ix)
+    check.upper("speed", st_t, np.linalg.norm(st_x[:, 3:6], axis=1), veh.max_speed, "m/s")
+    if quad:
+        check.upper("body_rate_x", st_t, np.abs(st_x[:, 10]), veh.max_body_rate_xy, "rad/s")
+        check.upper("body_rate_y", st_t, np.abs(st_x[:, 11]), veh.max_body_rate_xy, "rad/s")
+        check.upper("body_rate_z", st_t, np.abs(st_x[:, 12]), veh.max_body_rate_z, "rad/s")
+        check.upper("tilt", st_t, tilt(st_x[:, 6:10]), veh.max_tilt, "rad")
+        qn = np.linalg.norm(tr.x[:, 6:10], axis=1)
+        k_bad = np.abs(qn - 1.0)
+        if np.any(k_bad > quaternion_tol):
+            k = int(np.argmax(k_bad))
+            check.found.append(Violation("quaternion_norm", float(tr.t[k]), float(qn[k]), 1.0,
+                                         float(k_bad[k]), "",
+                                         int(np.count_nonzero(k_bad > quaternion_tol))))
+
+    # terrain and altitude: nodes and Hermite samples
+    if terrain is not None or altitude is not None:
+        frac = np.linspace(0.0, 1.0, int(substeps) + 2)[1:-1]
+        extra = (tr.t[:-1, None] + frac[None, :] * np.diff(tr.t)[:, None]).ravel()
+        gt = np.concatenate([tr.t, extra])
+        gp = np.concatenate([tr.positions, tr._sample(extra)[:, 0:3]]) if len(extra) else \
+            tr.positions
+        if terrain is not None:
+            try:
+                box = {k: float(getattr(terrain, k)) for k in ("x_min", "x_max", "y_min",
+                                                               "y_max")}
+            except AttributeError as exc:
+                raise RiskoptTypeError(f"terrain must be a Rectangle (x_min, x_max, y_min, "
+                                       f"y_max), got {terrain!r}") from exc
+            check.lower("terrain.x_min", gt, gp[:, 0], box["x_min"], "m")
+            check.upper("terrain.x_max", gt, gp[:, 0], box["x_max"], "m")
+            check.lower("terrain.y_min", gt, gp[:, 1], box["y_min"], "m")
+            check.upper("terrain.y_max", gt, gp[:, 1], box["y_max"], "m")
+        if altitude is not None:
+            try:
+                lo, hi = (float(a) for a in altitude)
+            except (TypeError, ValueError) as exc:
+                raise ValidationError("altitude", "must be (min, max), m", altitude) from exc
+            if not hi >= lo:
+                raise ValidationError("altitude", "must be (min, max) with max >= min",
+                                      altitude)
+            check.lower("altitude.min", gt, gp[:, 2], lo, "m")
+            check.upper("altitude.max", gt, gp[:, 2], hi, "m")
+
+    violations = tuple(check.found)
+    report = FeasibilityReport(not violations, max_pos, violations, state_errors,
+                               _ro(nodes), tol, bool(reset))
+    logger.debug("verify: %s", report)
+    return report
+
+
+def _trajectory_verify(self: Trajectory, **options: Any) -> FeasibilityReport:
+    """:func:`verify` this trajectory (same keyword options).
+
+    Attached to :class:`~riskopt.dynamics.trajectory.Trajectory` as ``Trajectory.verify``.
+
+    Examples
+    --------
+    >>> from riskopt.dynamics import PointMass, Trajectory
+    >>> m = PointMass()
+    >>> Trajectory([0, 1], [m.hover_state()] * 2, [m.hover_input()], m).verify().ok
+    True
+    """
+    return verify(self, **options)
+
+
+Trajectory.verify = _trajectory_verify  # type: ignore[attr-defined]
