@@ -48,6 +48,10 @@ angles).  ``chord`` and ``quadratic`` have closed forms on arcs; ``linear`` on a
 elliptic integral, evaluated by adaptive Gauss-Legendre quadrature (15- against 30-point rules,
 split at the point nearest the zone's centre) to a relative error below 1e-12.  Polygon zones
 (uniform density) use the exact length of the piece inside the open polygon.
+
+**Profiles.**  The closed forms live in :mod:`riskopt.profiles` (one file per profile); with
+``metric="profile"`` each circle zone uses its own profile's ``line_integral`` and
+``arc_integral``, so a ``gaussian`` zone is exact on straights (erf) and on arcs to 1e-12.
 """
 
 from __future__ import annotations
@@ -58,9 +62,11 @@ from typing import Any
 
 import numpy as np
 
+from . import profiles
 from ._validation import Choice, as_points
 from .errors import MetricError, RiskoptTypeError, ValidationError
 from .geometry import Arc, Path, Straight
+from .profiles._numerics import COND, composite_gl, finish, half_chord_sq_minus, prepare_chord
 from .zones import ZoneSet, as_zoneset
 
 __all__ = [
@@ -109,81 +115,6 @@ class Per(Choice):
 
 # ----------------------------------------------------------------------------- closed forms
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
-_N_SUB = 8
-_COND = 1e3  # fall back to quadrature when the closed form loses more than ~3 digits
-
-
-def _prepare(r: Any, h: Any, s0: Any, s1: Any):
-    r = np.asarray(r, dtype=float)
-    h = np.abs(np.asarray(h, dtype=float))
-    for name, arr in (("r", r), ("h", h)):
-        if not np.all(np.isfinite(arr)):
-            raise ValidationError(name, "must be finite", float(arr[~np.isfinite(arr)].flat[0]))
-    if np.any(r <= 0):
-        bad = r[r <= 0].reshape(-1)[0]
-        raise ValidationError("r", "must be > 0", float(bad))
-    lo = np.asarray(-np.inf if s0 is None else s0, dtype=float)
-    hi = np.asarray(np.inf if s1 is None else s1, dtype=float)
-    for name, arr in (("s0", lo), ("s1", hi)):          # +-inf means "unbounded"; NaN is an error
-        if np.any(np.isnan(arr)):
-            raise ValidationError(name, "must be a number (or None for an unbounded end)",
-                                  float("nan"))
-    r, h, lo, hi = np.broadcast_arrays(r, h, lo, hi)
-    a = np.sqrt(np.clip((r - h) * (r + h), 0.0, None))
-    inside = h < r
-    lo_c = np.clip(lo, -a, a)
-    hi_c = np.clip(hi, -a, a)
-    active = inside & (hi_c > lo_c)
-    full = active & (lo <= -a) & (hi >= a)
-    return r, h, a, lo_c, hi_c, active, full
-
-
-def _composite_gl(f, lo: np.ndarray, hi: np.ndarray, *params: np.ndarray) -> np.ndarray:
-    """∫_lo^hi f(x, *params) dx by 8 x 16-point Gauss-Legendre, vectorized over elements."""
-    edges = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, _N_SUB + 1)[None, :]
-    left, right = edges[:, :-1], edges[:, 1:]
-    mid = 0.5 * (left + right)
-    half = 0.5 * (right - left)
-    x = mid[:, :, None] + half[:, :, None] * _GL_X[None, None, :]
-    expanded = [p[:, None, None] for p in params]
-    vals = f(x, *expanded)
-    return np.einsum("ijk,k,ij->i", vals, _GL_W, half)
-
-
-def _two_prod(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """x*y = p + e exactly (Dekker/Veltkamp splitting)."""
-    p = x * y
-    c = 134217729.0 * x
-    xh = c - (c - x)
-    xl = x - xh
-    c = 134217729.0 * y
-    yh = c - (c - y)
-    yl = y - yh
-    e = ((xh * yh - p) + xh * yl + xl * yh) + xl * yl
-    return p, e
-
-
-def _half_chord_sq_minus(r: np.ndarray, h: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """r² - h² - s² (= a² - s²) with error-free products and compensated summation, so that
-    it stays accurate near the chord's ends where the three squares nearly cancel."""
-    terms = [*_two_prod(r, r)]
-    for p, e in (_two_prod(h, h), _two_prod(s, s)):
-        terms += [-p, -e]
-    total = np.zeros(np.broadcast(*terms).shape)
-    comp = np.zeros_like(total)
-    for t in terms:
-        big = np.abs(total) >= np.abs(t)
-        new = total + t
-        comp += np.where(big, (total - new) + t, (t - new) + total)
-        total = new
-    return total + comp
-
-
-def _finish(out: np.ndarray) -> Any:
-    return out[()] if out.ndim == 0 else out
-
-
 def _x_minus_sin(x: np.ndarray) -> np.ndarray:
     """x - sin(x), accurate for small x."""
     out = x - np.sin(x)
@@ -231,10 +162,10 @@ def segment_area(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
     >>> segment_area([1.0, 2.0], 0.5).round(6).tolist()
     [0.614185, 4.304218]
     """
-    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
+    r, h, a, lo, hi, active, full = prepare_chord(r, h, s0, s1)
     out = np.zeros(r.shape)
     if not np.any(active):
-        return _finish(out)
+        return finish(out)
     # full crossings: r² (2θ - sin 2θ) / 2 with θ = atan2(a, h), stable for thin segments
     if np.any(full):
         theta = np.arctan2(a[full], h[full])
@@ -252,7 +183,7 @@ def segment_area(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
         val = 0.5 * (u * hu - l * hl + rr * rr * (asu - asl)) - hh * (u - l)
         mag = (0.5 * (np.abs(u) * hu + np.abs(l) * hl + rr * rr * (np.abs(asu) + np.abs(asl)))
                + hh * (np.abs(u) + np.abs(l)))
-        bad = ~(mag <= _COND * np.abs(val))
+        bad = ~(mag <= COND * np.abs(val))
         if np.any(bad):
             # short pieces well away from s = ±r: stable integrand in s;
             # otherwise s = r sin(phi), whose integrand is entire in phi
@@ -262,10 +193,10 @@ def segment_area(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
             if np.any(in_s):
 
                 def g(s, rad, hd, half):
-                    return (_half_chord_sq_minus(rad, hd, s)
+                    return (half_chord_sq_minus(rad, hd, s)
                             / (np.sqrt((rad - s) * (rad + s)) + hd))
 
-                res[in_s] = _composite_gl(g, bl[in_s], bu[in_s], br[in_s], bh[in_s], ba[in_s])
+                res[in_s] = composite_gl(g, bl[in_s], bu[in_s], br[in_s], bh[in_s], ba[in_s])
             ph = ~in_s
             if np.any(ph):
                 theta = np.arctan2(ba[ph], bh[ph])
@@ -276,10 +207,10 @@ def segment_area(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
                     return (rad * rad * np.cos(phi) * 2.0 * np.sin(0.5 * (th + phi))
                             * np.sin(0.5 * (th - phi)))
 
-                res[ph] = _composite_gl(f, phi0, phi1, br[ph], theta)
+                res[ph] = composite_gl(f, phi0, phi1, br[ph], theta)
             val[bad] = res
         out[part] = np.maximum(val, 0.0)
-    return _finish(out)
+    return finish(out)
 
 
 def linear_integral(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
@@ -305,34 +236,7 @@ def linear_integral(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
     >>> round(float(linear_integral(1.0, 0.0, 0.0, 0.5)), 12)   # ∫_0^0.5 (1 - s) ds
     0.375
     """
-    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
-    out = np.zeros(r.shape)
-    if not np.any(active):
-        return _finish(out)
-    rr, hh, aa, l, u = r[active], h[active], a[active], lo[active], hi[active]
-    pos = hh > 0
-    safe_h = np.where(pos, hh, 1.0)
-
-    def anti(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        root = np.sqrt(hh * hh + s * s)
-        with np.errstate(over="ignore", invalid="ignore"):
-            ash = hh * hh * np.arcsinh(s / safe_h)
-        ash = np.where(pos & np.isfinite(ash), ash, 0.0)
-        return rr * s - 0.5 * (s * root + ash), rr * np.abs(s) + 0.5 * (np.abs(s) * root
-                                                                         + np.abs(ash))
-
-    vu, mu = anti(u)
-    vl, ml = anti(l)
-    val = vu - vl
-    bad = ~(mu + ml <= _COND * np.abs(val))
-    if np.any(bad):
-
-        def f(s, rad, hd, half):
-            return _half_chord_sq_minus(rad, hd, s) / (rad + np.sqrt(hd * hd + s * s))
-
-        val[bad] = _composite_gl(f, l[bad], u[bad], rr[bad], hh[bad], aa[bad])
-    out[active] = np.maximum(val, 0.0)
-    return _finish(out)
+    return profiles.LINEAR.line_integral(r, h, s0, s1)
 
 
 def chord_length(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
@@ -354,8 +258,7 @@ def chord_length(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
     >>> float(chord_length(5.0, 5.0))
     0.0
     """
-    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
-    return _finish(np.where(active, hi - lo, 0.0))
+    return profiles.UNIFORM.line_integral(r, h, s0, s1)
 
 
 def quadratic_integral(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
@@ -377,17 +280,12 @@ def quadratic_integral(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
     >>> float(quadratic_integral(3.0, 4.0))
     0.0
     """
-    r, h, a, lo, hi, active, full = _prepare(r, h, s0, s1)
-    mid = 0.5 * (lo + hi)
-    half = 0.5 * (hi - lo)
-    off = half / math.sqrt(3.0)
-    x1, x2 = mid - off, mid + off
-    val = half * ((a - x1) * (a + x1) + (a - x2) * (a + x2)) / r
-    return _finish(np.where(active, np.maximum(val, 0.0), 0.0))
+    return profiles.QUADRATIC.line_integral(r, h, s0, s1)
 
 
-_CLOSED = {0: linear_integral, 1: chord_length, 2: quadratic_integral}
-_METRIC_CODE = {Metric.LINEAR: 0, Metric.CHORD: 1, Metric.QUADRATIC: 2}
+# the density each fixed metric applies to every circle zone
+_METRIC_PROFILE = {Metric.LINEAR: profiles.LINEAR, Metric.CHORD: profiles.UNIFORM,
+                   Metric.QUADRATIC: profiles.QUADRATIC}
 
 
 def crossing(metric: Metric | str, r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
@@ -404,7 +302,7 @@ def crossing(metric: Metric | str, r: Any, h: Any, s0: Any = None, s1: Any = Non
     if m is Metric.PROFILE:
         raise MetricError("metric", "must name one closed form here (segment, linear, chord, "
                           "quadratic); 'profile' depends on each zone", "profile")
-    return _CLOSED[_METRIC_CODE[m]](r, h, s0, s1)
+    return _METRIC_PROFILE[m].line_integral(r, h, s0, s1)
 
 
 # ----------------------------------------------------------------------------- reports
@@ -444,12 +342,13 @@ class ExposureReport:
         return self.total
 
 
-def _code_for(metric: Metric, zones: ZoneSet) -> np.ndarray:
+def _groups(metric: Metric, zones: ZoneSet, rows: np.ndarray):
+    """``(profile, where, params)`` per profile the metric applies to the circle ``rows`` (see
+    :meth:`ZoneSet.profile_groups`); ``profile`` is None for ``segment``."""
     if metric is Metric.PROFILE:
-        return zones.profile_codes
-    if metric is Metric.SEGMENT:
-        return np.full(len(zones.radii), -1)
-    return np.full(len(zones.radii), _METRIC_CODE[metric])
+        yield from zones.profile_groups(rows)
+    else:
+        yield _METRIC_PROFILE.get(metric), np.arange(len(rows)), {}
 
 
 def _straight_batch(a: np.ndarray, b: np.ndarray, zones: ZoneSet, metric: Metric):
@@ -472,12 +371,12 @@ def _straight_batch(a: np.ndarray, b: np.ndarray, zones: ZoneSet, metric: Metric
         h = np.abs(rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0])
         r = zones.radii[ci]
         s0, s1 = -foot, length - foot
-        codes = _code_for(metric, zones)[ci]
         val = np.zeros(len(si))
-        for code in np.unique(codes):
-            m = codes == code
-            fn = segment_area if code == -1 else _CLOSED[int(code)]
-            val[m] = fn(r[m], h[m], s0[m], s1[m])
+        for prof, m, params in _groups(metric, zones, ci):
+            if prof is None:
+                val[m] = segment_area(r[m], h[m], s0[m], s1[m])
+            else:
+                val[m] = prof.line_integral(r[m], h[m], s0[m], s1[m], **params)
         val *= zones.weights[ci]
         keep = val > 0
         out_s.append(si[keep])
@@ -502,107 +401,6 @@ def _straight_batch(a: np.ndarray, b: np.ndarray, zones: ZoneSet, metric: Metric
         z = np.zeros(0, dtype=int)
         return z, z, np.zeros(0)
     return np.concatenate(out_s), np.concatenate(out_z), np.concatenate(out_v)
-
-
-_GL15 = np.polynomial.legendre.leggauss(15)
-_GL30 = np.polynomial.legendre.leggauss(30)
-
-
-def _adaptive_gl(f, lo: float, hi: float, rtol: float = 1e-13) -> float:
-    """Adaptive Gauss-Legendre (15 vs 30 points) of a scalar function on [lo, hi]."""
-    x15, w15 = _GL15
-    x30, w30 = _GL30
-
-    def rule(a: float, b: float, x: np.ndarray, w: np.ndarray) -> float:
-        m, hw = 0.5 * (a + b), 0.5 * (b - a)
-        return float(hw * np.dot(w, f(m + hw * x)))
-
-    coarse = rule(lo, hi, x30, w30)
-    stack = [(lo, hi, coarse)]
-    total = 0.0
-    scale = abs(coarse)
-    depth = 0
-    while stack:
-        a, b, est = stack.pop()
-        fine = rule(a, b, x30, w30)
-        low = rule(a, b, x15, w15)
-        depth += 1
-        if abs(fine - low) <= max(rtol * scale, 1e-300) or depth > 4000 or b - a < 1e-15 * (
-                abs(lo) + abs(hi) + 1):
-            total += fine
-            continue
-        m = 0.5 * (a + b)
-        stack.append((a, m, 0.0))
-        stack.append((m, b, 0.0))
-    return total
-
-
-def _arc_inside_intervals(arc: Arc, center: np.ndarray, r: float) -> list[tuple[float, float]]:
-    """Relative-angle intervals in [0, |sweep|] where the arc is inside the open disk."""
-    dv = center - arc.center
-    big_d = math.hypot(*dv)
-    rad = arc.radius
-    span = abs(arc.sweep)
-    if big_d == 0:
-        return [(0.0, span)] if rad < r else []
-    kappa = (big_d * big_d + rad * rad - r * r) / (2 * big_d * rad)
-    if kappa >= 1:
-        return []
-    if kappa < -1:
-        return [(0.0, span)]
-    half = math.acos(kappa)
-    beta_rel = float(arc.relative_angle(math.atan2(dv[1], dv[0])))
-    out = []
-    for shift in (-2 * math.pi, 0.0, 2 * math.pi):
-        c = beta_rel + shift
-        lo, hi = max(0.0, c - half), min(span, c + half)
-        if hi > lo:
-            out.append((lo, hi))
-    return out
-
-
-def _arc_zone_value(arc: Arc, center: np.ndarray, r: float, w: float, code: int) -> float:
-    intervals = _arc_inside_intervals(arc, center, r)
-    if not intervals:
-        return 0.0
-    rad = arc.radius
-    sgn = 1.0 if arc.sweep >= 0 else -1.0
-    dv = center - arc.center
-    big_d = math.hypot(*dv)
-    beta = math.atan2(dv[1], dv[0])
-    total = 0.0
-    for lo, hi in intervals:
-        if code == 1:
-            total += rad * (hi - lo)
-            continue
-        # absolute angles phi = start + sgn * t; psi = phi - beta
-        p0 = arc.start_angle + sgn * lo - beta
-        p1 = arc.start_angle + sgn * hi - beta
-        if code == 2:
-            # ∫ (r² - D² - R² + 2 D R cos psi)/r * R dt,  dpsi = sgn dt
-            integral_cos = sgn * (math.sin(p1) - math.sin(p0))
-            total += rad / r * ((r * r - big_d * big_d - rad * rad) * (hi - lo)
-                                + 2 * big_d * rad * integral_cos)
-            continue
-
-        def f(t, p0=p0, lo=lo):
-            psi = p0 + sgn * (t - lo)
-            d2 = (big_d - rad) ** 2 + 4 * big_d * rad * np.sin(0.5 * psi) ** 2
-            return (r * r - d2) / (r + np.sqrt(d2)) * rad
-
-        # split where the arc passes nearest the zone centre (psi = 0 mod 2 pi)
-        cuts = [lo, hi]
-        k0 = math.ceil(min(p0, p1) / (2 * math.pi))
-        k1 = math.floor(max(p0, p1) / (2 * math.pi))
-        for kk in range(k0, k1 + 1):
-            t = lo + (2 * math.pi * kk - p0) * sgn
-            if lo < t < hi:
-                cuts.append(t)
-        cuts.sort()
-        for a_, b_ in zip(cuts[:-1], cuts[1:]):
-            total += _adaptive_gl(f, a_, b_)
-    # the density is >= 0 inside: rounding near a grazing arc must not make it negative
-    return w * max(total, 0.0)
 
 
 def _arc_polygon_length(arc: Arc, poly) -> float:
@@ -642,16 +440,19 @@ def _arc_contributions(arc: Arc, zones: ZoneSet, metric: Metric) -> np.ndarray:
         return per_zone
     _, tree_idx = zones.query_boxes(np.array([arc.bounds()]))
     kc = len(zones.circle_ids)
-    codes = _code_for(metric, zones)
-    for j in tree_idx:
-        if j < kc:                         # (path_exposure refused 'segment' for arcs)
-            per_zone[zones.circle_ids[j]] += _arc_zone_value(
-                arc, zones.centers[j], float(zones.radii[j]), float(zones.weights[j]),
-                int(codes[j]))
-        else:
-            pz = zones.polygons[j - kc]
-            per_zone[zones.polygon_ids[j - kc]] += pz.weight * _arc_polygon_length(
-                arc, pz.polygon)
+    rows = tree_idx[tree_idx < kc]
+    for prof, where, params in _groups(metric, zones, rows):   # ('segment' refused for arcs)
+        for i, j in enumerate(rows[where]):
+            # psi: angle at the arc's centre from the direction to the zone's centre
+            dv = zones.centers[j] - arc.center
+            psi0 = arc.start_angle - math.atan2(dv[1], dv[0])
+            kw = {name: float(v[i]) for name, v in params.items()}
+            per_zone[zones.circle_ids[j]] += prof.arc_integral(
+                float(zones.radii[j]), math.hypot(*dv), arc.radius, psi0, psi0 + arc.sweep,
+                float(zones.weights[j]), **kw)
+    for j in tree_idx[tree_idx >= kc]:
+        pz = zones.polygons[j - kc]
+        per_zone[zones.polygon_ids[j - kc]] += pz.weight * _arc_polygon_length(arc, pz.polygon)
     return per_zone
 
 

@@ -9,9 +9,11 @@ profile         density for ``d < r``    meaning
 ``linear``      ``w (r - d)``            the paper's ``V(r, x) = r - x`` (default)
 ``uniform``     ``w``                    time (or distance) spent in the zone; chord length
 ``quadratic``   ``w (r² - d²) / r``      smooth at the centre, same peak ``w r`` as ``linear``
+``gaussian``    ``w exp(-d²/(2σ²))``     a plume of width ``sigma`` (default ``r/3``), truncated
 ==============  =======================  =====================================================
 
-and 0 for ``d >= r`` (the boundary itself carries no risk).  A polygon zone has the ``uniform``
+and 0 for ``d >= r`` (the boundary itself carries no risk).  Each profile is an object of
+:mod:`riskopt.profiles` (density, integrals, the planners' kernels) found in its registry.  A polygon zone has the ``uniform``
 profile: density ``w`` in the open polygon.
 
 :class:`ZoneSet` stores the zones as arrays (``centers (k, 2)``, ``radii (k,)``, ``weights (k,)``)
@@ -29,7 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import Choice, as_point, as_points, positive
+from . import profiles as _profiles
+from ._validation import Choice, as_point, as_points, nonnegative, positive
 from .errors import GeometryError, RiskoptTypeError, ValidationError
 
 __all__ = ["Profile", "CircleZone", "PolygonZone", "Zone", "ZoneSet", "as_zoneset"]
@@ -41,18 +44,14 @@ class Profile(Choice):
     LINEAR = "linear"
     UNIFORM = "uniform"
     QUADRATIC = "quadratic"
+    GAUSSIAN = "gaussian"
 
 
-PROFILE_CODES = {Profile.LINEAR: 0, Profile.UNIFORM: 1, Profile.QUADRATIC: 2}
-
-
-def _profile_density(code: np.ndarray, r: np.ndarray, w: np.ndarray, d: np.ndarray) -> np.ndarray:
-    inside = d < r
-    lin = w * (r - d)
-    uni = w
-    quad = w * (r - d) * (r + d) / r
-    val = np.where(code == 0, lin, np.where(code == 1, uni, quad))
-    return np.where(inside, val, 0.0)
+# Legacy: integer profile codes, still read by the rectilinear planner and the NLP; new code
+# goes through riskopt.profiles (ZoneSet.profile_groups).  To be removed once they are switched.
+PROFILE_CODES = {Profile.LINEAR: 0, Profile.UNIFORM: 1, Profile.QUADRATIC: 2, Profile.GAUSSIAN: 3}
+_CODE_PROFILES = {v: k for k, v in PROFILE_CODES.items()}
+_PARAM_FIELDS = {"sigma": "sigmas"}          # profile parameter -> ZoneSet array
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,13 +67,19 @@ class CircleZone:
     weight : float, > 0, default 1
         Multiplies the density.
     profile : Profile or str, default ``"linear"``
-        ``"linear"``, ``"uniform"`` or ``"quadratic"`` (see the module docstring).
+        ``"linear"``, ``"uniform"``, ``"quadratic"`` or ``"gaussian"`` (see the module
+        docstring).
+    sigma : float, metres, > 0, optional
+        Width of a ``gaussian`` zone's plume (None: ``radius / 3``); only for that profile.
 
     Examples
     --------
     >>> z = CircleZone([0, 0], 2.0)
     >>> z.density([[0, 0], [1, 0], [2, 0]]).tolist()
     [2.0, 1.0, 0.0]
+    >>> g = CircleZone([0, 0], 3.0, profile="gaussian")          # sigma = 1
+    >>> g.density([[0, 0], [1, 0], [3, 0]]).round(6).tolist()
+    [1.0, 0.606531, 0.0]
     >>> CircleZone([0, 0], -2.0)
     Traceback (most recent call last):
     ...
@@ -85,19 +90,35 @@ class CircleZone:
     radius: float
     weight: float = 1.0
     profile: Profile = Profile.LINEAR
+    sigma: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", as_point(self.center, "center"))
         object.__setattr__(self, "radius", positive(self.radius, "radius"))
         object.__setattr__(self, "weight", positive(self.weight, "weight"))
         object.__setattr__(self, "profile", Profile.coerce(self.profile, "profile"))
+        if self.sigma is not None:
+            object.__setattr__(self, "sigma", positive(self.sigma, "sigma"))
+            if self.profile is not Profile.GAUSSIAN:
+                raise ValidationError("sigma", "applies to the 'gaussian' profile only (this "
+                                      f"zone is '{self.profile.value}')", self.sigma)
+
+    @property
+    def risk_profile(self) -> _profiles.RiskProfile:
+        """The :mod:`riskopt.profiles` object of this zone's profile."""
+        return _profiles.get(self.profile.value)
+
+    @property
+    def profile_params(self) -> dict[str, Any]:
+        """This zone's keyword arguments of the profile's methods (e.g. ``sigma``)."""
+        return {name: getattr(self, name) for name in self.risk_profile.params}
 
     def density(self, points: Any) -> np.ndarray:
         """Risk density at ``points`` (shape (n, 2) -> (n,); (2,) -> scalar)."""
         p = np.asarray(points, dtype=float)
         d = np.hypot(p[..., 0] - self.center[0], p[..., 1] - self.center[1])
-        out = _profile_density(np.asarray(PROFILE_CODES[self.profile]), np.asarray(self.radius),
-                               np.asarray(self.weight), d)
+        out = np.asarray(self.risk_profile.density(d, self.radius, self.weight,
+                                                   **self.profile_params))
         return out[()] if out.ndim == 0 else out
 
     def contains(self, points: Any) -> np.ndarray:
@@ -111,25 +132,32 @@ class CircleZone:
         return (cx - self.radius, cy - self.radius, cx + self.radius, cy + self.radius)
 
     def inflated(self, clearance: float) -> CircleZone:
-        """The same zone with ``radius + clearance``."""
-        return CircleZone(self.center, self.radius + clearance, self.weight, self.profile)
+        """The same zone with ``radius + clearance`` (a gaussian plume keeps its width, so
+        only its truncation moves out)."""
+        gauss = self.profile is Profile.GAUSSIAN and self.sigma is None
+        sigma = self.radius / 3.0 if gauss else self.sigma
+        return CircleZone(self.center, self.radius + clearance, self.weight, self.profile, sigma)
 
     def to_dict(self) -> dict[str, Any]:
-        """A plain mapping, as in problem files."""
-        return {"center": [float(v) for v in self.center], "radius": self.radius,
-                "weight": self.weight, "profile": self.profile.value}
+        """A plain mapping, as in problem files (``sigma`` only when set)."""
+        out = {"center": [float(v) for v in self.center], "radius": self.radius,
+               "weight": self.weight, "profile": self.profile.value}
+        if self.sigma is not None:
+            out["sigma"] = self.sigma
+        return out
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, CircleZone) and np.array_equal(self.center, other.center)
-                and (self.radius, self.weight, self.profile)
-                == (other.radius, other.weight, other.profile))
+                and (self.radius, self.weight, self.profile, self.sigma)
+                == (other.radius, other.weight, other.profile, other.sigma))
 
     def __hash__(self) -> int:
-        return hash((tuple(self.center), self.radius, self.weight, self.profile))
+        return hash((tuple(self.center), self.radius, self.weight, self.profile, self.sigma))
 
     def __repr__(self) -> str:
+        sigma = "" if self.sigma is None else f", sigma={self.sigma!r}"
         return (f"CircleZone(center={self.center.tolist()}, radius={self.radius!r}, "
-                f"weight={self.weight!r}, profile='{self.profile.value}')")
+                f"weight={self.weight!r}, profile='{self.profile.value}'{sigma})")
 
 
 @dataclass(frozen=True, eq=False)
@@ -259,8 +287,10 @@ class ZoneSet:
     centers : ndarray, shape (kc, 2)
         Centres of the circle zones (``kc`` of them), in zone order.
     radii, weights : ndarray, shape (kc,)
+    sigmas : ndarray, shape (kc,)
+        Plume width of each circle zone (``radius / 3`` unless set; read by ``gaussian`` only).
     profile_codes : ndarray of int, shape (kc,)
-        0 linear, 1 uniform, 2 quadratic.
+        Legacy: 0 linear, 1 uniform, 2 quadratic, 3 gaussian (use :meth:`profile_groups`).
     circle_ids : ndarray of int, shape (kc,)
         Index in the whole set of each circle zone.
     polygon_ids : ndarray of int, shape (kp,)
@@ -295,14 +325,16 @@ class ZoneSet:
         self.centers = np.array([z.center for z in cz], dtype=float).reshape(-1, 2)
         self.radii = np.array([z.radius for z in cz], dtype=float)
         self.weights = np.array([z.weight for z in cz], dtype=float)
+        self.sigmas = np.array([z.radius / 3.0 if z.sigma is None else z.sigma for z in cz],
+                               dtype=float)
         self.profile_codes = np.array([PROFILE_CODES[z.profile] for z in cz], dtype=int)
         for arr in (self.circle_ids, self.polygon_ids, self.centers, self.radii, self.weights,
-                    self.profile_codes):
+                    self.sigmas, self.profile_codes):
             arr.setflags(write=False)
 
     @classmethod
     def from_circles(cls, centers: Any, radii: Any, weights: Any = None,
-                     profile: Profile | str = "linear") -> ZoneSet:
+                     profile: Profile | str = "linear", sigmas: Any = None) -> ZoneSet:
         """Build a set of circle zones from arrays (fast path, validated in bulk).
 
         Parameters
@@ -311,6 +343,9 @@ class ZoneSet:
         radii : array_like, shape (k,) or scalar, metres, > 0
         weights : array_like, shape (k,) or scalar, optional (default 1), > 0
         profile : str, or sequence of str of length k
+        sigmas : array_like, shape (k,) or scalar, metres, > 0, optional
+            Plume widths of the ``gaussian`` zones (NaN or None: ``radius / 3``); ignored for
+            the other profiles.
 
         Examples
         --------
@@ -318,12 +353,16 @@ class ZoneSet:
         Traceback (most recent call last):
         ...
         riskopt.errors.ValidationError: zones[0].radius must be > 0, got -1.0
+        >>> ZoneSet.from_circles([[0, 0]], [3.0], profile="gaussian").sigmas.tolist()
+        [1.0]
         """
         c = as_points(centers, "centers")
         k = len(c)
         r = _per_zone(radii, k, "radii")
         w = _per_zone(1.0 if weights is None else weights, k, "weights")
-        for name, arr in (("radius", r), ("weight", w)):
+        given = _per_zone(np.nan if sigmas is None else sigmas, k, "sigmas")
+        unset = np.where(np.isnan(given), 1.0, given)        # NaN: the default, valid
+        for name, arr in (("radius", r), ("weight", w), ("sigma", unset)):
             bad = np.flatnonzero(~(np.isfinite(arr) & (arr > 0)))
             if bad.size:
                 i = int(bad[0])
@@ -334,16 +373,19 @@ class ZoneSet:
             profs = [Profile.coerce(profile, "profile")] * k
         else:
             profs = [Profile.coerce(p, f"zones[{i}].profile") for i, p in enumerate(profile)]
+        given = np.where([p is Profile.GAUSSIAN for p in profs], given, np.nan)  # others: none
         out = cls.__new__(cls)
         out._zones = None  # built lazily
-        out._lazy = (c, r.copy(), w.copy(), profs)
+        out._lazy = (c, r.copy(), w.copy(), profs, given)
         out.circle_ids = np.arange(k)
         out.polygon_ids = np.zeros(0, dtype=int)
         out.centers = c
         out.radii = r.copy()
         out.weights = w.copy()
+        out.sigmas = np.where(np.isnan(given), r / 3.0, given)
         out.profile_codes = np.array([PROFILE_CODES[p] for p in profs], dtype=int)
-        for arr in (out.circle_ids, out.polygon_ids, out.radii, out.weights, out.profile_codes):
+        for arr in (out.circle_ids, out.polygon_ids, out.radii, out.weights, out.sigmas,
+                    out.profile_codes):
             arr.setflags(write=False)
         return out
 
@@ -351,8 +393,10 @@ class ZoneSet:
     def zones(self) -> tuple[Zone, ...]:
         """The zone objects, in order."""
         if self._zones is None:
-            c, r, w, profs = self._lazy
-            self._zones = tuple(CircleZone(c[i], r[i], w[i], profs[i]) for i in range(len(c)))
+            c, r, w, profs, sig = self._lazy
+            self._zones = tuple(CircleZone(c[i], r[i], w[i], profs[i],
+                                           None if np.isnan(sig[i]) else float(sig[i]))
+                                for i in range(len(c)))
         return self._zones
 
     def __len__(self) -> int:
@@ -386,8 +430,30 @@ class ZoneSet:
     @cached_property
     def profiles(self) -> tuple[Profile, ...]:
         """Profile of each circle zone."""
-        inv = {v: k for k, v in PROFILE_CODES.items()}
-        return tuple(inv[int(c)] for c in self.profile_codes)
+        return tuple(_CODE_PROFILES[int(c)] for c in self.profile_codes)
+
+    def profile_groups(self, rows: Any = None
+                       ) -> Iterator[tuple[_profiles.RiskProfile, np.ndarray, dict[str, Any]]]:
+        """``(profile, where, params)`` per profile among the circle ``rows`` (indices into
+        :attr:`centers`, repeats allowed; default all): ``where`` the positions in ``rows`` of
+        that profile's zones, ``params`` their profile parameters as keyword arguments of the
+        :class:`~riskopt.profiles.RiskProfile` methods (e.g. ``{"sigma": array}``).
+
+        Examples
+        --------
+        >>> zs = ZoneSet.from_circles([[0, 0], [5, 0], [9, 0]], 1.0,
+        ...                           profile=["linear", "gaussian", "linear"])
+        >>> [(p.name, w.tolist(), sorted(kw)) for p, w, kw in zs.profile_groups()]
+        [('linear', [0, 2], []), ('gaussian', [1], ['sigma'])]
+        """
+        rows = np.arange(len(self.radii)) if rows is None else np.asarray(rows, dtype=int)
+        codes = self.profile_codes[rows]
+        for code in np.unique(codes):
+            prof = _profiles.get(_CODE_PROFILES[int(code)].value)
+            where = np.flatnonzero(codes == code)
+            params = {name: getattr(self, _PARAM_FIELDS[name])[rows[where]]
+                      for name in prof.params}
+            yield prof, where, params
 
     @cached_property
     def tree(self):
@@ -443,7 +509,9 @@ class ZoneSet:
             circ = ti < len(self.circle_ids)
             bi, ti = bi[circ], ti[circ]
             d = np.hypot(p[bi, 0] - self.centers[ti, 0], p[bi, 1] - self.centers[ti, 1])
-            val = _profile_density(self.profile_codes[ti], self.radii[ti], self.weights[ti], d)
+            val = np.zeros(len(d))
+            for prof, m, params in self.profile_groups(ti):
+                val[m] = prof.density(d[m], self.radii[ti[m]], self.weights[ti[m]], **params)
             np.add.at(out, bi, val)
         for z in self.polygons:
             out += z.density(p)
@@ -473,8 +541,6 @@ class ZoneSet:
         >>> ZoneSet.from_circles([[0, 0]], [1.0]).inflated(0.5).radii.tolist()
         [1.5]
         """
-        from ._validation import nonnegative
-
         c = nonnegative(clearance, "clearance")
         if c == 0:
             return self

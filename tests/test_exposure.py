@@ -318,3 +318,26 @@ def test_benchmark_script_quick_run_agrees_with_the_naive_loop():
     assert len(rows) == 2
     assert all(r["agree"] is True and r["total"] > 0 for r in rows)
     assert rows[0]["total"] == rows[1]["total"]
+
+
+def test_gaussian_zones_polyline_and_arc_match_quadrature():
+    rng = np.random.default_rng(23)
+    profiles = rng.choice(["linear", "gaussian", "uniform"], 10).tolist()
+    zs = ZoneSet.from_circles(rng.uniform(0, 10, (10, 2)), rng.uniform(0.5, 3.0, 10),
+                              rng.uniform(0.5, 2.0, 10), profiles,
+                              sigmas=rng.choice([np.nan, 0.4, 1.5], 10))
+    pts = rng.uniform(0, 10, (8, 2))
+    rep = ex.path_exposure(pts, zs, metric="profile")
+    assert rep.total == pytest.approx(density_line_integral(zs.density, pts), rel=1e-8,
+                                      abs=1e-10)
+    for _ in range(10):
+        arc = Arc(rng.uniform(3, 7, 2), rng.uniform(0.5, 4), rng.uniform(-4, 4),
+                  rng.uniform(-2 * math.pi, 2 * math.pi))
+        rep = ex.path_exposure(arc, zs, metric="profile")
+        ora = arc_line_integral(zs.density, arc.center, arc.radius, arc.start_angle, arc.sweep,
+                                boundaries=circle_boundaries(zs.centers, zs.radii))
+        assert rep.total == pytest.approx(ora, rel=1e-9, abs=1e-11)
+    # a fixed metric overrides the zone's profile; the linear closed form is the profile's
+    assert ex.path_exposure(pts, zs, metric="linear").total == pytest.approx(
+        ex.path_exposure(pts, ZoneSet.from_circles(zs.centers, zs.radii, zs.weights)).total,
+        rel=1e-14)

@@ -25,7 +25,7 @@ def test_validation_messages():
     with pytest.raises(ValidationError, match="weight must be > 0, got -1.0"):
         CircleZone([0, 0], 1.0, -1.0)
     with pytest.raises(UnknownNameError, match="profile must be one of 'linear', 'uniform', "
-                       "'quadratic', got 'linar' \\(did you mean 'linear'\\?\\)"):
+                       "'quadratic', 'gaussian', got 'linar' \\(did you mean 'linear'\\?\\)"):
         CircleZone([0, 0], 1.0, profile="linar")
     with pytest.raises(ValidationError, match="finite"):
         CircleZone([np.nan, 0], 1.0)
@@ -73,3 +73,37 @@ def test_from_circles_equals_explicit():
     b = ZoneSet([CircleZone([0, 0], 1.0), CircleZone([3, 4], 2.0, 0.5, "uniform")])
     assert a == b
     assert [z.to_dict() for z in a] == b.to_dicts()
+
+
+def test_gaussian_zone_sigma_round_trip_and_validation():
+    g = CircleZone([1, 2], 3.0, 2.0, "gaussian")
+    assert g.sigma is None and g.profile is Profile.GAUSSIAN
+    assert "sigma" not in g.to_dict()
+    np.testing.assert_allclose(g.density([[1, 2], [2, 2], [4, 2]]),
+                               [2.0, 2.0 * np.exp(-0.5), 0.0])
+    s = CircleZone([1, 2], 3.0, 2.0, "gaussian", sigma=0.5)
+    assert s.to_dict()["sigma"] == 0.5 and CircleZone(**s.to_dict()) == s
+    assert s != g and hash(s) != hash(g) and "sigma=0.5" in repr(s)
+    assert s.inflated(1.0).sigma == 0.5 and g.inflated(1.0).sigma == 1.0   # the plume keeps σ
+    with pytest.raises(ValidationError, match="sigma must be > 0, got -1.0"):
+        CircleZone([0, 0], 1.0, profile="gaussian", sigma=-1)
+    with pytest.raises(ValidationError, match="sigma applies to the 'gaussian' profile only"):
+        CircleZone([0, 0], 1.0, sigma=1.0)
+    with pytest.raises(ValidationError, match=r"zones\[1\].sigma must be > 0"):
+        ZoneSet.from_circles([[0, 0], [1, 1]], 1.0, profile="gaussian", sigmas=[1.0, 0.0])
+
+
+def test_zoneset_gaussian_sigmas_and_profile_groups():
+    zs = ZoneSet.from_circles([[0, 0], [5, 0], [10, 0]], [3.0, 3.0, 1.0],
+                              profile=["gaussian", "gaussian", "linear"], sigmas=[np.nan, 2.0, 9.0])
+    assert zs.sigmas.tolist() == [1.0, 2.0, 1 / 3]        # unset -> r/3; ignored for linear
+    assert [z.sigma for z in zs] == [None, 2.0, None]
+    assert zs.profile_codes.tolist() == [3, 3, 0]          # legacy codes still there
+    same = ZoneSet(list(zs))
+    assert same == zs and same.sigmas.tolist() == zs.sigmas.tolist()
+    pts = np.array([[1.0, 0.0], [5.0, 1.0], [10.2, 0.0]])
+    np.testing.assert_allclose(zs.density(pts), [np.exp(-0.5), np.exp(-1 / 8), 0.8])
+    np.testing.assert_allclose(zs.density(pts), [float(z.density(p)) for z, p in zip(zs, pts)])
+    groups = {p.name: (w.tolist(), kw) for p, w, kw in zs.profile_groups([2, 1, 1])}
+    assert groups["linear"][0] == [0] and groups["gaussian"][0] == [1, 2]
+    assert groups["gaussian"][1]["sigma"].tolist() == [2.0, 2.0]
