@@ -8,12 +8,11 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from riskopt.errors import RiskoptTypeError, ValidationError
-from riskopt.trajectory import Trajectory
-from riskopt.trajopt import (
+from riskopt.dynamics import (
     Battery,
     PointMass,
     Quadrotor,
+    Trajectory,
     battery_discharge,
     hover_power,
     ideal_rotor_power,
@@ -24,6 +23,7 @@ from riskopt.trajopt import (
     swarmlab_motor_power,
     vehicle,
 )
+from riskopt.errors import RiskoptTypeError, ValidationError
 
 PRESETS = ("rpg-quad", "crazyflie", "swarmlab-quad")
 

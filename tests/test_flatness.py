@@ -11,9 +11,9 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import PPoly
 from scipy.spatial.transform import Rotation
 
+from riskopt.dynamics import PointMass, Quadrotor, flat_state, flat_trajectory, vehicle
+from riskopt.dynamics.flatness import rotation_to_quaternion
 from riskopt.errors import ValidationError
-from riskopt.trajopt import PointMass, Quadrotor, flat_state, flat_trajectory, vehicle
-from riskopt.trajopt.flatness import rotation_to_quaternion
 
 T_END = 5.0
 

@@ -9,16 +9,18 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from riskopt.errors import MetricError, RiskoptTypeError, UnknownNameError, ValidationError
-from riskopt.trajectory import (
+from riskopt.dynamics import (
     FeasibilityReport,
     Interpolation,
+    PointMass,
+    Quadrotor,
     Trajectory,
     Violation,
     simulate,
+    vehicle,
     verify,
 )
-from riskopt.trajopt import PointMass, Quadrotor, vehicle
+from riskopt.errors import MetricError, RiskoptTypeError, UnknownNameError, ValidationError
 
 G = 9.81
 

@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from riskopt.dynamics import PointMass, Quadrotor, Vehicle, make_model, model_from_dict, vehicle
+from riskopt.dynamics.vehicles import preset_names
 from riskopt.errors import (
     InfeasibleProblemError,
     RiskoptTypeError,
     UnknownNameError,
     ValidationError,
 )
-from riskopt.trajopt import PointMass, Quadrotor, Vehicle, make_model, model_from_dict, vehicle
-from riskopt.trajopt.vehicles import preset_names
 
 G = 9.81
 PRESETS = ("rpg-quad", "crazyflie", "swarmlab-quad")

@@ -40,13 +40,14 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from ..errors import RiskoptTypeError, UnknownNameError, ValidationError
 from .model import Constraint, Model, ModelKind
 from .pointmass import PointMass
 from .quadrotor import Quadrotor
+from .vehicles import Vehicle
 
 __all__ = ["Model", "Quadrotor", "PointMass", "ModelKind", "Constraint", "model_from_dict",
            "make_model"]
@@ -54,6 +55,24 @@ __all__ = ["Model", "Quadrotor", "PointMass", "ModelKind", "Constraint", "model_
 
 _KINDS: dict[ModelKind, type[Model]] = {ModelKind.QUADROTOR: Quadrotor,
                                          ModelKind.POINT_MASS: PointMass}
+
+
+def _vehicle_method(name: str, cls: type[Model]) -> Callable[[Vehicle], Model]:
+    """``Vehicle.quadrotor`` / ``Vehicle.point_mass``: the vehicle's model of class ``cls``.
+
+    Attached here, where the model classes are defined: the vehicles module sits below them.
+    """
+
+    def method(self: Vehicle) -> Model:
+        return cls(self)
+
+    method.__name__, method.__qualname__ = name, f"Vehicle.{name}"
+    method.__doc__ = f"The {cls.__name__} model of this vehicle, ``{cls.__name__}(self)``."
+    return method
+
+
+Vehicle.quadrotor = _vehicle_method("quadrotor", Quadrotor)  # type: ignore[attr-defined]
+Vehicle.point_mass = _vehicle_method("point_mass", PointMass)  # type: ignore[attr-defined]
 
 
 def make_model(kind: ModelKind | str, vehicle: Any = "rpg-quad") -> Model:

@@ -10,7 +10,6 @@ import numpy as np
 from ..errors import ValidationError
 from . import energy
 from .model import Constraint, Model, ModelKind, _casadi
-from .vehicles import Vehicle
 
 __all__ = ["PointMass"]
 
@@ -137,22 +136,3 @@ class PointMass(Model):
         True
         """
         return energy.point_mass_power(u, self.vehicle, smoothing=smoothing)
-
-
-
-def _vehicle_point_mass(self: Vehicle) -> PointMass:
-    """The point-mass model of this vehicle, ``PointMass(self)``.
-
-    Attached to :class:`~riskopt.dynamics.vehicles.Vehicle` as ``Vehicle.point_mass()`` here, where
-    :class:`PointMass` is defined (the vehicles module sits below the models).
-
-    Examples
-    --------
-    >>> from riskopt.dynamics import vehicle
-    >>> vehicle("rpg-quad").point_mass().nu
-    3
-    """
-    return PointMass(self)
-
-
-Vehicle.point_mass = _vehicle_point_mass  # type: ignore[attr-defined]

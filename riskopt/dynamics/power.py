@@ -56,11 +56,8 @@ def battery_along(model: Model, grid: np.ndarray, u: np.ndarray, *,
         Increasing times of the battery model, s.
     u : ndarray, shape (m - 1, nu)
         Inputs held on each step (the trajectory's inputs at the steps' midpoints).
-    power : {"momentum", "swarmlab"}, keyword-only
-        Electrical power from momentum theory (:meth:`Model.power`), or from SwarmLab's
-        rpm-power fit (needs the vehicle's ``prop_constant``); board power is added.
-    battery : Battery or mapping, optional
-        Default: the vehicle's.
+    power, battery : keyword-only
+        As in :meth:`Trajectory.battery <riskopt.dynamics.trajectory.Trajectory.battery>`.
 
     Returns
     -------

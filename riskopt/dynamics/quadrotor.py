@@ -10,7 +10,6 @@ import numpy as np
 from ..errors import ValidationError
 from . import energy
 from .model import Constraint, Model, ModelKind, _casadi
-from .vehicles import Vehicle
 
 __all__ = ["Quadrotor"]
 
@@ -194,21 +193,3 @@ class Quadrotor(Model):
         True
         """
         return energy.quadrotor_power(u, self.vehicle, smoothing=smoothing)
-
-
-def _vehicle_quadrotor(self: Vehicle) -> Quadrotor:
-    """The rigid-body model of this vehicle, ``Quadrotor(self)``.
-
-    Attached to :class:`~riskopt.dynamics.vehicles.Vehicle` as ``Vehicle.quadrotor()`` here, where
-    :class:`Quadrotor` is defined (the vehicles module sits below the models).
-
-    Examples
-    --------
-    >>> from riskopt.dynamics import vehicle
-    >>> vehicle("rpg-quad").quadrotor().nx
-    13
-    """
-    return Quadrotor(self)
-
-
-Vehicle.quadrotor = _vehicle_quadrotor  # type: ignore[attr-defined]

@@ -136,15 +136,16 @@ class Vehicle:
     Notes
     -----
     ``vehicle.quadrotor()`` and ``vehicle.point_mass()`` return ``Quadrotor(vehicle)`` and
-    ``PointMass(vehicle)``; they are attached by :mod:`riskopt.dynamics.quadrotor` and
-    :mod:`riskopt.dynamics.pointmass` (which sit above this module), loaded with
-    :mod:`riskopt.dynamics`.
+    ``PointMass(vehicle)``; :mod:`riskopt.dynamics.models` (above this module, loaded with
+    :mod:`riskopt.dynamics`) attaches them.
 
     Examples
     --------
     >>> v = Vehicle(mass=1.0, arm_length=0.2, inertia=(0.01, 0.01, 0.018), thrust_max=5.0)
     >>> round(v.hover_thrust, 4), round(v.moment_arm, 4), v.rotor_radius
     (2.4525, 0.1414, 0.09)
+    >>> v.quadrotor().nx, v.point_mass().nu
+    (13, 3)
     >>> Vehicle(mass=1.0, arm_length=0.2, inertia=(0.01, 0.01, 0.018), thrust_max=2.0)
     Traceback (most recent call last):
     ...
