@@ -618,9 +618,8 @@ def test_verify_failure_stretches_and_retries(monkeypatch):
     fails verify, and the loop stretches where it failed and solves again until it passes."""
     from riskopt.trajopt import smoothing as sm
 
-    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
-    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
-    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0)
+    knots = sm.SmoothOptions(samples_per_piece=2, sample_dt=1e9)   # samples at the knots only
+    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0, options=knots)
     blind = smooth(path, "crazyflie", **kw)
     assert blind.status is SmoothStatus.OPTIMAL and blind.report is None
     assert not blind.trajectory.verify(reset=True).ok
@@ -651,11 +650,8 @@ def test_verify_failure_without_a_passing_allocation_is_limits_violated(monkeypa
     the first allocation fails verify and one QP solve leaves no retry."""
     from riskopt.trajopt import smoothing as sm
 
-    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
-    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
-    monkeypatch.setattr(sm, "_S_START", 1.0)
-    monkeypatch.setattr(sm, "_RAMP_TARGET", 1.0)
-    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0)
+    knots = sm.SmoothOptions(samples_per_piece=2, sample_dt=1e9, s_start=1.0, ramp_target=1.0)
+    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0, options=knots)
     res = smooth(path, "crazyflie", verify=True, max_iterations=1, **kw)
     assert res.status is SmoothStatus.LIMITS_VIOLATED, res.message
     assert res.limit_ratio <= 1.0 and res.budget_exhausted and res.iterations == 1
@@ -674,9 +670,8 @@ def test_verify_retries_never_do_worse_with_more_budget(monkeypatch):
     the status never gets worse with more budget, nor the duration of an ``optimal`` one."""
     from riskopt.trajopt import smoothing as sm
 
-    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
-    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
-    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0)
+    knots = sm.SmoothOptions(samples_per_piece=2, sample_dt=1e9)   # samples at the knots only
+    path, kw = [[0, 0], [6, 0], [6, 4]], dict(corridor=0.3, altitude=1.0, options=knots)
     rank = {SmoothStatus.OPTIMAL: 3, SmoothStatus.LIMITS_VIOLATED: 2,
             SmoothStatus.INACCURATE: 1, SmoothStatus.INFEASIBLE: 0}
     prev = None
@@ -703,8 +698,7 @@ def test_verify_retry_that_solves_no_qp_keeps_the_earlier_rounds(monkeypatch):
     from riskopt.trajectory import Trajectory
     from riskopt.trajopt import smoothing as sm
 
-    monkeypatch.setattr(sm, "_SAMPLES_PER_PIECE", 2)
-    monkeypatch.setattr(sm, "_SAMPLE_DT", 1e9)
+    knots = sm.SmoothOptions(samples_per_piece=2, sample_dt=1e9)
     failures = [0]
     real_verify, real_solve = Trajectory.verify, sm._QP.solve
 
@@ -722,7 +716,7 @@ def test_verify_retry_that_solves_no_qp_keeps_the_earlier_rounds(monkeypatch):
     monkeypatch.setattr(Trajectory, "verify", verify)
     monkeypatch.setattr(sm._QP, "solve", solve)
     res = smooth([[0, 0], [6, 0], [6, 4]], "crazyflie", corridor=0.3, altitude=1.0,
-                 verify=True, max_iterations=8)
+                 verify=True, max_iterations=8, options=knots)
     assert res.status is SmoothStatus.OPTIMAL and res.report.ok, res.message
     assert res.iterations <= 8 and res.budget_exhausted
     assert failures[0] == 2
@@ -753,3 +747,37 @@ def test_bad_path_and_vehicle():
         smooth("S to T")
     with pytest.raises(UnknownNameError, match="did you mean 'crazyflie'"):
         smooth([[0, 0], [5, 0]], "crazyfly")
+
+
+def test_planner_result_gives_the_default_corridor():
+    """A geometric planner's result (``.path`` and ``.clearance``) is smoothed within its
+    clearance when no corridor is given (a zero-risk path stays zero-risk); an explicit
+    corridor wins, and a zero clearance falls back to the 1 m default."""
+    from dataclasses import dataclass
+
+    from riskopt.trajopt.smoothing import SmoothOptions
+
+    @dataclass(frozen=True)
+    class Planned:
+        path: Path
+        clearance: float
+
+    path = Path.from_polyline(np.array([[0.0, 0.0], [8.0, 0.0], [8.0, 6.0]]))
+    res = smooth(Planned(path, 0.3), "crazyflie", altitude=1.0)
+    assert res.corridor.width == 0.3 and res.status is SmoothStatus.OPTIMAL, res.message
+    assert res.max_deviation <= 0.3 + 1e-9
+    plain = smooth(path, "crazyflie", corridor=0.3, altitude=1.0)
+    assert res.duration == pytest.approx(plain.duration, rel=1e-12)
+    assert smooth(Planned(path, 0.3), "crazyflie", corridor=0.5,
+                  altitude=1.0).corridor.width == 0.5
+    assert smooth(Planned(path, 0.0), "crazyflie", altitude=1.0).corridor.width == 1.0
+    with pytest.raises(ValidationError):
+        smooth(Planned(path, -1.0), "crazyflie", altitude=1.0)
+    # the options are validated and passed through
+    assert smooth(path, "crazyflie", corridor=0.3, altitude=1.0,
+                  options=SmoothOptions()).duration == pytest.approx(plain.duration, rel=1e-12)
+    with pytest.raises(ValidationError):
+        SmoothOptions(samples_per_piece=0)
+    with pytest.raises(RiskoptTypeError):
+        smooth(path, "crazyflie", options={"samples_per_piece": 2})
+
