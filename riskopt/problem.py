@@ -9,6 +9,7 @@ A problem file is one mapping (DESIGN §5)::
     zones:
       - {center: [75, 112.5], radius: 40, weight: 1.0, profile: linear}
       - {polygon: [[0, 0], [10, 0], [5, 8]], weight: 0.5, profile: uniform}
+      - {center: [200, 80], radius: 30, profile: gaussian, sigma: 12}   # sigma: default r/3
     start: [0, 0]                    # or  start: {x: x_min}  (free entry on that side)
     goal: [300, 300]                 # or  goal: {x: x_max}   (free exit on that side)
     altitude: 30                     # flight altitude (m); zones are vertical cylinders
@@ -406,7 +407,7 @@ def _zone(data: Any, where: str) -> CircleZone | PolygonZone:
         _check_keys(data, ("polygon", "weight", "profile"), where)
         ctor: Any = PolygonZone
     else:
-        _check_keys(data, ("center", "radius", "weight", "profile"), where)
+        _check_keys(data, ("center", "radius", "weight", "profile", "sigma"), where)
         for req in ("center", "radius"):
             if req not in data:
                 raise ValidationError(f"{where}.{req}", "is required for a circle zone")
@@ -572,12 +573,17 @@ def dump_yaml(data: Mapping[str, Any]) -> str:
     class _Top(dict):
         pass
 
+    class _Zone(dict):              # one zone per line, however many fields (sigma: 5)
+        pass
+
     def rep_top(dumper: yaml.SafeDumper, value: dict) -> Any:
-        return dumper.represent_mapping("tag:yaml.org,2002:map", value.items(), flow_style=False)
+        return dumper.represent_mapping("tag:yaml.org,2002:map", value.items(),
+                                        flow_style=isinstance(value, _Zone))
 
     _Dumper.add_representer(list, rep_list)
     _Dumper.add_representer(dict, rep_dict)
     _Dumper.add_representer(_Top, rep_top)
+    _Dumper.add_representer(_Zone, rep_top)
 
     def dump(mapping: dict) -> str:
         return yaml.dump(_Top(mapping), Dumper=_Dumper, sort_keys=False, width=100,
@@ -589,7 +595,7 @@ def dump_yaml(data: Mapping[str, Any]) -> str:
     text = dump({k: body[k] for k in head_keys})
     if zones:
         text += "zones:\n" + "".join(
-            "  - " + yaml.dump(z, Dumper=_Dumper, sort_keys=False, width=1000,
+            "  - " + yaml.dump(_Zone(z), Dumper=_Dumper, sort_keys=False, width=1000,
                                default_flow_style=True).strip() + "\n" for z in zones)
     else:
         text += "zones: []\n"

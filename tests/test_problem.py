@@ -5,9 +5,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from riskopt.errors import ProblemFileError, ValidationError
+from riskopt import profiles
+from riskopt.errors import ProblemFileError, RiskoptError, ValidationError
+from riskopt.exposure import path_exposure
 from riskopt.problem import FreeSide, Problem, load_problem, problem_from_dict
 from riskopt.scenarios import builtin_problems, companion_centers, companion_zones
 from riskopt.zones import CircleZone
@@ -121,3 +124,37 @@ def test_companion_layout_counts_and_radii():
     none = companion_zones(4, "no-overlap", seed=3)
     assert none.radii.min() >= 25.0 - 1e-12 and none.radii.max() <= 37.5
     assert companion_zones(4, "overlap", seed=3) == over          # deterministic
+
+
+def test_plume_release_problem_gaussian_zones():
+    prob = load_problem(ROOT / "problems" / "plume-release.yaml")
+    zs = prob.zones
+    assert [p.value for p in zs.profiles] == ["gaussian", "gaussian", "gaussian", "linear"]
+    assert [z.sigma for z in zs] == [10.0, 18.0, None, None]
+    assert zs.sigmas[:3].tolist() == [10.0, 18.0, 20.0]              # unset: r / 3
+    assert "plume" in prob.description
+    # the straight line start -> goal: each gaussian zone's erf closed form, the school missed
+    rep = path_exposure([prob.start, prob.goal], zs, metric="profile")
+    h = np.abs(zs.centers[:3, 1] - 100.0)
+    exact = profiles.GAUSSIAN.line_integral(zs.radii[:3], h, w=zs.weights[:3],
+                                            sigma=zs.sigmas[:3])
+    np.testing.assert_allclose(rep.per_zone, [*exact, 0.0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("zone, message", [
+    ({"center": [0, 0], "radius": 3, "profile": "gaussian", "sigma": -1},
+     r"zones\[2\].sigma must be > 0, got -1.0"),
+    ({"center": [0, 0], "radius": 3, "profile": "gaussian", "sigma": "wide"},
+     r"zones\[2\].sigma must be a number"),
+    ({"center": [0, 0], "radius": 3, "sigma": 1},
+     r"zones\[2\].sigma applies to the 'gaussian' profile only"),
+    ({"center": [0, 0], "radius": 3, "profile": "gaussian", "sigam": 1},
+     r"zones\[2\].sigam is not a valid key.*did you mean 'sigma'"),
+])
+def test_gaussian_zone_file_errors(zone, message):
+    zones = [{"center": [0, 0], "radius": 1}, {"center": [1, 1], "radius": 1}, zone]
+    with pytest.raises(RiskoptError, match=message):
+        problem_from_dict({**BASE, "zones": zones})
+    ok = problem_from_dict({**BASE, "zones": [{"center": [0, 0], "radius": 3,
+                                               "profile": "gaussian", "sigma": 2}]})
+    assert ok.zones[0].sigma == 2.0 and problem_from_dict(ok.to_dict()) == ok
