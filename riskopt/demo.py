@@ -14,7 +14,13 @@ from collections.abc import Callable
 from pathlib import Path as FsPath
 from typing import Any
 
-from ._io import atomic_write
+from ._io import atomic_write, check_outputs, staged
+from .exports import export
+from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain, save_figure
+from .problem import Problem, load_problem
+from .scenarios import builtin_problems
+from .strategies import run_strategy
+from .sweep import sweep
 
 __all__ = ["run_demo", "DEMO_ORIGIN"]
 
@@ -66,14 +72,6 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
         :meth:`~riskopt.strategies.StrategyResult.summary` each), ``front`` (time, risk,
         energy, knee), ``files``, ``seconds``.
     """
-    from ._io import check_outputs, staged
-    from .exports import export
-    from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain, save_figure
-    from .problem import Problem, load_problem
-    from .scenarios import builtin_problems
-    from .strategies import run_strategy
-    from .sweep import sweep
-
     t0 = time.perf_counter()
     folder = FsPath(out)
     check_outputs([folder / f for f in _FILES], overwrite=force, field="out")

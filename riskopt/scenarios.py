@@ -13,6 +13,8 @@ Coordinates: ``x`` is east and ``y`` is north, in metres.
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path as FsPath
 from typing import Any
 
 import numpy as np
@@ -20,8 +22,8 @@ import numpy as np
 from ._validation import Choice, positive
 from .errors import ValidationError
 from .geometry import Rectangle
-from .problem import FreeSide, Objective, Problem
-from .zones import ZoneSet
+from .problem import FreeSide, Objective, Origin, Problem
+from .zones import CircleZone, PolygonZone, ZoneSet
 
 __all__ = [
     "RadiusMode",
@@ -227,9 +229,6 @@ def builtin_problems() -> dict[str, Problem]:
     >>> sorted(builtin_problems())[:3]
     ['companion-14-fixed', 'companion-14-overlap-s1', 'delivery-corridor']
     """
-    from .problem import Origin
-    from .zones import CircleZone, PolygonZone
-
     out: dict[str, Problem] = {}
 
     def add(p: Problem) -> None:
@@ -283,10 +282,7 @@ def builtin_problems() -> dict[str, Problem]:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    import sys
-    from pathlib import Path
-
-    folder = Path(sys.argv[1] if len(sys.argv) > 1 else "problems")
+    folder = FsPath(sys.argv[1] if len(sys.argv) > 1 else "problems")
     for nm, prob in builtin_problems().items():
         prob.save(folder / f"{nm}.yaml")
         print(folder / f"{nm}.yaml")

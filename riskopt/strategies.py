@@ -1,22 +1,10 @@
 """Run any strategy on a problem and fly it: one entry point for the CLI, the demo and the study.
 
-Strategies (:class:`Strategy`, accepting their string names):
-
-============  ===================================================================================
-straight      the straight line from start to goal (the companion code's "rectilinear" run)
-rectilinear   the paper's best rectilinear crossing: Theorem 4 (:func:`best_ray`) from a fixed
-              start to the side ``x = x_max`` (the flight ends where the best ray leaves the
-              terrain, the goal being free on that side); Corollary 3 (:func:`best_crossing`)
-              when the start is free too
-paper         Algorithm 2 as written (:func:`bug_path`, ``mode="paper"``)
-boundary      zero-risk boundary following (:func:`bug_path`, ``mode="boundary"``)
-safest        the shortest zero-risk path (:func:`safest_path`)
-nlp           the CasADi NLP trading risk against time and energy (:func:`riskopt.plan`)
-============  ===================================================================================
-
-The dispatch from a strategy to its geometric path is :mod:`riskopt.planners.dispatch`
-(:class:`Strategy`, :data:`GEOMETRIC`, :func:`default_clearance`, :func:`plan_path`, re-exported
-here), the one the NLP's seeds use too.
+The strategies (:class:`Strategy`: straight, rectilinear, paper, boundary, safest, nlp; the table
+is in :mod:`riskopt.planners.dispatch`) and the dispatch from a strategy to its geometric path
+(:data:`GEOMETRIC`, :func:`default_clearance`, :func:`plan_path`, re-exported here) live in
+:mod:`riskopt.planners.dispatch`, the one the NLP's seeds use too; :func:`run_strategy` adds the
+NLP (:func:`riskopt.plan`), the flight and the exact metrics.
 
 Geometric strategies are flown by the same vehicle: planned with a clearance ``c`` from the
 zones, then smoothed (:func:`riskopt.smooth`) at the same cruise speed with a corridor of ``c``

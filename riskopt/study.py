@@ -37,6 +37,10 @@ from typing import Any
 import numpy as np
 
 from ._io import atomic_write
+from .plot import plot_fig11, save_figure
+from .scenarios import companion_problem
+from .strategies import run_strategy
+from .sweep import default_risk_weights, sweep
 
 __all__ = ["StudyConfig", "StudyResult", "run", "run_configuration", "PAPER_FIG11"]
 
@@ -114,17 +118,12 @@ class StudyConfig:
 
 
 def _problem(cfg: dict[str, Any]):
-    from .scenarios import companion_problem
-
     return companion_problem(cfg["blocks"], cfg["radii"], seed=cfg["seed"], route=cfg["route"],
                              vehicle=STUDY_VEHICLE)
 
 
 def run_configuration(cfg: dict[str, Any], study: StudyConfig) -> list[dict[str, Any]]:
     """Run every strategy on one configuration; one row per (configuration, strategy)."""
-    from .strategies import run_strategy
-    from .sweep import default_risk_weights
-
     prob = _problem(cfg)
     s, g = prob.endpoints()
     st_len = float(np.hypot(*(g - s)))
@@ -240,8 +239,6 @@ class StudyResult:
         files = [atomic_write(d / "runs.csv", self.to_csv(), overwrite=overwrite),
                  atomic_write(d / "summary.md", self.summary_markdown(), overwrite=overwrite),
                  atomic_write(d / "paper.md", self.paper_markdown(), overwrite=overwrite)]
-        if self.fig11 is not None or self.front is not None:
-            from .plot import save_figure
         if self.fig11 is not None:
             files.append(save_figure(self.fig11, d / "fig11.png", overwrite=overwrite))
         if self.front is not None:
@@ -283,8 +280,6 @@ def run(config: StudyConfig | None = None, *, executor: Any = None,
     fig = _fig11(study)
     front = None
     if study.sweep_configurations and study.sweep_points:
-        from .sweep import sweep
-
         front = sweep(_problem(cfgs[0]) if cfgs else None, n=study.sweep_points,
                       model=study.nlp_model, nodes=study.nlp_nodes)
     return StudyResult(study, rows, fig, front)
@@ -292,9 +287,6 @@ def run(config: StudyConfig | None = None, *, executor: Any = None,
 
 def _fig11(study: StudyConfig) -> Any:
     """Fig. 11-like panels on the companion's 14-zone scenario: straight against Algorithm 2."""
-    from .plot import plot_fig11
-    from .strategies import run_strategy
-
     prob = _problem({"blocks": 4, "radii": "fixed", "route": "companion", "seed": 0})
     a = run_strategy(prob, "straight", cruise_speed=study.cruise_speed, verify=False)
     b = run_strategy(prob, "paper", cruise_speed=study.cruise_speed, verify=False)
