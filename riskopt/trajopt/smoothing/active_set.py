@@ -17,7 +17,15 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
-from .kkt import _KKT, _bordered_solve, _BorderedSet, _fill_sdiag, _WorkingSet, _worst
+from .kkt import (
+    _KKT,
+    _bordered_solve,
+    _BorderedSet,
+    _fill_sdiag,
+    _regularized_solve,
+    _WorkingSet,
+    _worst,
+)
 from .options import SmoothOptions
 
 logger = logging.getLogger("riskopt.trajopt.smoothing")
@@ -61,21 +69,10 @@ def _certify(Pf, q, A, lo, hi, eq, up, low, x_reg, lam, scale_u, scale_l):
     rows = np.flatnonzero(eq | up | low)
     aw = A[rows]
     b = np.where(eq[rows] | up[rows], hi[rows], lo[rows])
-    delta = 1e-12
-    kk = sparse.bmat([[Pf + delta * sparse.identity(n), aw.T],
-                      [aw, -delta * sparse.identity(len(rows))]], format="csc")
-    k0 = sparse.bmat([[Pf, aw.T], [aw, None]], format="csc")
-    rhs = np.concatenate([-q, b])
-    try:
-        lu = splu(kk)
-    except RuntimeError:
+    z = _regularized_solve(Pf, aw, q, b, delta=1e-12, refine=3)
+    if z is None:
         return None
-    z = lu.solve(rhs)
-    for _ in range(3):
-        z = z + lu.solve(rhs - k0 @ z)
     x = z[:n]
-    if not np.all(np.isfinite(z)):
-        return None
     ax = A @ x
     fin_u, fin_l = np.isfinite(hi), np.isfinite(lo)
     over = np.where(fin_u & ~up, (ax - hi) / scale_u, 0.0)
@@ -413,19 +410,8 @@ class _ExactSolves:
                          for i, h in zip(rows, held, strict=True)])
         aw = A[rows]
         b = np.where(up[rows] | eq[rows], hi[rows], lo[rows])
-        delta = 1e-10
-        kk = sparse.bmat([[Pf + delta * sparse.identity(n), aw.T],
-                          [aw, -sparse.diags(np.maximum(dreg, delta))]], format="csc")
-        k0 = sparse.bmat([[Pf, aw.T], [aw, -sparse.diags(dreg)]], format="csc")
-        rhs = np.concatenate([-q, b])
-        try:
-            lu = splu(kk)
-        except RuntimeError:
-            return None
-        z = lu.solve(rhs)
-        for _ in range(2):
-            z = z + lu.solve(rhs - k0 @ z)
-        if not np.all(np.isfinite(z)):
+        z = _regularized_solve(Pf, aw, q, b, delta=1e-10, dreg=dreg, refine=2)
+        if z is None:
             return None
         lam = np.zeros(self.n_rows)
         lam[rows] = z[n:]

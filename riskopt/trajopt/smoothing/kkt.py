@@ -297,3 +297,27 @@ class _BorderedSet:
             y = y - zc @ nu
         mu_base = np.array([y[n_all + self.pos[i]] for i in rows[:nbase]])
         return y[:n_all], np.r_[mu_base, nu[len(self.released):]]
+
+
+def _regularized_solve(Pf, aw, q: np.ndarray, b: np.ndarray, *, delta: float,
+                       dreg: np.ndarray | None = None, refine: int) -> np.ndarray | None:
+    """``z`` of the KKT system ``[[Pf, awᵀ], [aw, -diag(dreg)]] z = [-q, b]`` (``dreg`` None:
+    no dual regularisation): one LU of the matrix regularised by ``delta`` (primal) and
+    ``max(dreg, delta)`` (dual), then ``refine`` steps of iterative refinement on the exact
+    matrix; None when the factorisation fails or ``z`` is not finite."""
+    n, k = Pf.shape[0], aw.shape[0]
+    dual = delta * sparse.identity(k) if dreg is None else sparse.diags(np.maximum(dreg, delta))
+    kk = sparse.bmat([[Pf + delta * sparse.identity(n), aw.T], [aw, -dual]], format="csc")
+    k0 = sparse.bmat([[Pf, aw.T], [aw, None if dreg is None else -sparse.diags(dreg)]],
+                     format="csc")
+    rhs = np.concatenate([-q, b])
+    try:
+        lu = splu(kk)
+    except RuntimeError:
+        return None
+    z = lu.solve(rhs)
+    for _ in range(refine):
+        z = z + lu.solve(rhs - k0 @ z)
+    if not np.all(np.isfinite(z)):
+        return None
+    return z
