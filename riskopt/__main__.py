@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from riskopt.cli import main
+from .cli import main
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

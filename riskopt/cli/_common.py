@@ -1,0 +1,167 @@
+"""What the commands of :mod:`riskopt.cli` share: exit codes, the :class:`Command` record,
+output, the progress bar, argument types, the parallel options and the result tables."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import sys
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .._io import check_outputs
+from ..errors import MissingDependencyError
+
+EXIT_OK, EXIT_FALLBACK, EXIT_BAD_INPUT = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Command:
+    """One ``riskopt`` command.
+
+    Attributes
+    ----------
+    name : str
+        The word on the command line (``riskopt NAME``).
+    help : str
+        One line, shown by ``riskopt --help`` and as the command's description.
+    add_arguments : callable
+        ``add_arguments(parser)`` declares the options (and sets the epilog).
+    run : callable
+        ``run(args) -> exit code``.
+    """
+
+    name: str
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def _out(text: str = "") -> None:
+    sys.stdout.write(text + "\n")
+
+
+class Progress:
+    """A one-line progress bar on stderr, silent when stderr is not a terminal."""
+
+    def __init__(self, label: str, *, enabled: bool | None = None):
+        self.label = label
+        if enabled is None:
+            isatty = getattr(sys.stderr, "isatty", None)
+            enabled = bool(isatty()) if callable(isatty) else False
+        self.enabled = enabled
+        self.t0 = time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        width = 30
+        frac = done / max(total, 1)
+        bar = "#" * int(width * frac) + "-" * (width - int(width * frac))
+        sys.stderr.write(f"\r{self.label} [{bar}] {done}/{total} "
+                         f"{time.perf_counter() - self.t0:.0f}s")
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _int_at_least(lo: int) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"must be >= {lo}, got {v}")
+        return v
+
+    parse.__name__ = "int"
+    return parse
+
+
+_POSITIVE = _int_at_least(1)
+_NONNEGATIVE = _int_at_least(0)
+
+_MODEL_HELP = ("vehicle model of the NLP: quadrotor (full rigid body, rotor thrusts; slower) or "
+               "pointmass (translational dynamics with a thrust box; fast)")
+_MAX_ITER_HELP = ("IPOPT iteration limit per NLP solve (default 1000); a low limit answers "
+                  "sooner, and a solve that stops before it beats its best seed returns that "
+                  "seed with status FALLBACK (exit code 1)")
+
+
+def _add_parallel_args(p: argparse.ArgumentParser) -> None:
+    """--workers / --scheduler, --force and --json, shared by the long-running commands."""
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=_POSITIVE, default=None, metavar="N",
+                       help="run on a local pool of N processes")
+    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786 (needs "
+                            "riskopt[dask])")
+    p.add_argument("--force", action="store_true", help="replace existing output files")
+    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+
+
+@contextlib.contextmanager
+def _executor(args: argparse.Namespace, *, pool: bool = True) -> Iterator[Any]:
+    """A Dask Client for --scheduler, a process pool for --workers (if ``pool``), else None."""
+    if args.scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError as exc:
+            raise MissingDependencyError("dask[distributed]", "--scheduler", "dask") from exc
+        with Client(args.scheduler) as client:
+            yield client
+    elif pool and args.workers:
+        with ProcessPoolExecutor(max_workers=args.workers) as ex:
+            yield ex
+    else:
+        yield None
+
+
+def _check_outputs(paths: list[Path], force: bool) -> None:
+    """Before any work: --out must be a folder (or not exist yet), and existing files are
+    replaced only with --force."""
+    check_outputs(paths, overwrite=force, field="--out")
+
+
+def _fmt(v: Any, digits: int = 4) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "NO"
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "-"
+        if v != 0 and (abs(v) >= 1e5 or abs(v) < 1e-3):
+            return f"{v:.{digits - 1}e}"
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def print_table(rows: list[dict[str, Any]], columns: list[tuple[str, str]]) -> None:
+    """Print rows as an aligned text table; ``columns`` are (key, header) pairs."""
+    cells = [[h for _, h in columns]] + [[_fmt(r.get(k)) for k, _ in columns] for r in rows]
+    widths = [max(len(row[i]) for row in cells) for i in range(len(columns))]
+    for j, row in enumerate(cells):
+        _out("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in
+                       enumerate(zip(row, widths))))
+        if j == 0:
+            _out("  ".join("-" * w for w in widths))
+
+
+SUMMARY_COLUMNS = [("strategy", "strategy"), ("risk", "risk (exact)"), ("time", "time s"),
+                   ("length", "length m"), ("energy", "energy J"),
+                   ("battery_used", "battery %"), ("counter_risk", "companion risk"),
+                   ("verified", "verified"), ("status", "status")]
+
+
+def _bad_status(status: str, verified: bool) -> bool:
+    """FALLBACK or worse, or not verified.  ``status`` is a name, or a strategy's composite
+    ``"planner; smoothing status"`` string, so each part is looked at."""
+    s = status.lower()
+    return (not verified) or "fallback" in s or "failed" in s

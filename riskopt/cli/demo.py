@@ -1,0 +1,76 @@
+"""``riskopt demo``: every strategy and a short sweep on the paper's Fig. 10 problem, with
+figures and exports in ./riskopt-demo."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..demo import run_demo
+from ._common import (
+    EXIT_FALLBACK,
+    EXIT_OK,
+    SUMMARY_COLUMNS,
+    Command,
+    Progress,
+    _bad_status,
+    _out,
+    print_table,
+)
+
+__all__ = ["COMMAND"]
+
+
+def _demo_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", type=Path, default=Path("riskopt-demo"), metavar="DIR",
+                   help="output folder (default ./riskopt-demo)")
+    p.add_argument("--problem", default=None, metavar="PROBLEM",
+                   help="problem file (default: the paper's Fig. 10 overlap problem)")
+    p.add_argument("--quick", action="store_true",
+                   help="a short run: the NLP on the point mass with 30 intervals and a "
+                        "3-point sweep without risk budgets")
+    p.add_argument("--force", action="store_true", help="replace existing output files")
+    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    p.epilog = (
+        "examples:\n"
+        "  riskopt demo                         # about 30 s; files in ./riskopt-demo\n"
+        "  riskopt demo --quick --out /tmp/demo\n"
+        "  riskopt demo --problem problems/paper-fig8-detour.yaml --out detour-demo --json\n\n"
+        "Flies every strategy (straight, rectilinear, Algorithm 2, boundary following, "
+        "safest,\nthe NLP) with the problem's vehicle, measures each exactly, sweeps a short "
+        "Pareto front\n(point mass) and writes: summary.json, terrain.png, fig11.png "
+        "(Algorithm 2 against\nboundary following), pareto.png, nlp-controls.png, front.csv "
+        "and the NLP's trajectory\nin every export format (geo-referenced at an illustrative "
+        "origin when the problem has\nnone).\n\n"
+        "exit codes: 0 every strategy verified; 1 one ended FALLBACK or worse, or failed "
+        "verification;\n2 bad input (e.g. demo files already in --out without --force).")
+
+
+def _demo(args: argparse.Namespace) -> int:
+    summary = run_demo(args.out, problem=args.problem, quick=args.quick, force=args.force,
+                       progress=Progress("demo"))
+    bad = [r["strategy"] for r in summary["strategies"]
+           if _bad_status(str(r["status"]), bool(r["verified"]))]
+    code = EXIT_FALLBACK if bad else EXIT_OK
+    if args.json:
+        _out(json.dumps({**summary, "exit_code": code}, indent=2, default=str))
+    else:
+        _out(f"{summary['problem']}: every strategy flown by {summary['vehicle']} "
+             f"(exact risk: each zone's profile per {summary['per']}; NLP on the "
+             f"{summary['nlp_model']})")
+        print_table(summary["strategies"], SUMMARY_COLUMNS)
+        if summary.get("front"):
+            _out(f"\nPareto front ({len(summary['front'])} points, point-mass NLP):")
+            print_table(summary["front"], [("time", "time s"), ("risk", "risk (exact)"),
+                                           ("energy", "energy J"), ("knee", "")])
+        for f in summary["files"]:
+            _out(f"wrote {f}")
+        if bad:
+            _out(f"FALLBACK or worse, or not verified: {', '.join(bad)} (exit code 1)")
+        _out(f"done in {summary['seconds']:.1f} s")
+    return code
+
+
+COMMAND = Command("demo", "every strategy and a short sweep on the paper's Fig. 10 problem, "
+                  "with figures and exports in ./riskopt-demo", _demo_args, _demo)

@@ -1,0 +1,131 @@
+"""``riskopt sweep``: the Pareto front of exact risk against flight time (weighted sums and
+risk budgets)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from .._io import staged
+from ..plot import save_figure
+from ..problem import load_problem
+from ..results import status_name
+from ..sweep import sweep as _loaded  # noqa: F401  (loads the module riskopt.sweep)
+from ._common import (
+    _MAX_ITER_HELP,
+    _MODEL_HELP,
+    _NONNEGATIVE,
+    _POSITIVE,
+    EXIT_FALLBACK,
+    EXIT_OK,
+    Command,
+    Progress,
+    _add_parallel_args,
+    _bad_status,
+    _check_outputs,
+    _executor,
+    _out,
+    print_table,
+)
+
+__all__ = ["COMMAND"]
+
+
+def _sweep_function() -> Callable[..., Any]:
+    """The module riskopt.sweep's ``sweep``, looked up on each call: the attribute
+    ``riskopt.sweep`` is the function itself, and the module's may be replaced (tests do)."""
+    return sys.modules["riskopt.sweep"].sweep
+
+
+def _sweep_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("problem", metavar="PROBLEM", help="a problem file")
+    p.add_argument("--n", type=_POSITIVE, default=20, metavar="N",
+                   help="number of risk weights, log-spaced (default 20)")
+    p.add_argument("--budgets", type=_NONNEGATIVE, default=None, metavar="K",
+                   help="epsilon-constraint solves (minimise time subject to risk <= budget) "
+                        "in the K largest risk gaps of the weighted-sum front; they find the "
+                        "points a weighted sum misses on a non-convex front (default: the "
+                        "sweep's, 0 for none)")
+    p.add_argument("--model", choices=("quadrotor", "pointmass"), default="pointmass",
+                   help=_MODEL_HELP + " (default pointmass)")
+    p.add_argument("--nodes", type=_POSITIVE, default=None, metavar="N",
+                   help="shooting intervals of the NLP (default: from the smallest zone)")
+    p.add_argument("--max-iter", type=_NONNEGATIVE, default=None, metavar="N",
+                   help=_MAX_ITER_HELP)
+    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="folder for front.csv (every solve), front.json and front.png")
+    _add_parallel_args(p)
+    p.epilog = (
+        "examples:\n"
+        "  riskopt sweep problems/paper-fig10-overlap.yaml --out front/\n"
+        "  riskopt sweep problems/paper-fig8-detour.yaml --n 8 --budgets 2 --out front/ "
+        "--json\n"
+        "  riskopt sweep problems/paper-fig10-overlap.yaml --n 40 --workers 4 --out front/\n"
+        "  riskopt sweep mission.yaml --scheduler tcp://10.0.0.5:8786 --out front/\n\n"
+        "Weighted sums (time weight 1, risk weights log-spaced) solved with warm starts, then "
+        "the\nrisk budgets; a non-dominated filter gives the front (risk against time, "
+        "exact).  The\ntable marks the knee, the point farthest from the chord between the "
+        "fastest and the\nsafest point.  With --workers or --scheduler the weights are split "
+        "into chunks, each\nwarm-started along its own run (the same front within solver "
+        "tolerance).\n\n"
+        "exit codes: 0 front found; 1 the front is empty or holds a point with a FALLBACK or "
+        "worse\nstatus (failed solves off the front are only counted in the output); 2 bad "
+        "input.")
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    prob = load_problem(args.problem)
+    names = ("front.csv", "front.json", "front.png")
+    outputs = [args.out / n for n in names]
+    _check_outputs(outputs, args.force)
+    options = ({"solver_options": {"max_iter": args.max_iter}}
+               if args.max_iter is not None else None)
+    with _executor(args, pool=False) as executor:
+        front = _sweep_function()(prob, n=args.n, model=args.model, nodes=args.nodes,
+                                  executor=executor, workers=args.workers,
+                                  n_budgets=args.budgets, progress=Progress(f"sweep {prob.name}"),
+                                  planner_options=options)
+    with staged(args.out) as stage:
+        front.to_csv(stage / names[0])
+        front.to_json(stage / names[1])
+        save_figure(front.plot(), stage / names[2])
+    knee = front.knee()
+    rows = [{"time": p.time, "risk": p.risk, "energy": p.energy, "status": status_name(p),
+             "knee": "<- knee" if p is knee else ""} for p in front.points]
+    bad_front = [p for p in front.points if _bad_point(p)]
+    bad_all = sum(1 for p in front.all if _bad_point(p))
+    code = EXIT_FALLBACK if not front.points or bad_front else EXIT_OK
+    if args.json:
+        _out(json.dumps({"problem": prob.name, "front": rows, "files": [str(o) for o in outputs],
+                         "fallback_solves": bad_all, "exit_code": code, "stats": front.stats},
+                        indent=2, default=str))
+    else:
+        n = len(front.points)
+        _out(f"{prob.name}: {n} point{'' if n == 1 else 's'} on the front "
+             f"({front.stats['solves']} solves, {front.stats['seconds']:.1f} s)")
+        print_table(rows, [("time", "time s"), ("risk", "risk (exact)"),
+                           ("energy", "energy J"), ("status", "status"), ("knee", "")])
+        if bad_all:
+            _out(f"{bad_all} of {len(front.all)} solves ended FALLBACK or worse"
+                 + (f", {len(bad_front)} of them on the front: exit code 1" if bad_front
+                    else " (none on the front)")
+                 + ".\nA FALLBACK sweep point returns its warm start or seed: IPOPT failed, "
+                   "or its point was worse in the exact objective by more than the smoothed "
+                   "risk's 0.1 % resolution.")
+        for o in outputs:
+            _out(f"wrote {o}")
+    return code
+
+
+def _bad_point(res: Any) -> bool:
+    """A sweep solution with a FALLBACK or worse status, or one that failed verification."""
+    report = getattr(res, "report", None)
+    return _bad_status(status_name(res), bool(getattr(report, "ok", True)))
+
+
+COMMAND = Command("sweep", "Pareto front of exact risk against flight time (weighted sums and "
+                  "risk budgets)", _sweep_args, _sweep)
