@@ -257,15 +257,18 @@ def best_offset(zones: Any, terrain: Any, *, metric: Metric | str = "segment",
                    out.evaluations, t, prof)
 
 
-def _solve_parallel(fam: _Parallel, lo: float, hi: float, tol: float, budget: int) -> _Outcome:
-    mid = 0.5 * (lo + hi)
+def _solve_parallel(fam: _Parallel, lo: float, hi: float, tol: float, budget: int,
+                    mid: float | None = None) -> _Outcome:
+    """The best offset of ``fam`` in ``[lo, hi]``: a zero-risk gap if there is one, else
+    :func:`_bb1d`; ties go to the offset closest to ``mid`` (default: the middle)."""
+    mid = 0.5 * (lo + hi) if mid is None else min(max(mid, lo), hi)
     if hi <= lo:
         v = float(_eval_points_1d(fam, np.array([lo]))[0])
         return _Outcome(np.array([lo]), v, v, 1, True)
     zero = _zero_point(fam.lo_sh, fam.hi_sh, lo, hi, mid)
     if zero is not None:
         v = float(_eval_points_1d(fam, np.array([zero]))[0])
-        if v == 0.0 or v <= _TIE:
+        if v <= _TIE:
             return _Outcome(np.array([zero]), v, 0.0, 1, True)
     return _bb1d(fam, lo, hi, tol=tol, mid=mid, max_evals=budget)
 
@@ -456,24 +459,10 @@ def _directions(terms: _Terms, box: Rectangle, n: int, tol: float, budget: int) 
         keep = fam.hi_sh > fam.lo_sh
         if not np.all(keep):
             fam = _Parallel(terms.subset(keep), box, slope)
-        out = _solve_parallel_mid(fam, c_lo, c_hi, tol, budget, mid - 0.5 * dy)
+        out = _solve_parallel(fam, c_lo, c_hi, tol, budget, mid - 0.5 * dy)
         c = float(out.param[0])
         inc.offer(np.array([[c, c + dy]]), np.array([out.value]))
         lower = min(lower, out.lower)
         evaluations += out.evaluations
         complete = complete and out.complete
     return _Outcome(inc.param, inc.value, lower, evaluations, complete)
-
-
-def _solve_parallel_mid(fam: _Parallel, lo: float, hi: float, tol: float, budget: int,
-                        mid: float) -> _Outcome:
-    mid = min(max(mid, lo), hi)
-    if hi <= lo:
-        v = float(_eval_points_1d(fam, np.array([lo]))[0])
-        return _Outcome(np.array([lo]), v, v, 1, True)
-    zero = _zero_point(fam.lo_sh, fam.hi_sh, lo, hi, mid)
-    if zero is not None:
-        v = float(_eval_points_1d(fam, np.array([zero]))[0])
-        if v <= _TIE:
-            return _Outcome(np.array([zero]), v, 0.0, 1, True)
-    return _bb1d(fam, lo, hi, tol=tol, mid=mid, max_evals=budget)
