@@ -56,7 +56,7 @@ from typing import Any
 
 from .._io import atomic_write
 from .._validation import positive
-from ..dynamics.trajectory import Trajectory
+from ..dynamics import Trajectory
 from ..errors import ExportError
 from ..zones import as_zoneset
 

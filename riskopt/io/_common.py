@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..dynamics.trajectory import Trajectory
+from ..dynamics import Trajectory
 from ..errors import RiskoptTypeError, ValidationError
 from ..exposure import path_exposure
 from ..geo import enu_to_geodetic

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import positive
-from ..dynamics.trajectory import Trajectory
+from ..dynamics import Trajectory
 from ..geometry import Path
 from ._common import (
     _cumulative_energy,

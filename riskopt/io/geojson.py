@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics.trajectory import Trajectory
+from ..dynamics import Trajectory
 from ..geo import enu_to_geodetic
 from ..zones import CircleZone
 from ._common import _douglas_peucker, _metadata, _path_points, _trajectory_points
