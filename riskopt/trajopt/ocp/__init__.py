@@ -33,7 +33,7 @@ Trajectory.sample`) through its Bézier control points ``p_k + h v_k / 3`` and `
 v_{k+1} / 3`` (the convex hull holds the curve; sampled points would become linearly dependent
 on the node bounds along a side of the box and stall the interior point method).  For the
 quadrotor the attitude may turn at most ``0.3`` rad per interval (``|omega| h <= 0.3``): this
-keeps two RK4 sub-steps accurate to the :func:`~riskopt.trajectory.verify` tolerance on any
+keeps two RK4 sub-steps accurate to the :func:`~riskopt.dynamics.verify` tolerance on any
 grid, at the price of slower attitude changes on coarse grids (more nodes relax it).  Speed, tilt, body-rate and thrust limits are
 backed off by a relative ``1e-3`` (tightened automatically when verification finds an
 inter-node violation), the Hermite samples' terrain and band constraints by 1 µm.
@@ -71,7 +71,7 @@ Hermite position curve per interval.  ``M`` is chosen so that consecutive sample
 quarter of the smallest zone size apart at the vehicle's top speed over the expected interval
 (``M = ceil(4 v_max T_est / (N r_min))``); after each solve the samples' actual spacing is
 checked against half the smallest size, and the NLP's estimate of ``R`` is compared with the
-exact risk of the trajectory (:meth:`~riskopt.trajectory.Trajectory.exposure`, closed forms on a
+exact risk of the trajectory (:meth:`~riskopt.dynamics.Trajectory.exposure`, closed forms on a
 1 cm polyline of the same Hermite curve).  If they differ by more than 2 % (and by more than
 ``1e-3 w r²`` of the largest zone -- for zero-risk paths the estimate is the softplus tail --
 and enough to move the objective by 0.1 %, or the budget by 2 %), the NLP is refined; if the

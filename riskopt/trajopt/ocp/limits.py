@@ -142,14 +142,7 @@ def boundary_conditions(planner: Planner, model: Model, *, backoff: float | None
     S, G = p.endpoints()
     alt = p.altitude
     inf = np.inf
-    lo = np.full(3, -inf)
-    hi = np.full(3, inf)
-    if p.terrain is not None:
-        t = p.terrain
-        lo[:2] = [t.x_min, t.y_min]
-        hi[:2] = [t.x_max, t.y_max]
-    zlo, zhi = planner.altitude_band
-    lo[2], hi[2] = zlo, zhi
+    lo, hi = box(p, planner.altitude_band)
     # start
     x0l = np.full(nx, -inf)
     x0u = np.full(nx, inf)

@@ -21,6 +21,7 @@ from ...errors import RiskoptTypeError, ValidationError
 from ...problem import Objective
 from .guesses import _resample
 from .homotopy import distinct, track, way_round
+from .options import PlannerOptions
 from .refine import _Attempt, candidate, rank_explore, refine
 from .result import Candidate, PlanResult
 from .seeds import WARM_START, _Seed, make_seeds, seed_candidate
@@ -40,7 +41,7 @@ class _Task:
 
     spec: _Spec
     options: dict
-    tuning: Any
+    tuning: PlannerOptions
     X: np.ndarray
     U: np.ndarray
     T: float
@@ -213,7 +214,7 @@ def warm(planner: Planner, warm_start: Any, w: Objective, budget: float | None, 
         raise RiskoptTypeError(f"warm_start must be a PlanResult or a Trajectory, got "
                                f"{type(warm_start).__name__}")
     seed = _Seed(WARM_START, traj0)
-    seed.way = way_round(planner._track(traj0), planner.problem)
+    seed.way = way_round(track(traj0, planner.r_min), planner.problem)
     if isinstance(warm_start, PlanResult) and warm_start.trajectory is traj0:
         if warm_start.report is not None and warm_start._warm is not None and \
                 warm_start._warm.get("planner") is planner:

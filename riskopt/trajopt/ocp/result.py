@@ -105,11 +105,11 @@ class Candidate:
         IPOPT converged (True for a seed).
     objective, risk, time, energy : float
         Exact values of the trajectory (risk from
-        :meth:`~riskopt.trajectory.Trajectory.exposure`), under the plan's weights.
+        :meth:`~riskopt.dynamics.Trajectory.exposure`), under the plan's weights.
     iterations : int
     solve_time : float, s
     feasible : bool or None
-        Whether :func:`~riskopt.trajectory.verify` passed (None: not checked).
+        Whether :func:`~riskopt.dynamics.verify` passed (None: not checked).
     trajectory : Trajectory
     """
 
@@ -160,7 +160,7 @@ class PlanResult:
         Every seed and local solution considered.
     stats : SolverStats
     report : FeasibilityReport
-        :func:`~riskopt.trajectory.verify` of ``trajectory`` (terrain and altitude band
+        :func:`~riskopt.dynamics.verify` of ``trajectory`` (terrain and altitude band
         included; per-interval re-simulation for the quadrotor).
     risk_estimate : float
         The NLP's smoothed estimate of the risk (NaN for a fallback).

@@ -106,12 +106,15 @@ def wr2_parts(problem: Problem) -> tuple[float, float]:
 
 
 def circle_data(problem: Problem) -> tuple:
+    """``((cx, cy, r, w, profile code), ...)`` of the circle zones (hashable, for the spec)."""
     zs = problem.zones
     return tuple((float(c[0]), float(c[1]), float(r), float(w), int(code))
                  for c, r, w, code in zip(zs.centers, zs.radii, zs.weights, zs.profile_codes))
 
 
 def polygon_data(problem: Problem) -> tuple:
+    """``((w, size, ((nx, ny, b), ...)), ...)`` of the polygon zones' convex pieces: outward
+    edge normals with ``n . x <= b`` inside, and the size ``2 area / perimeter``, m."""
     zs = problem.zones
     out = []
     for i in zs.polygon_ids:
@@ -148,6 +151,7 @@ def _convex_pieces(poly) -> list:
 
 
 def zone_sizes(problem: Problem) -> np.ndarray:
+    """Every zone's size, m: circle radii, then polygon pieces' ``2 area / perimeter``."""
     zs = problem.zones
     sizes = list(zs.radii)
     for _w, size, _ in polygon_data(problem):
@@ -156,6 +160,8 @@ def zone_sizes(problem: Problem) -> np.ndarray:
 
 
 def max_wr2(problem: Problem) -> float:
+    """The risk scale of the problem: the largest ``w r²`` (polygon pieces: ``w size²``);
+    1 without zones."""
     zs = problem.zones
     vals = list(zs.weights * zs.radii ** 2) if len(zs.radii) else []
     for w, size, _ in polygon_data(problem):
