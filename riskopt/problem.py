@@ -573,17 +573,14 @@ def dump_yaml(data: Mapping[str, Any]) -> str:
     class _Top(dict):
         pass
 
-    class _Zone(dict):              # one zone per line, however many fields (sigma: 5)
-        pass
+    _Zone = type("_Zone", (dict,), {})      # one zone per line, however many fields (sigma: 5)
 
     def rep_top(dumper: yaml.SafeDumper, value: dict) -> Any:
         return dumper.represent_mapping("tag:yaml.org,2002:map", value.items(),
                                         flow_style=isinstance(value, _Zone))
 
-    _Dumper.add_representer(list, rep_list)
-    _Dumper.add_representer(dict, rep_dict)
-    _Dumper.add_representer(_Top, rep_top)
-    _Dumper.add_representer(_Zone, rep_top)
+    for kind, rep in ((list, rep_list), (dict, rep_dict), (_Top, rep_top), (_Zone, rep_top)):
+        _Dumper.add_representer(kind, rep)
 
     def dump(mapping: dict) -> str:
         return yaml.dump(_Top(mapping), Dumper=_Dumper, sort_keys=False, width=100,

@@ -53,6 +53,7 @@ from ._numerics import (
     arc_quadrature,
     chord_piece,
     composite_gl,
+    finish,
     prepare_chord,
     weighted,
 )
@@ -121,8 +122,7 @@ class GaussianProfile:
     def density(self, d: Any, r: Any, w: Any = 1.0, sigma: Any = None) -> Any:
         d, r, w = (np.asarray(v, dtype=float) for v in (d, r, w))
         sig = resolve_sigma(sigma, r)
-        out = np.where(d < r, w * _gauss(d, sig), 0.0)
-        return out[()] if out.ndim == 0 else out
+        return finish(np.where(d < r, w * _gauss(d, sig), 0.0))
 
     def smoothed_density(self, ca: Any, d2: Any, r: Any, w: Any, kappa: Any,
                          sigma: Any = None) -> Any:

@@ -31,6 +31,7 @@ from ._numerics import (
     arc_quadrature,
     chord_piece,
     composite_gl,
+    finish,
     half_chord_sq_minus,
     prepare_chord,
     weighted,
@@ -62,8 +63,7 @@ class LinearProfile:
 
     def density(self, d: Any, r: Any, w: Any = 1.0) -> Any:
         d, r, w = (np.asarray(v, dtype=float) for v in (d, r, w))
-        out = np.where(d < r, w * (r - d), 0.0)
-        return out[()] if out.ndim == 0 else out
+        return finish(np.where(d < r, w * (r - d), 0.0))
 
     def smoothed_density(self, ca: Any, d2: Any, r: Any, w: Any, kappa: Any) -> Any:
         """``w softplus_delta(r - d~)``, ``softplus_delta(z) = delta log(1 + e^{z/delta})``."""

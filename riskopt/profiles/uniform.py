@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ._numerics import arc_inside, chord_piece, prepare_chord, weighted
+from ._numerics import arc_inside, chord_piece, finish, prepare_chord, weighted
 
 __all__ = ["UniformProfile", "UNIFORM", "chord_dh_enclosure"]
 
@@ -65,8 +65,7 @@ class UniformProfile:
 
     def density(self, d: Any, r: Any, w: Any = 1.0) -> Any:
         d, r, w = (np.asarray(v, dtype=float) for v in (d, r, w))
-        out = np.where(d < r, w, 0.0)
-        return out[()] if out.ndim == 0 else out
+        return finish(np.where(d < r, w, 0.0))
 
     def smoothed_density(self, ca: Any, d2: Any, r: Any, w: Any, kappa: Any) -> Any:
         """``w`` times the logistic step :func:`logistic_step`."""
