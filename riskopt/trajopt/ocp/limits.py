@@ -141,15 +141,9 @@ def boundary_conditions(planner: Planner, model: Model, *, backoff: float | None
         backoff = opts.backoff_quadrotor if quad else opts.backoff
     S, G = p.endpoints()
     alt = p.altitude
-    inf = np.inf
     lo, hi = box(p, planner.altitude_band)
     # start
-    x0l = np.full(nx, -inf)
-    x0u = np.full(nx, inf)
-    if p.has_free_start:
-        x0l[0] = x0u[0] = p.terrain.x_min
-    else:
-        x0l[0:2] = x0u[0:2] = S
+    x0l, x0u = _endpoint(nx, p.terrain.x_min if p.has_free_start else S)
     x0l[2] = x0u[2] = alt
     v0 = planner.start_velocity
     if v0 is None:
@@ -161,12 +155,8 @@ def boundary_conditions(planner: Planner, model: Model, *, backoff: float | None
         if quad:
             x0l[10:13] = x0u[10:13] = 0.0
     # goal
-    xNl = np.full(nx, -inf)
-    xNu = np.full(nx, inf)
-    if p.has_free_goal:
-        xNl[0] = xNu[0] = p.terrain.x_max
-    else:
-        xNl[0:2] = xNu[0:2] = G
+    xNl, xNu = _endpoint(nx, p.terrain.x_max if p.has_free_goal else G)
+    if not p.has_free_goal:
         xNl[2] = xNu[2] = alt
         xNl[3:6] = xNu[3:6] = 0.0
         if quad:
@@ -175,6 +165,17 @@ def boundary_conditions(planner: Planner, model: Model, *, backoff: float | None
     t_hi = planner.max_time
     return _Bounds(x0l, x0u, xNl, xNu, (lo, hi), max(planner.t_lower * 0.999, 1e-3), t_hi,
                    backoff, risk_budget, None, opts.max_rotation if rotation is None else rotation)
+
+
+def _endpoint(nx: int, where: Any) -> tuple[np.ndarray, np.ndarray]:
+    """State bounds of an end fixed at a point ``(x, y)``, or on a side ``x = where`` (free)."""
+    lo = np.full(nx, -np.inf)
+    hi = np.full(nx, np.inf)
+    if np.ndim(where) == 0:
+        lo[0] = hi[0] = where
+    else:
+        lo[0:2] = hi[0:2] = where
+    return lo, hi
 
 
 def box(problem: Problem, band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
