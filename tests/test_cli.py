@@ -247,7 +247,7 @@ def test_workers_and_scheduler_reach_the_executor(tiny, tmp_path, monkeypatch):
     import types
     from concurrent.futures import ProcessPoolExecutor
 
-    from riskopt.commands import _executor
+    from riskopt.cli._common import _executor
 
     sweep_module = sys.modules["riskopt.sweep"]         # riskopt.sweep is the function
 
@@ -293,7 +293,7 @@ def test_workers_and_scheduler_reach_the_executor(tiny, tmp_path, monkeypatch):
 
 
 def test_progress_only_on_a_terminal(monkeypatch):
-    from riskopt.commands import Progress
+    from riskopt.cli._common import Progress
 
     class Terminal(io.StringIO):
         def isatty(self):
@@ -366,3 +366,37 @@ def test_study_checks_its_outputs_before_running(tmp_path, monkeypatch, capsys):
     assert main(["study", "--out", str(tmp_path)]) == 2
     assert "front.png" in capsys.readouterr().err
     assert (tmp_path / "front.png").read_bytes() == b"old"
+
+
+def test_solve_help_and_export_take_the_registered_formats(tiny, tmp_path, capsys):
+    """The CLI reads its format list from riskopt.io: a registered writer is listed by
+    'solve --help', accepted by --export and names its file with its first suffix."""
+    import contextlib
+
+    from riskopt import io as rio
+
+    class Lines(rio.Writer):
+        name = "lines"
+        suffixes = (".lines.txt",)
+
+        def write(self, obj, request):
+            return rio.Written("toy\n", 1)
+
+    def solve_help() -> str:
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf), pytest.raises(SystemExit):
+            main(["solve", "--help"])
+        return " ".join(buf.getvalue().split())
+
+    assert "comma-separated: csv,json,plan,wpl,geojson,crazyflie,px4 " in solve_help()
+    rio.register_writer(Lines())
+    try:
+        assert "comma-separated: csv,json,plan,wpl,geojson,crazyflie,px4,lines " in solve_help()
+        out = tmp_path / "out"
+        assert main(["solve", str(tiny), "--strategy", "straight", "--export", "lines",
+                     "--out", str(out), "--json"]) == 0
+        summary = json.loads(capsys.readouterr().out)
+        assert summary["files"] == [str(out / "tiny-straight.lines.txt")]
+        assert (out / "tiny-straight.lines.txt").read_text() == "toy\n"
+    finally:
+        rio.unregister_writer("lines")

@@ -336,3 +336,116 @@ def test_atomic_write_gives_ordinary_permissions(tmp_path):
     atomic_write(old, "y\n")
     assert stat.S_IMODE(old.stat().st_mode) == 0o640
     assert old.read_text() == "y\n"
+
+
+# ----------------------------------------------------------------------------- the registry
+
+
+class _LinesWriter:
+    """A toy format: one 'x y' line per polyline point (a geometric, non-geographic format)."""
+
+    @staticmethod
+    def make():
+        from riskopt.io import Writer, Written
+
+        class LinesWriter(Writer):
+            name = "lines"
+            suffixes = (".lines.txt", ".lines")
+
+            def write(self, obj, request):
+                pts = obj if isinstance(obj, np.ndarray) else obj.sample(request.max_deviation)
+                text = "".join(f"{x:g} {y:g}\n" for x, y in np.asarray(pts)[:, 0:2])
+                return Written(text, len(pts), 0.0, ("toy",))
+
+        return LinesWriter()
+
+
+@pytest.fixture
+def lines_writer():
+    from riskopt import io as rio
+
+    w = rio.register_writer(_LinesWriter.make())
+    yield w
+    if "lines" in rio.formats():
+        rio.unregister_writer("lines")
+
+
+def test_registry_lists_the_builtin_formats_in_order():
+    from riskopt import io as rio
+
+    assert rio.formats() == tuple(m.value for m in rio.ExportFormat)
+    assert [w.name for w in rio.writers()] == list(rio.formats())
+    flags = {w.name: (w.needs_trajectory, w.geographic, w.suffix) for w in rio.writers()}
+    assert flags == {"csv": (False, False, ".csv"), "json": (False, False, ".json"),
+                     "plan": (False, True, ".plan"), "wpl": (False, True, ".waypoints"),
+                     "geojson": (False, True, ".geojson"),
+                     "crazyflie": (True, False, ".crazyflie.csv"),
+                     "px4": (True, False, ".px4.csv")}
+    assert rio.writer("Crazy_Flie") is rio.writer("crazyflie")
+    assert rio.writer_for_file("a.WPL").name == "wpl"
+    assert rio.writer_for_file("a.px4.csv").name == "px4"
+    assert rio.writer_for_file("a.csv").name == "csv"
+    assert ex is rio                                   # riskopt.exports is riskopt.io
+
+
+def test_registered_writer_exports_by_name_and_suffix(lines_writer, tmp_path):
+    from riskopt import io as rio
+    from riskopt.errors import UnknownNameError
+
+    assert rio.formats()[-1] == "lines"
+    rep = rio.export(np.array([[0.0, 0.0], [3.0, 4.0]]), tmp_path / "r.lines.txt")
+    assert (rep.format, rep.items, rep.notes) == ("lines", 2, ("toy",))
+    assert rep.path.read_text() == "0 0\n3 4\n"
+    rep = rio.export(Straight([0, 0], [10, 0]), tmp_path / "r.out", format="LINES")
+    assert rep.format == "lines" and rep.path.read_text().splitlines()[0] == "0 0"
+    # a built-in keeps its suffix and its ExportFormat member
+    assert rio.export(Straight([0, 0], [1, 0]), tmp_path / "r.csv").format is rio.ExportFormat.CSV
+    rio.unregister_writer("lines")
+    with pytest.raises(UnknownNameError, match="must be one of .csv."):
+        rio.export(Straight([0, 0], [1, 0]), tmp_path / "r2.out", format="lines")
+    with pytest.raises(ValidationError, match="must be given for this file name"):
+        rio.export(Straight([0, 0], [1, 0]), tmp_path / "r2.lines")
+
+
+def test_register_writer_checks_what_it_gets():
+    from riskopt import io as rio
+    from riskopt.errors import RiskoptTypeError
+
+    with pytest.raises(RiskoptTypeError):
+        rio.register_writer(object())
+
+    class Nameless(rio.Writer):
+        pass
+
+    with pytest.raises(ValidationError, match="writer.name"):
+        rio.register_writer(Nameless())
+
+    class BadSuffix(rio.Writer):
+        name = "bad"
+        suffixes = ("txt",)
+
+    with pytest.raises(ValidationError, match="writer.suffixes"):
+        rio.register_writer(BadSuffix())
+    assert "bad" not in rio.formats()
+
+
+def test_trajectory_only_and_geographic_flags_are_enforced(tmp_path):
+    from riskopt import io as rio
+
+    class NeedsTime(rio.Writer):
+        name = "needs-time"
+        suffixes = (".nt",)
+        needs_trajectory = True
+        geographic = True
+
+        def write(self, obj, request):      # pragma: no cover - never reached
+            raise AssertionError
+
+    rio.register_writer(NeedsTime())
+    try:
+        with pytest.raises(ValidationError, match="origin is required for the geographic"):
+            rio.export(Straight([0, 0], [1, 0]), tmp_path / "a.nt")
+        with pytest.raises(ExportError, match="'needs-time' format needs a time-parameterised"):
+            rio.export(Straight([0, 0], [1, 0]), tmp_path / "a.nt", origin=ORIGIN)
+    finally:
+        rio.unregister_writer("needs-time")

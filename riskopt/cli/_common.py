@@ -102,6 +102,11 @@ def _add_parallel_args(p: argparse.ArgumentParser) -> None:
     group.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786 (needs "
                             "riskopt[dask])")
+    _add_force_json(p)
+
+
+def _add_force_json(p: argparse.ArgumentParser) -> None:
+    """--force (replace existing output files) and --json (a machine-readable summary)."""
     p.add_argument("--force", action="store_true", help="replace existing output files")
     p.add_argument("--json", action="store_true", help="print a machine-readable summary")
 

@@ -14,6 +14,7 @@ from ._common import (
     SUMMARY_COLUMNS,
     Command,
     Progress,
+    _add_force_json,
     _bad_status,
     _out,
     print_table,
@@ -30,8 +31,7 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true",
                    help="a short run: the NLP on the point mass with 30 intervals and a "
                         "3-point sweep without risk budgets")
-    p.add_argument("--force", action="store_true", help="replace existing output files")
-    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    _add_force_json(p)
     p.epilog = (
         "examples:\n"
         "  riskopt demo                         # about 30 s; files in ./riskopt-demo\n"

@@ -30,6 +30,7 @@ from ._common import (
     SUMMARY_COLUMNS,
     Command,
     Progress,
+    _add_force_json,
     _bad_status,
     _check_outputs,
     _fmt,
@@ -45,6 +46,11 @@ STRATEGIES = ("nlp", "paper", "boundary", "safest", "rectilinear", "straight")
 def _geo_formats() -> tuple[str, ...]:
     """The registered formats that need a geo-reference (--origin or the problem's origin)."""
     return tuple(w.name for w in rio.writers() if w.geographic)
+
+
+def _and(names: tuple[str, ...]) -> str:
+    """'a, b and c'."""
+    return " and ".join([", ".join(names[:-1]), names[-1]] if len(names) > 1 else names)
 
 
 def _suffix(fmt: str) -> str:
@@ -85,13 +91,11 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
                    help="comma-separated: " + ",".join(rio.formats()))
     p.add_argument("--origin", default=None, metavar="LAT,LON[,ALT]",
                    help="geo-reference of the local frame (degrees, metres AMSL) for "
-                        + ", ".join(_geo_formats()[:-1]) + " and " + _geo_formats()[-1]
-                        + " (default: the problem's origin)")
+                        + _and(_geo_formats()) + " (default: the problem's origin)")
     p.add_argument("--plot", action="store_true",
                    help="write figures into --out: terrain with the path, risk and controls "
                         "over time (PNG)")
-    p.add_argument("--force", action="store_true", help="replace existing output files")
-    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    _add_force_json(p)
     p.epilog = (
         "examples:\n"
         "  riskopt solve problems/paper-fig10-overlap.yaml\n"

@@ -1,16 +1,5 @@
 """CSV and JSON tables of a trajectory (every state, input, risk and energy column) or a path
 (``s, x, y, z``), and their readers.
-
-Examples
---------
->>> import tempfile, pathlib
->>> from riskopt.geometry import Straight
->>> from riskopt.io import export
->>> d = pathlib.Path(tempfile.mkdtemp())
->>> print((export(Straight([0, 0], [3, 4]), d / "a.csv", altitude=10).path).read_text(), end="")
-s,x,y,z
-0.0,0.0,0.0,10.0
-5.0,3.0,4.0,10.0
 """
 
 from __future__ import annotations

@@ -1,17 +1,5 @@
 """QGroundControl ``.plan`` missions (JSON): takeoff, waypoints kept as safe as the input,
 speed changes where the trajectory's speed changes, land; and their reader.
-
-Examples
---------
->>> import tempfile, pathlib, json
->>> from riskopt.geometry import Path, Straight
->>> from riskopt.io import export
->>> d = pathlib.Path(tempfile.mkdtemp())
->>> rep = export(Path([Straight([0, 0], [100, 0])]), d / "line.plan",
-...              origin=(45.0, -75.0, 70.0))
->>> plan = json.loads((d / "line.plan").read_text())
->>> plan["fileType"], [it["command"] for it in plan["mission"]["items"]]
-('Plan', [22, 16, 21])
 """
 
 from __future__ import annotations

@@ -1,15 +1,5 @@
 """MAVLink ``QGC WPL 110`` waypoint files (``.waypoints``): the home position, then the same
 mission items as the ``.plan``; and their reader.
-
-Examples
---------
->>> import tempfile, pathlib
->>> from riskopt.geometry import Straight
->>> from riskopt.io import export
->>> d = pathlib.Path(tempfile.mkdtemp())
->>> rep = export(Straight([0, 0], [100, 0]), d / "m.wpl", origin=(45.0, -75.0, 70.0))
->>> rep.format, rep.items, (d / "m.wpl").read_text().splitlines()[0]
-(<ExportFormat.WPL: 'wpl'>, 3, 'QGC WPL 110')
 """
 
 from __future__ import annotations
