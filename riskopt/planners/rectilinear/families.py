@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from ...geometry import Rectangle
-from .kernels import _abs_range, _imul, _is_step, _Terms
+from .kernels import _abs_range, _imul, _Terms
 from .shadows import _pad, _parallel_shadows, _ray_shadows, _XBins
 
 # ----------------------------------------------------------------------------- line families
@@ -42,16 +42,17 @@ class _Parallel:
         self.lo_sh, self.hi_sh = _pad(*_parallel_shadows(terms, self.x0, self.x1, self.ux,
                                                          self.uy), terms, terrain)
         relx = terms.px - self.x0
-        # kinks (line through the centre) and, for chords, the shadow ends
+        # kinks (line through the centre) and, for step densities, the shadow ends (tangent
+        # lines, where a step's term has a square-root singularity)
         kink = terms.py - relx * (self.uy / self.ux)
-        if isinstance(terms.code, int) and _is_step(terms.code):
+        if terms.single and terms.steps():
             self.breaks = np.column_stack([kink, self.lo_sh, self.hi_sh])
-        elif isinstance(terms.code, int):
+        elif terms.single:
             self.breaks = kink[:, None]
         else:
-            cho = _is_step(terms.code)
-            self.breaks = np.column_stack([kink, np.where(cho, self.lo_sh, np.nan),
-                                           np.where(cho, self.hi_sh, np.nan)])
+            step = terms.steps()
+            self.breaks = np.column_stack([kink, np.where(step, self.lo_sh, np.nan),
+                                           np.where(step, self.hi_sh, np.nan)])
 
     def _geom(self, c, z):
         t = self.t
@@ -71,8 +72,7 @@ class _Parallel:
 
         Concave pairs (chords with a chord at both ends of the cell) need no derivative
         enclosure: their bound is the secant, and their minimum is at an end of the cell."""
-        code = self.t.codes(z)
-        concave = _is_step(code) & (tl > 0) & (tu > 0)
+        concave = self.t.chords(z) & (tl > 0) & (tu > 0)
         lbt, gl, gh = _split(concave, np.minimum(tl, tu), self._generic, cl, cu, pc, z, tl, tu)
         return lbt, gl, gh, concave, None
 
@@ -125,7 +125,7 @@ class _Ray:
         self.full = (relx >= terms.r) & (terms.px + terms.r <= self.x1)
         with np.errstate(divide="ignore", invalid="ignore"):
             kink = np.where(relx > 0, self.sy + self.wp * rely / relx, np.nan)
-        if not isinstance(terms.code, int) or _is_step(terms.code):
+        if not terms.single or terms.steps():
             self.breaks = np.column_stack([kink, self.lo_sh, self.hi_sh])
         else:
             self.breaks = kink[:, None]
@@ -170,14 +170,14 @@ class _Ray:
         minimum over the cell is at least ``min(f_0, f_1)`` less the deficit.
         """
         n = len(z)
-        code = self.t.codes(z)
+        chord = self.t.chords(z)
         deficit = np.zeros(n)
-        if isinstance(code, int) and not _is_step(code):
+        if self.t.single and not chord:
             concave = np.zeros(n, dtype=bool)
         else:
             lim = self.wp * math.sqrt(0.5)
             flat = (np.abs(cl - self.sy) <= lim) & (np.abs(cu - self.sy) <= lim)
-            concave = _is_step(code) & self.full[z] & flat[pc] & (tl > 0) & (tu > 0)
+            concave = chord & self.full[z] & flat[pc] & (tl > 0) & (tu > 0)
         m = np.flatnonzero(concave)
         if m.size:
             ga, gb = (self.wp / np.hypot(self.wp, c - self.sy) for c in (cl, cu))  # per cell

@@ -1,120 +1,65 @@
-"""The metric kernels of the rectilinear planners: the one place that knows the per-metric
-formulas.
+"""The per-zone kernels of the rectilinear planners: which density each zone's term integrates,
+and the interval enclosures of a term's derivatives that the line families combine with their
+geometry.
 
 A zone's *term* is its exposure along a line at distance ``h`` from its centre, over the piece
-``[s0, s1]`` of the line measured from the foot of the perpendicular.  Per metric code
-(``_SEG``: Lemma 1's segment area, ``_LIN``: the paper's linear density, ``_CHO``: the chord
-length, ``_QUA``: the quadratic density) this module gives
+``[s0, s1]`` of the line measured from the foot of the perpendicular.  The formulas live in the
+risk profiles (:mod:`riskopt.profiles`): the metrics ``linear``, ``chord`` and ``quadratic``
+apply the profiles ``linear``, ``uniform`` and ``quadratic`` to every zone, and ``profile`` each
+zone's own (with its parameters, e.g. a gaussian's ``sigma``).  Each kernel gives
 
-- :func:`_value_kernel`: the closed form of the term (from :mod:`riskopt.exposure`);
-- :func:`_phi_kernel`: the integrand at ``s`` (the derivative of the term in ``s1``);
-- :func:`_dh_kernel`: an enclosure of the derivative of the term in ``h`` over ranges of ``h``,
+- ``line_integral``: the closed form of the term per unit weight;
+- ``integrand``: the density at ``s`` (the derivative of the term in ``s1``, minus that in
+  ``s0``);
+- ``dh_enclosure``: an enclosure of the derivative of the term in ``h`` over ranges of ``h``,
   ``s0`` and ``s1``;
-- :func:`_is_step`: whether the metric's density is a step (1 inside the disk: chords), whose
-  terms are concave on parallel lines;
+- ``is_step``: whether the density jumps at the boundary (the term then has a square-root
+  singularity at the tangent lines, whose parameters are split points).
 
-and :class:`_Terms`, the zones' data with those kernels applied per zone and the interval
-enclosures of a term's derivatives that the line families combine with their geometry.
+Only ``segment`` (Lemma 1's area, not a density) has its own kernel here, :data:`_SEGMENT`.
+The concavity shortcuts of the families hold for *chords* only (density 1 inside the disk: the
+term is the length of a section of a convex set), told by :meth:`_Terms.chords`; a step density
+that is not constant (``gaussian``) is a step but not a chord.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from ...exposure import (
-    Metric,
-    chord_length,
-    linear_integral,
-    quadratic_integral,
-    segment_area,
-)
+from ... import profiles
+from ...exposure import Metric, segment_area
+from ...profiles._numerics import chord_piece
 from ...zones import ZoneSet
 
-_SEG, _LIN, _CHO, _QUA = -1, 0, 1, 2
-_CLOSED = {_SEG: segment_area, _LIN: linear_integral, _CHO: chord_length, _QUA: quadratic_integral}
-_METRIC_CODES = {Metric.SEGMENT: _SEG, Metric.LINEAR: _LIN, Metric.CHORD: _CHO,
-                 Metric.QUADRATIC: _QUA}
 
+class _SegmentKernel:
+    """Lemma 1's circular-segment area as a kernel (per unit weight): ``d/dh`` of the area is
+    minus the traversed chord length, and its derivative in ``s1`` is the half-height
+    ``sqrt(r² - s²) - h`` of the segment at ``s``."""
 
-# ----------------------------------------------------------------------------- metric kernels
+    name = "segment"
+    is_step = False
+    params: tuple[str, ...] = ()
 
+    def line_integral(self, r, h, s0=None, s1=None):
+        return segment_area(r, h, s0, s1)
 
-def _by_code(code: Any, fn: Callable[..., np.ndarray], n: int, *arrays: np.ndarray) -> np.ndarray:
-    """Apply ``fn(code, *arrays)`` per distinct code (``code`` an int or an int array)."""
-    if isinstance(code, (int, np.integer)):
-        return fn(int(code), *arrays)
-    out = np.zeros(n)
-    for c in np.unique(code):
-        m = code == c
-        out[m] = fn(int(c), *(a[m] for a in arrays))
-    return out
+    def integrand(self, r, h, s):
+        return np.maximum(np.sqrt(np.clip((r - s) * (r + s), 0.0, None)) - h, 0.0)
 
-
-def _is_step(code: Any) -> Any:
-    """True where the metric code's density is a step (``chord``: 1 inside the disk, 0 outside);
-    ``code`` an int (bool out) or an int array (bool array out)."""
-    return code == _CHO
-
-
-def _value_kernel(c: int, r, h, s0, s1) -> np.ndarray:
-    return np.asarray(_CLOSED[c](r, h, s0, s1), dtype=float).reshape(np.shape(r))
-
-
-def _phi_kernel(c: int, r, h, s) -> np.ndarray:
-    """The integrand at ``s`` (the derivative of a term in the end ``s1`` of its piece)."""
-    if c == _CHO:
-        return ((h * h + s * s) < r * r).astype(float)
-    if c == _SEG:
-        v = np.sqrt(np.clip((r - s) * (r + s), 0.0, None)) - h
-    elif c == _LIN:
-        v = r - np.hypot(h, s)
-    else:
-        v = ((r - h) * (r + h) - s * s) / r
-    return np.maximum(v, 0.0)
-
-
-def _chord_piece(r, h, s0, s1):
-    a = np.sqrt(np.clip((r - h) * (r + h), 0.0, None))
-    lo = np.maximum(s0, -a)
-    hi = np.minimum(s1, a)
-    return np.maximum(hi - lo, 0.0), lo, hi, a
-
-
-def _hj(h, lo, hi):
-    """``h * ∫_lo^hi ds / sqrt(h² + s²)`` (0 where h == 0 or the piece is empty)."""
-    pos = (h > 0) & (hi > lo)
-    hs = np.where(pos, h, 1.0)
-    with np.errstate(over="ignore", invalid="ignore"):
-        v = hs * (np.arcsinh(hi / hs) - np.arcsinh(lo / hs))
-    return np.where(pos, v, 0.0)
-
-
-def _dh_kernel(c: int, r, hl, hu, s0l, s0u, s1l, s1u):
-    """Enclosure (lo, hi) of the derivative of a term in ``h`` over the given ranges (hi <= 0)."""
-    n_out, lo_out, hi_out, a_l = _chord_piece(r, hl, s0l, s1u)
-    n_in, lo_in, hi_in, a_u = _chord_piece(r, hu, s0u, s1l)
-    if c == _SEG:
+    def dh_enclosure(self, r, hl, hu, s0l, s0u, s1l, s1u):
+        n_out = chord_piece(r, hl, s0l, s1u)[0]
+        n_in = chord_piece(r, hu, s0u, s1l)[0]
         return -n_out, -n_in
-    if c == _QUA:
-        return -2.0 * hu * n_out / r, -2.0 * hl * n_in / r
-    if c == _LIN:
-        return -_hj(hu, lo_out, hi_out), -_hj(hl, lo_in, hi_in)
-    # chord: d|I|/dh = -(h/a) * (number of chord ends inside the piece)
-    ends = (((a_l > s0l) & (a_u < s1u)).astype(float)
-            + ((-a_u > s0l) & (-a_l < s1u)).astype(float))
-    ends = np.where(n_out > 0, ends, 0.0)
-    # ends inside the piece for every line of the cell (the chord must exist for all of them)
-    sure = (((a_u > s0u) & (a_l < s1l)).astype(float)
-            + ((-a_l > s0u) & (-a_u < s1l)).astype(float))
-    sure = np.where(a_u > 0, sure, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        lo = np.where(ends > 0, -ends * hu / a_u, 0.0)
-        hi = np.where(sure > 0, -sure * hl / np.where(a_l > 0, a_l, 1.0), 0.0)
-    lo = np.where(np.isnan(lo) | (lo < -1e100), -np.inf, lo)   # not usefully Lipschitz
-    return lo, np.minimum(hi, 0.0)
+
+
+_SEGMENT = _SegmentKernel()
+_CHORD = profiles.get("uniform")
+_METRIC_KERNEL = {Metric.SEGMENT: _SEGMENT, Metric.LINEAR: profiles.get("linear"),
+                  Metric.CHORD: _CHORD, Metric.QUADRATIC: profiles.get("quadratic")}
+"""The kernel a fixed metric applies to every zone (``profile``: each zone's own profile)."""
 
 
 def _imul(al, ah, bl, bh):
@@ -133,7 +78,12 @@ def _abs_range(lo, hi):
 
 
 class _Terms:
-    """Circle zones relevant to a terrain, as arrays, with the metric's code per zone."""
+    """Circle zones relevant to a terrain, as arrays, with the kernel of each zone.
+
+    ``kinds`` are the distinct kernels; ``kind`` is the index of every zone's kernel, an int
+    when all zones share one (the fast path), else an int array; ``par`` holds the per-zone
+    profile parameters (e.g. ``sigma``) by name.
+    """
 
     def __init__(self, zs: ZoneSet, metric: Metric):
         ids = np.arange(len(zs.radii))
@@ -142,14 +92,29 @@ class _Terms:
         self.py = zs.centers[ids, 1].copy()
         self.r = zs.radii[ids].copy()
         self.w = zs.weights[ids].copy()
+        self.par: dict[str, np.ndarray] = {}
         if metric is Metric.PROFILE:
-            codes = zs.profile_codes[ids].astype(int)
-            self.code: Any = int(codes[0]) if len(codes) and np.all(codes == codes[0]) else codes
+            groups = list(zs.profile_groups(ids))
+            self.kinds = tuple(prof for prof, _, _ in groups)
+            kind = np.zeros(len(ids), dtype=int)
+            for i, (_, where, params) in enumerate(groups):
+                kind[where] = i
+                for name, vals in params.items():
+                    self.par.setdefault(name, np.full(len(ids), np.nan))[where] = vals
+            self.kind: Any = 0 if len(groups) == 1 else kind
         else:
-            self.code = _METRIC_CODES[metric]
+            self.kinds = (_METRIC_KERNEL[metric],)
+            self.kind = 0
+        self._step = np.array([k.is_step for k in self.kinds], dtype=bool)
+        self._chord = np.array([k is _CHORD for k in self.kinds], dtype=bool)
 
     def __len__(self) -> int:
         return len(self.r)
+
+    @property
+    def single(self) -> bool:
+        """Whether every zone has the same kernel."""
+        return isinstance(self.kind, int)
 
     def subset(self, keep: np.ndarray) -> _Terms:
         """The terms where ``keep`` is True."""
@@ -157,18 +122,59 @@ class _Terms:
         out.ids = self.ids[keep]
         for name in ("px", "py", "r", "w"):
             setattr(out, name, getattr(self, name)[keep])
-        out.code = self.code if isinstance(self.code, int) else self.code[keep]
+        out.kinds, out._step, out._chord = self.kinds, self._step, self._chord
+        out.kind = self.kind if self.single else self.kind[keep]
+        out.par = {name: v[keep] for name, v in self.par.items()}
         return out
 
-    def codes(self, z):
-        return self.code if isinstance(self.code, int) else self.code[z]
+    def _flag(self, flags: np.ndarray, z: Any) -> Any:
+        if self.single:
+            return bool(flags[self.kind])
+        return flags[self.kind if z is None else self.kind[z]]
+
+    def steps(self, z: Any = None) -> Any:
+        """Whether the density of zones ``z`` (default all) is a step: a bool when all zones
+        share one kernel, else a bool array."""
+        return self._flag(self._step, z)
+
+    def chords(self, z: Any = None) -> Any:
+        """Whether the terms of zones ``z`` are chord lengths (density 1 inside the disk), the
+        only terms the concavity shortcuts apply to; a bool or a bool array as :meth:`steps`."""
+        return self._flag(self._chord, z)
+
+    def _apply(self, method: str, z: np.ndarray, *arrays: np.ndarray) -> Any:
+        """``kernel.method(*arrays, **params)`` per kernel over zones ``z`` (the arrays aligned
+        with ``z``); a tuple result (an enclosure) comes back as a tuple of arrays."""
+        if self.single:
+            k = self.kinds[self.kind]
+            return getattr(k, method)(*arrays, **{p: self.par[p][z] for p in k.params})
+        n = len(z)
+        kind = self.kind[z]
+        out = None
+        for i in np.unique(kind):
+            m = kind == i
+            k = self.kinds[i]
+            res = getattr(k, method)(*(a[m] for a in arrays),
+                                     **{p: self.par[p][z[m]] for p in k.params})
+            parts = res if isinstance(res, tuple) else (res,)
+            if out is None:
+                out = tuple(np.zeros(n) for _ in parts)
+            for o, v in zip(out, parts):
+                o[m] = v
+        if out is None:
+            out = (np.zeros(n),)
+        return out if len(out) > 1 else out[0]
+
+    def _unit(self, z, h, s0, s1):
+        r = self.r[z]
+        return np.asarray(self._apply("line_integral", z, r, h, s0, s1),
+                          dtype=float).reshape(np.shape(r))
 
     def value(self, z, h, s0, s1):
         """Weighted exposure of pieces ``[s0, s1]`` at distance ``h`` from zones ``z``."""
-        n = len(z)
-        if n == 0:
+        if len(z) == 0:
             return np.zeros(0)
-        return self.w[z] * _by_code(self.codes(z), _value_kernel, n, self.r[z], h, s0, s1)
+        return self.w[z] * self._unit(z, h, s0, s1)
 
     def enclose(self, z, dl, du, s0l, s0u, s1l, s1u, derivs):
         """Per-term lower bound and derivative enclosures over a cell of lines.
@@ -177,23 +183,20 @@ class _Terms:
         derivative of the signed distance, ``ds(mask)`` a function giving the interval pairs of the
         derivatives of the piece's ends for the pairs ``mask`` (None when the piece does not
         move).  Returns ``lbt, [(g_lo, g_hi), ...]``.
+
+        The lower bound is the term at the largest ``h`` on the piece common to every line of
+        the cell, and the integrand's range at an end is its values at the extreme ``(h, |s|)``:
+        both use only that the density is nonincreasing in the distance (every profile's is).
         """
         n = len(z)
         r = self.r[z]
         w = self.w[z]
-        code = self.codes(z)
         hl, hu = _abs_range(dl, du)
         ok = s1l > s0u
-        lbt = np.where(ok, _by_code(code, _value_kernel, n, r, hu, s0u, np.maximum(s1l, s0u)), 0.0)
-        lbt = w * lbt
-        if isinstance(code, int):
-            ghl, ghh = _dh_kernel(code, r, hl, hu, s0l, s0u, s1l, s1u)
-        else:
-            ghl, ghh = np.zeros(n), np.zeros(n)
-            for c in np.unique(code):
-                m = code == c
-                ghl[m], ghh[m] = _dh_kernel(int(c), r[m], hl[m], hu[m], s0l[m], s0u[m], s1l[m],
-                                            s1u[m])
+        if n == 0:
+            return np.zeros(0), [(np.zeros(0), np.zeros(0)) for _ in derivs]
+        lbt = w * np.where(ok, self._unit(z, hu, s0u, np.maximum(s1l, s0u)), 0.0)
+        ghl, ghh = self._apply("dh_enclosure", z, r, hl, hu, s0l, s0u, s1l, s1u)
         # d -> h = |d|
         tdl = np.where(dl >= 0, ghl, np.where(du <= 0, -ghh, ghl))
         tdh = np.where(dl >= 0, ghh, np.where(du <= 0, -ghl, -ghl))
@@ -204,11 +207,10 @@ class _Terms:
             s1min, s1max = _abs_range(s1l, s1u)
             mask = np.flatnonzero((s0min < r) | (s1min < r))
             if mask.size:
-                cm = code if isinstance(code, int) else code[mask]
-                rm, hlm, hum = r[mask], hl[mask], hu[mask]
+                zm, rm, hlm, hum = z[mask], r[mask], hl[mask], hu[mask]
 
                 def phi(h, sv):
-                    return _by_code(cm, _phi_kernel, mask.size, rm, h, sv)
+                    return self._apply("integrand", zm, rm, h, sv)
 
                 p0l, p0h = phi(hum, s0max[mask]), phi(hlm, s0min[mask])
                 p1l, p1h = phi(hum, s1max[mask]), phi(hlm, s1min[mask])
@@ -225,4 +227,3 @@ class _Terms:
                 gl, gh = w * gl, w * gh
                 out.append((np.nan_to_num(gl, nan=-np.inf), np.nan_to_num(gh, nan=np.inf)))
         return lbt, out
-
