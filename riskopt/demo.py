@@ -15,7 +15,7 @@ from pathlib import Path as FsPath
 from typing import Any
 
 from ._io import atomic_write, check_outputs, staged
-from .exports import export
+from .io import export
 from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain, save_figure
 from .problem import Problem, load_problem
 from .scenarios import builtin_problems

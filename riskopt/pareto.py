@@ -25,12 +25,12 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
 from ._io import atomic_write
+from ._version import __version__
 from .errors import ValidationError
 from .results import NO_SOLUTION_NAMES, Status, status_name
 
-__all__ = ["ParetoFront", "non_dominated"]
+__all__ = ["ParetoFront", "non_dominated", "plot_pareto"]
 
 
 def non_dominated(times: Sequence[float], risks: Sequence[float], *, rtol: float = 1e-6
@@ -340,8 +340,6 @@ class ParetoFront:
         >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
         ('flight time, s', 'exact risk')
         """
-        from .plot import plot_pareto
-
         return plot_pareto(self)
 
 
@@ -380,3 +378,55 @@ def _is_fallback(res: Any) -> bool:
     """Whether a solution is a fallback (a solver's warm start or seed, returned as is)."""
     st = _status_of(res)
     return st.is_fallback if isinstance(st, Status) else status_name(st).lower() == "fallback"
+
+
+def plot_pareto(front: Any, *, ax: Any = None):
+    """Risk against flight time, coloured by energy, with the knee marked.
+
+    Parameters
+    ----------
+    front : ParetoFront, or a sequence of results with ``risk``, ``time`` and ``energy``
+        A front's ``knee()`` is marked when it has one.
+
+    ax : matplotlib Axes, keyword-only, optional
+        Draw into it instead of a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as P
+    >>> pts = [P(time=10, risk=5, energy=100), P(time=12, risk=2, energy=110),
+    ...        P(time=20, risk=1, energy=160)]
+    >>> ax = plot_pareto(pts).axes[0]
+    >>> ax.get_xlabel(), ax.get_ylabel(), ax.collections[0].get_offsets().shape
+    ('flight time, s', 'exact risk', (3, 2))
+    """
+    pts = list(getattr(front, "points", front))
+    t = np.array([p.time for p in pts], dtype=float)
+    r = np.array([p.risk for p in pts], dtype=float)
+    e = np.array([p.energy for p in pts], dtype=float)
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(6, 4.5), layout="constrained")
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
+    order = np.argsort(t)
+    ax.plot(t[order], r[order], color="0.6", lw=1, zorder=1)
+    sc = ax.scatter(t, r, c=e, cmap="viridis", zorder=2)
+    fig.colorbar(sc, ax=ax, label="energy, J")
+    knee = getattr(front, "knee", None)
+    if callable(knee) and pts:
+        k = knee()
+        if k is not None:
+            ax.scatter([k.time], [k.risk], s=160, facecolors="none", edgecolors="r", lw=2,
+                       zorder=3, label="knee")
+            ax.legend(fontsize="small")
+    ax.set_xlabel("flight time, s")
+    ax.set_ylabel("exact risk")
+    ax.set_title("Pareto front: risk against time")
+    return fig

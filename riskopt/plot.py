@@ -14,12 +14,20 @@ state, no display needed); save it with ``fig.savefig("out.png")``.
 
 from __future__ import annotations
 
+import io
 from collections.abc import Mapping
+from pathlib import Path as FsPath
 from typing import Any
 
 import numpy as np
 
+from ._io import atomic_write
+from .dynamics import Trajectory
+from .errors import RiskoptTypeError, ValidationError
+from .geometry import Arc, Path, Straight
 from .io._common import _cumulative_risk, _risk_units
+from .pareto import plot_pareto
+from .zones import CircleZone, as_zoneset
 
 __all__ = ["plot_terrain", "plot_risk", "plot_controls", "plot_pareto", "plot_fig11",
            "save_figure"]
@@ -55,12 +63,6 @@ def save_figure(fig: Any, path: Any, *, dpi: int = 110, overwrite: bool = True, 
     >>> p.read_bytes()[:4], [f.name for f in d.iterdir()]
     (b'\x89PNG', ['z.png'])
     """
-    import io
-    from pathlib import Path as FsPath
-
-    from ._io import atomic_write
-    from .errors import ValidationError
-
     target = FsPath(path)
     if not overwrite and target.exists():
         raise ValidationError("path", "already exists (pass overwrite/--force to replace it)",
@@ -79,8 +81,6 @@ def _figure(w: float = 7.0, h: float = 5.0):
 
 def _track(obj: Any) -> tuple[np.ndarray, bool]:
     """(points (m, 2), is_trajectory) of a Path, Trajectory, polyline or result object."""
-    from .geometry import Arc, Path, Straight
-    from .trajectory import Trajectory
 
     for attr in ("trajectory", "path"):
         if not isinstance(obj, (Trajectory, Path)) and getattr(obj, attr, None) is not None:
@@ -97,14 +97,12 @@ def _track(obj: Any) -> tuple[np.ndarray, bool]:
 
 
 def _trajectory(obj: Any):
-    from .trajectory import Trajectory
 
     if isinstance(obj, Trajectory):
         return obj
     tr = getattr(obj, "trajectory", None)
     if isinstance(tr, Trajectory):
         return tr
-    from .errors import RiskoptTypeError
 
     raise RiskoptTypeError(f"expected a Trajectory or a result with one, got {type(obj).__name__}")
 
@@ -148,7 +146,6 @@ def plot_terrain(problem_or_zones: Any, paths: Any = None, *, terrain: Any = Non
     from matplotlib.patches import Circle
     from matplotlib.patches import Polygon as MplPolygon
 
-    from .zones import CircleZone, as_zoneset
 
     problem = None if hasattr(problem_or_zones, "circle_ids") else problem_or_zones
     zones = as_zoneset(problem.zones if problem is not None else problem_or_zones)
@@ -253,7 +250,6 @@ def plot_risk(trajectories: Any, zones: Any, *, per: str = "distance"):
     >>> bottom.get_ylabel()
     'cumulative risk, m^2'
     """
-    from .zones import as_zoneset
 
     zs = as_zoneset(zones)
     rate_unit, cum_unit = _risk_units(zs, per)
@@ -322,56 +318,6 @@ def plot_controls(trajectory: Any):
     return fig
 
 
-def plot_pareto(front: Any, *, ax: Any = None):
-    """Risk against flight time, coloured by energy, with the knee marked.
-
-    Parameters
-    ----------
-    front : ParetoFront, or a sequence of results with ``risk``, ``time`` and ``energy``
-        A front's ``knee()`` is marked when it has one.
-
-    ax : matplotlib Axes, keyword-only, optional
-        Draw into it instead of a new figure.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-
-    Examples
-    --------
-    >>> from types import SimpleNamespace as P
-    >>> pts = [P(time=10, risk=5, energy=100), P(time=12, risk=2, energy=110),
-    ...        P(time=20, risk=1, energy=160)]
-    >>> ax = plot_pareto(pts).axes[0]
-    >>> ax.get_xlabel(), ax.get_ylabel(), ax.collections[0].get_offsets().shape
-    ('flight time, s', 'exact risk', (3, 2))
-    """
-    pts = list(getattr(front, "points", front))
-    t = np.array([p.time for p in pts], dtype=float)
-    r = np.array([p.risk for p in pts], dtype=float)
-    e = np.array([p.energy for p in pts], dtype=float)
-    if ax is None:
-        fig = _figure(6, 4.5)
-        ax = fig.add_subplot()
-    else:
-        fig = ax.figure
-    order = np.argsort(t)
-    ax.plot(t[order], r[order], color="0.6", lw=1, zorder=1)
-    sc = ax.scatter(t, r, c=e, cmap="viridis", zorder=2)
-    fig.colorbar(sc, ax=ax, label="energy, J")
-    knee = getattr(front, "knee", None)
-    if callable(knee) and pts:
-        k = knee()
-        if k is not None:
-            ax.scatter([k.time], [k.risk], s=160, facecolors="none", edgecolors="r", lw=2,
-                       zorder=3, label="knee")
-            ax.legend(fontsize="small")
-    ax.set_xlabel("flight time, s")
-    ax.set_ylabel("exact risk")
-    ax.set_title("Pareto front: risk against time")
-    return fig
-
-
 def plot_fig11(first: Any, second: Any, zones: Any, *, labels: tuple[str, str] = (
         "rectilinear", "curvilinear"), per: str = "distance"):
     """The paper's Fig. 11 panels for two strategies side by side.
@@ -406,7 +352,6 @@ def plot_fig11(first: Any, second: Any, zones: Any, *, labels: tuple[str, str] =
     >>> float(max(fig.axes[3].lines[0].get_ydata()))                  # beside: no risk
     0.0
     """
-    from .zones import as_zoneset
 
     zs = as_zoneset(zones)
     fig = _figure(10, 7)

@@ -36,6 +36,8 @@ import numpy as np
 
 from ._io import atomic_write
 from ._validation import Choice, as_float, as_point, nonnegative, positive
+from .dynamics.vehicles import Vehicle
+from .dynamics.vehicles import vehicle as make_vehicle
 from .errors import (
     ProblemFileError,
     RiskoptTypeError,
@@ -175,7 +177,8 @@ class Problem:
     altitude : float, metres, > 0
         Flight altitude for 3-D vehicle models; zones are vertical cylinders.
     vehicle : str or mapping
-        A preset name (``"rpg-quad"``, ``"crazyflie"``, ``"swarmlab-quad"``) or parameters.
+        A preset name (``"rpg-quad"``, ``"crazyflie"``, ``"swarmlab-quad"``) or parameters, as
+        written to problem files; resolved and validated once, into :attr:`resolved_vehicle`.
     objective : Objective
     origin : Origin, optional
 
@@ -233,10 +236,20 @@ class Problem:
                                    f"got {self.vehicle!r}")
         if isinstance(self.vehicle, Mapping):
             object.__setattr__(self, "vehicle", dict(self.vehicle))
+        try:
+            resolved = make_vehicle(self.vehicle)
+        except (ValidationError, RiskoptTypeError) as err:
+            raise err.prefixed("vehicle") from None
+        object.__setattr__(self, "_vehicle", resolved)
         if isinstance(self.objective, Mapping):
             object.__setattr__(self, "objective", _build(Objective, self.objective, "objective"))
         if isinstance(self.origin, Mapping):
             object.__setattr__(self, "origin", _build(Origin, self.origin, "origin"))
+
+    @property
+    def resolved_vehicle(self) -> Vehicle:
+        """The :class:`~riskopt.Vehicle` that :attr:`vehicle` names (resolved once)."""
+        return self._vehicle
 
     @property
     def has_free_start(self) -> bool:
@@ -469,21 +482,7 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
         kwargs["objective"] = _build(Objective, data["objective"] or {}, "objective")
     if data.get("origin") is not None:
         kwargs["origin"] = _build(Origin, data["origin"], "origin")
-    if isinstance(kwargs.get("vehicle"), (str, Mapping)):
-        _check_vehicle(kwargs["vehicle"])
     return Problem(**kwargs)
-
-
-def _check_vehicle(spec: Any) -> None:
-    """Validate a vehicle preset name or mapping when the vehicle module is available."""
-    try:
-        from .trajopt.vehicles import vehicle as make_vehicle
-    except ImportError:  # pragma: no cover - the vehicles module ships with riskopt
-        return
-    try:
-        make_vehicle(spec)
-    except (ValidationError, RiskoptTypeError) as err:
-        raise err.prefixed("vehicle") from None
 
 
 def _read_mapping(path: Path) -> Any:

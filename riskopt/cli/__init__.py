@@ -24,7 +24,7 @@ import logging
 import sys
 from collections.abc import Callable, Sequence
 
-from .. import __version__
+from .._version import __version__
 from ..errors import RiskoptError
 from . import demo, exposure, solve, study, sweep, validate
 from ._common import EXIT_BAD_INPUT, EXIT_FALLBACK, EXIT_OK, Command

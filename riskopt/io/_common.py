@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..dynamics import Trajectory
 from ..errors import RiskoptTypeError, ValidationError
 from ..exposure import path_exposure
