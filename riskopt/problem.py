@@ -33,6 +33,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomli_w
+import yaml
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 
 from ._io import atomic_write
 from ._validation import Choice, as_float, as_point, nonnegative, positive
@@ -337,8 +344,6 @@ class Problem:
         elif suffix == ".json":
             text = json.dumps(data, indent=2) + "\n"
         elif suffix == ".toml":
-            import tomli_w
-
             text = tomli_w.dumps(data)
         else:
             raise ValidationError("path", "must end in .yaml, .yml, .json or .toml", str(path))
@@ -498,8 +503,6 @@ def _read_mapping(path: Path) -> Any:
     except OSError as exc:
         raise ProblemFileError(path, f"cannot be read: {exc.strerror}") from None
     if suffix in (".yaml", ".yml"):
-        import yaml
-
         try:
             return yaml.safe_load(text)
         except yaml.YAMLError as exc:
@@ -510,10 +513,6 @@ def _read_mapping(path: Path) -> Any:
         except json.JSONDecodeError as exc:
             raise ProblemFileError(path, f"is not valid JSON: {exc}") from None
     try:                                           # .toml, the last of PROBLEM_SUFFIXES
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        import tomli as tomllib
-    try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProblemFileError(path, f"is not valid TOML: {exc}") from None
@@ -553,8 +552,6 @@ def load_problem(path: str | Path) -> Problem:
 
 def dump_yaml(data: Mapping[str, Any]) -> str:
     """YAML text for a problem mapping: block style at the top, flow style for zones and points."""
-    import yaml
-
     class _Dumper(yaml.SafeDumper):
         pass
 
