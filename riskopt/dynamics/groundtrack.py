@@ -25,22 +25,26 @@ from typing import Any
 
 import numpy as np
 
+from .. import profiles
 from ..errors import MetricError
 from ..exposure import ExposureReport, Metric, Per, path_exposure
-from ..zones import CircleZone, Profile, ZoneSet, as_zoneset
+from ..zones import CircleZone, ZoneSet, as_zoneset
 
 __all__ = ["track_exposure"]
 
-_METRIC_PROFILE = {Metric.LINEAR: Profile.LINEAR, Metric.CHORD: Profile.UNIFORM,
-                   Metric.QUADRATIC: Profile.QUADRATIC}
+_METRIC_PROFILE = {Metric.LINEAR: profiles.get("linear"), Metric.CHORD: profiles.get("uniform"),
+                   Metric.QUADRATIC: profiles.get("quadratic")}
 """The profile a metric applies to every circle zone (``profile``: each zone's own)."""
 
 
 def _zone_density(zone: Any, metric: Metric, points: np.ndarray) -> np.ndarray:
     """Density (m,) of one zone at ``points`` (m, 2) under ``metric`` (not ``segment``)."""
     if isinstance(zone, CircleZone) and metric is not Metric.PROFILE:
-        zone = CircleZone(zone.center, zone.radius, zone.weight, _METRIC_PROFILE[metric])
-    return np.asarray(zone.density(points), dtype=float).reshape(len(points))
+        d = np.hypot(points[:, 0] - zone.center[0], points[:, 1] - zone.center[1])
+        out = _METRIC_PROFILE[metric].density(d, zone.radius, zone.weight)
+    else:
+        out = zone.density(points)
+    return np.asarray(out, dtype=float).reshape(len(points))
 
 
 def track_exposure(times: np.ndarray, xy: np.ndarray, zones: ZoneSet | Any,

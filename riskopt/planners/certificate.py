@@ -1,6 +1,6 @@
 """The a-posteriori optimality certificate of the crossing graph (:func:`_certify`): a proven lower
-bound (:func:`_lower_bound`) on ``min over all paths of length + w * exposure`` (linear metric,
-paths in the terrain), from per-zone floors (:func:`_zone_floors`) and, with a terrain, the
+bound (:func:`_lower_bound`) on ``min over all paths of length + w * exposure`` (each zone with
+its own risk profile, paths in the terrain), from per-zone floors (:func:`_zone_floors`) and, with a terrain, the
 cross-section bound along each axis (:func:`_slab_floor`).  See the *Notes* of
 :func:`~riskopt.planners.safest.safest_path`.
 """
@@ -11,24 +11,38 @@ import math
 
 import numpy as np
 
+from .. import profiles
 from .curvilinear_result import CurvilinearResult, _Problem
 
 _SLAB_COLUMNS = 512
 """Strips of the terrain's cross-section bound (see :func:`_slab_floor`)."""
+_SLAB_ROWS = 64
+"""Extra cuts of a strip's cross-section where a density that is not concave along it (see
+:func:`_slab_floor`) is bounded cell by cell."""
+_BISECTIONS = 60
+"""Bisection steps of the crossing in :func:`_zone_floors` (profiles other than linear)."""
+_CONCAVE = (profiles.LINEAR, profiles.UNIFORM, profiles.QUADRATIC)
+"""Profiles whose density ``rho(hypot(a, y))`` is concave in ``y`` on the chord ``rho > 0``
+(``r - hypot``, a constant, ``(r² - a² - y²) / r``); a gaussian is not."""
 
 
 def _zone_floors(pb: _Problem) -> tuple[np.ndarray, np.ndarray]:
-    r"""Per zone, a lower bound on the linear exposure of *every* path from S to T, and whether
-    the zone contains S or T.
+    r"""Per zone, a lower bound on the exposure of *every* path from S to T (the zone's own
+    profile), and whether the zone contains S or T.
 
     With ``d(s)`` the distance of the path's point to the zone's centre, ``|d'| <= 1``, so for
-    ``Psi(d) = (r - d)_+^2 / 2`` (``-Psi' = (r - d)_+`` the density) the exposure of a piece
+    ``Psi(d) = ∫_d^r rho`` (the density's integral along a radius: ``line_integral`` at
+    ``h = 0`` from ``d``; ``(r - d)_+^2 / 2`` for the linear profile) the exposure of a piece
     running from ``d0`` to ``d1`` is ``>= |Psi(d0) - Psi(d1)|``.  A path reaching at most
     ``t = max d`` has exposure ``>= A(t) = Psi(d_S) + Psi(d_T) - 2 Psi(t)`` (out to ``t`` and
-    back) and ``>= B(t) = (r - t) |ST|`` (density ``>= r - t`` all along); ``A`` increases and
-    ``B`` decreases in ``t``, so ``min_t max(A, B)`` over ``t in [max(d_S, d_T), r]`` is a bound:
-    ``|ST| s*`` at the crossing ``s* = r - t``, root of ``s² + |ST| s = Psi(d_S) + Psi(d_T)``,
-    or ``|Psi(d_S) - Psi(d_T)|`` when the crossing lies beyond ``t = max(d_S, d_T)``.
+    back) and ``>= B(t) = rho(t) |ST|`` (the density is nonincreasing, so ``>= rho(t)`` all
+    along); ``A`` increases and ``B`` decreases in ``t``, so ``min_t max(A, B)`` over
+    ``t >= max(d_S, d_T)`` is a bound.  It is ``|Psi(d_S) - Psi(d_T)| = A(max(d_S, d_T))`` when
+    ``A >= B`` there; otherwise, for the linear profile, ``|ST| s*`` at the crossing ``s* = r - t``,
+    root of ``s² + |ST| s = Psi(d_S) + Psi(d_T)``, and for the others ``max(A(lo), B(hi))`` on a
+    bracket ``[lo, hi]`` of the crossing narrowed by bisection (valid for any bracket, as
+    ``A <= A(lo)`` only left of it where ``B >= B(lo) >= B(hi)``, and ``B <= B(hi)`` only right
+    of it where ``A >= A(hi) >= A(lo)``; no continuity is needed, so step densities are fine).
     """
     zs = pb.zones
     c, r = zs.centers, zs.radii
@@ -36,24 +50,65 @@ def _zone_floors(pb: _Problem) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(0), np.zeros(0, dtype=bool)
     dS = np.hypot(*(c - pb.S).T)
     dT = np.hypot(*(c - pb.T).T)
+    L = float(math.hypot(*(pb.T - pb.S)))
+    floor = np.zeros(len(r))
+    for prof, where, params in zs.profile_groups():
+        if prof is profiles.LINEAR:
+            floor[where] = _linear_floor(r[where], dS[where], dT[where], L)
+        else:
+            floor[where] = _bisect_floor(prof, params, r[where], dS[where], dT[where], L)
+    return zs.weights * floor, (dS < r) | (dT < r)
+
+
+def _linear_floor(r: np.ndarray, dS: np.ndarray, dT: np.ndarray, L: float) -> np.ndarray:
+    """:func:`_zone_floors` for the linear profile (closed-form crossing), per unit weight."""
     psS = 0.5 * np.clip(r - dS, 0.0, None) ** 2
     psT = 0.5 * np.clip(r - dT, 0.0, None) ** 2
-    L = float(math.hypot(*(pb.T - pb.S)))
     s_max = np.clip(r - np.maximum(dS, dT), 0.0, None)
     tot = psS + psT
     s_star = 2 * tot / (L + np.sqrt(L * L + 4 * tot)) if L > 0 else np.sqrt(tot)
-    floor = np.where(s_star < s_max, L * s_star, np.abs(psS - psT))
-    return zs.weights * floor, (dS < r) | (dT < r)
+    return np.where(s_star < s_max, L * s_star, np.abs(psS - psT))
+
+
+def _bisect_floor(prof, params: dict, r: np.ndarray, dS: np.ndarray, dT: np.ndarray,
+                  L: float) -> np.ndarray:
+    """:func:`_zone_floors` for any profile (bisection on the crossing), per unit weight."""
+    def psi(d):
+        return np.asarray(prof.line_integral(r, 0.0, d, None, **params), dtype=float)
+
+    def big_a(t):
+        return pS + pT - 2 * psi(t)
+
+    def big_b(t):
+        return np.asarray(prof.density(t, r, 1.0, **params), dtype=float) * L
+
+    pS, pT = psi(dS), psi(dT)
+    lo = np.maximum(dS, dT)
+    out = np.abs(pS - pT)
+    todo = big_a(lo) < big_b(lo)
+    if not np.any(todo):
+        return out
+    hi = np.maximum(r, lo)
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        left = big_a(mid) < big_b(mid)
+        lo, hi = np.where(left, mid, lo), np.where(left, hi, mid)
+    return np.where(todo, np.maximum(big_a(lo), big_b(hi)), out)
 
 
 def _slab_floor(pb: _Problem, axis: int, keep: np.ndarray) -> float:
     r"""``∫ m(x) dx`` over the strip between S and T along ``axis`` (0: x), a lower bound with
-    ``m(x)`` the smallest linear density (zones ``keep``) on the terrain's cross-section at ``x``.
+    ``m(x)`` the smallest density (zones ``keep``, each its own profile) on the terrain's
+    cross-section at ``x``.
 
     Per column ``[x0, x1]`` (``_SLAB_COLUMNS`` of them), a zone's density at ``(x, y)`` is at least
-    ``w (r - hypot(a, y - c_y))_+`` with ``a = max(|x0 - c_x|, |x1 - c_x|)``; the sum of these over
-    the zones is concave between the points where a term vanishes, so its minimum over
-    ``y in [y_min, y_max]`` is at one of those points or an end: exact, no sampling in ``y``.
+    ``rho(hypot(a, y - c_y))`` with ``a = max(|x0 - c_x|, |x1 - c_x|)`` (``rho`` nonincreasing).
+    Cut the cross-section at the ends of these terms' chords: on each cell every term is
+    either 0 or inside its chord.  A term of a profile in ``_CONCAVE`` is concave there, so
+    their sum's minimum over the cell is at one of its ends (for linear zones only this is the
+    exact minimum over ``y`` at those points, no sampling in ``y``); any other term (a gaussian)
+    is at least its value at the cell's end farthest from ``c_y``, and the cross-section is
+    cut ``_SLAB_ROWS`` more times where such terms are, so that this is tight to first order.
     """
     tr = pb.terrain
     zs = pb.zones
@@ -71,32 +126,66 @@ def _slab_floor(pb: _Problem, axis: int, keep: np.ndarray) -> float:
     col, zi = col[ok], zi[ok]
     cx, cy = zs.centers[zi, axis], zs.centers[zi, 1 - axis]
     a = np.maximum(np.abs(xs[col] - cx), np.abs(xs[col + 1] - cx))
-    r, w = zs.radii[zi], zs.weights[zi]
-    live = a < r
-    col, cy, a, r, w = col[live], cy[live], a[live], r[live], w[live]
+    live = a < zs.radii[zi]
+    col, zi, cy, a = col[live], zi[live], cy[live], a[live]
     if not col.size:
         return 0.0
-    half = np.sqrt((r - a) * (r + a))
     order = np.argsort(col, kind="stable")
-    col, cy, a, r, w, half = col[order], cy[order], a[order], r[order], w[order], half[order]
+    col, zi, cy, a = col[order], zi[order], cy[order], a[order]
+    r, w = zs.radii[zi], zs.weights[zi]
+    half = np.sqrt((r - a) * (r + a))
     starts = np.searchsorted(col, np.arange(_SLAB_COLUMNS), side="left")
     ends = np.searchsorted(col, np.arange(_SLAB_COLUMNS), side="right")
+    groups = list(zs.profile_groups(zi))
+    linear = len(groups) == 1 and groups[0][0] is profiles.LINEAR
     m = np.zeros(_SLAB_COLUMNS)
-    full = np.flatnonzero(ends > starts)
-    for i in full.tolist():
+    for i in np.flatnonzero(ends > starts).tolist():
         sl = slice(starts[i], ends[i])
         yb = np.concatenate([[ylo, yhi], np.clip(cy[sl] - half[sl], ylo, yhi),
                              np.clip(cy[sl] + half[sl], ylo, yhi)])
-        dens = w[sl][None, :] * np.clip(r[sl][None, :] - np.hypot(a[sl][None, :],
-                                                                    yb[:, None] - cy[sl][None, :]),
-                                        0.0, None)
-        m[i] = float(dens.sum(axis=1).min())
+        if linear:
+            dens = w[sl][None, :] * np.clip(r[sl][None, :] - np.hypot(a[sl][None, :],
+                                                                        yb[:, None] - cy[sl][None, :]),
+                                            0.0, None)
+            m[i] = float(dens.sum(axis=1).min())
+        else:
+            m[i] = _column_min(zs, zi[sl], a[sl], cy[sl], half[sl], yb, ylo, yhi)
     return float(np.dot(m, np.diff(xs)))
 
 
+def _column_min(zs, zi: np.ndarray, a: np.ndarray, cy: np.ndarray, half: np.ndarray,
+                yb: np.ndarray, ylo: float, yhi: float) -> float:
+    """A lower bound on ``min_y sum_j rho_j(hypot(a_j, y - cy_j))`` over ``[ylo, yhi]`` for
+    zones of any profiles, cell by cell (see :func:`_slab_floor`)."""
+    r, w = zs.radii[zi], zs.weights[zi]
+    concave = np.zeros(len(zi), dtype=bool)
+    groups = list(zs.profile_groups(zi))
+    for prof, where, _ in groups:
+        concave[where] = any(prof is p for p in _CONCAVE)
+    if not np.all(concave):
+        yb = np.concatenate([yb, np.linspace(ylo, yhi, _SLAB_ROWS + 1)])
+    yb = np.unique(yb)
+    y0, y1 = yb[:-1], yb[1:]
+    if not y0.size:
+        y0 = y1 = yb
+    rel0, rel1 = y0[:, None] - cy[None, :], y1[:, None] - cy[None, :]
+    inside = np.abs(0.5 * (rel0 + rel1)) < half[None, :]          # (cells, terms)
+    far = np.maximum(np.abs(rel0), np.abs(rel1))
+    v0, v1, vf = (np.zeros(inside.shape) for _ in range(3))
+    for prof, where, params in groups:
+        kw = {name: v[None, :] for name, v in params.items()}
+        rr, ww, aa = r[where][None, :], w[where][None, :], a[where][None, :]
+        for out, dy in ((v0, rel0), (v1, rel1), (vf, far)):
+            out[:, where] = prof.density(np.hypot(aa, dy[:, where]), rr, ww, **kw)
+    v0 = np.where(inside & concave[None, :], v0, 0.0)
+    v1 = np.where(inside & concave[None, :], v1, 0.0)
+    rest = np.where(inside & ~concave[None, :], vf, 0.0).sum(axis=1)
+    return float(np.min(np.minimum(v0.sum(axis=1), v1.sum(axis=1)) + rest))
+
+
 def _lower_bound(pb: _Problem, w: float) -> float:
-    r"""A proven lower bound on ``min over all paths of length + w * exposure`` (linear metric,
-    paths in the terrain): the largest of
+    r"""A proven lower bound on ``min over all paths of length + w * exposure`` (each zone's
+    own profile, paths in the terrain): the largest of
 
     * ``|ST| + w sum_j F_j`` with ``F_j`` from :func:`_zone_floors`;
     * with a terrain, per axis: ``|S_x - T_x| + w ∫ m(x) dx + w sum_{j in A} F_j`` (``m`` from

@@ -7,9 +7,11 @@ exact in/out angles), and which angular gaps of a circle an interval cover block
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
+from .. import profiles
 from ..geometry import Rectangle
 
 __all__ = ["TWO_PI", "arc_inside", "arc_exposures", "pair_tangents"]
@@ -79,8 +81,51 @@ _GLX, _GLW = np.polynomial.legendre.leggauss(16)
 
 
 def arc_exposures(center: np.ndarray, radius: float, start: np.ndarray, sweep: np.ndarray,
-                  zc: np.ndarray, zr: np.ndarray, zw: np.ndarray) -> np.ndarray:
-    """Linear-metric exposure of arcs of one circle to a few zones, vectorized.
+                  zc: np.ndarray, zr: np.ndarray, zw: np.ndarray, groups: Any = None
+                  ) -> np.ndarray:
+    """Exposure of arcs of one circle to a few zones, each zone with its own profile.
+
+    Parameters
+    ----------
+    center, radius, start, sweep, zc, zr, zw
+        As :func:`_linear_arc_exposures`.
+    groups : iterable of (RiskProfile, ndarray, dict), optional
+        The zones' profiles as :meth:`ZoneSet.profile_groups <riskopt.zones.ZoneSet.profile_groups>`
+        gives them for these zones (None: linear for all).  Linear zones go through the
+        vectorized :func:`_linear_arc_exposures`; the others through their profile's
+        :meth:`~riskopt.profiles.RiskProfile.arc_integral` per (arc, zone) pair (exact parts
+        inside the disk, relative error below 1e-12).
+
+    Returns
+    -------
+    ndarray, shape (g,)
+    """
+    if groups is None:
+        return _linear_arc_exposures(center, radius, start, sweep, zc, zr, zw)
+    start = np.asarray(start, dtype=float).reshape(-1)
+    sweep = np.asarray(sweep, dtype=float).reshape(-1)
+    out = np.zeros(len(start))
+    for prof, where, params in groups:
+        if prof is profiles.LINEAR:
+            out += _linear_arc_exposures(center, radius, start, sweep, zc[where], zr[where],
+                                         zw[where])
+            continue
+        for k, j in enumerate(where.tolist()):
+            dv = zc[j] - center
+            big_d, beta = math.hypot(*dv), math.atan2(dv[1], dv[0])
+            if big_d >= radius + zr[j] or big_d + zr[j] <= radius:
+                continue                             # the circle misses the open disk
+            kw = {name: float(v[k]) for name, v in params.items()}
+            for g, (a0, sw) in enumerate(zip(start.tolist(), sweep.tolist())):
+                out[g] += prof.arc_integral(float(zr[j]), big_d, radius, a0 - beta,
+                                            a0 - beta + sw, float(zw[j]), **kw)
+    return out
+
+
+def _linear_arc_exposures(center: np.ndarray, radius: float, start: np.ndarray,
+                          sweep: np.ndarray, zc: np.ndarray, zr: np.ndarray, zw: np.ndarray
+                          ) -> np.ndarray:
+    """Linear-profile exposure of arcs of one circle to a few zones, vectorized.
 
     Parameters
     ----------

@@ -94,8 +94,9 @@ class CurvilinearResult:
     path : Path
         Exact Straight and Arc pieces from the start to the goal.
     length : float, metres
-    exposure : float, m²
-        Exact linear-metric exposure of ``path`` to the zones (``path_exposure(path, zones)``).
+    exposure : float
+        Exact exposure of ``path`` to the zones, each with its own risk profile
+        (``path_exposure(path, zones, metric="profile")``; m² for linear zones).
     per_zone : ndarray, shape (k,)
         Contribution of each zone, in the zone set's order.
     detours : tuple of Detour
@@ -220,7 +221,7 @@ def _finish(pb: _Problem, pieces: list, detours: list, status: CurvilinearStatus
     if not pieces:
         pieces = [Straight(pb.S, pb.T)]
     path = Path(tuple(pieces))
-    rep = path_exposure(path, pb.zones)
+    rep = path_exposure(path, pb.zones, metric="profile")
     # path_exposure's arc quadrature can return -1e-30 for an arc grazing a zone; clamp
     per_zone = np.maximum(np.asarray(rep.per_zone, dtype=float), 0.0)
     per_zone.setflags(write=False)

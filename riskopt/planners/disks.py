@@ -18,8 +18,9 @@ import math
 import numpy as np
 import shapely
 
-from ..exposure import linear_integral
+from .. import profiles
 from ..geometry import Rectangle
+from ..zones import ZoneSet
 
 __all__ = ["Disks", "segment_exposures"]
 
@@ -316,8 +317,9 @@ class Disks:
 
 
 def segment_exposures(zones: Disks | None, weights: np.ndarray | None, a: np.ndarray,
-                      b: np.ndarray) -> np.ndarray:
-    """Linear-metric exposure of segments ``a[j] -> b[j]`` to the weighted disks ``zones``.
+                      b: np.ndarray, zone_set: ZoneSet | None = None) -> np.ndarray:
+    """Exposure of segments ``a[j] -> b[j]`` to the weighted disks ``zones``, each zone with its
+    own profile's closed form (:meth:`~riskopt.profiles.RiskProfile.line_integral`).
 
     Parameters
     ----------
@@ -327,6 +329,9 @@ def segment_exposures(zones: Disks | None, weights: np.ndarray | None, a: np.nda
         The zones' weights.
     a, b : array_like, shape (m, 2)
         Segment ends.
+    zone_set : ZoneSet, optional
+        The zones' profiles: circle row ``i`` of ``zone_set`` is disk ``i`` of ``zones``
+        (None: the linear profile for every zone).
 
     Returns
     -------
@@ -349,6 +354,14 @@ def segment_exposures(zones: Disks | None, weights: np.ndarray | None, a: np.nda
     rel = z.c[di] - a[si]
     foot = rel[:, 0] * u[:, 0] + rel[:, 1] * u[:, 1]
     h = np.abs(rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0])
-    val = np.asarray(linear_integral(z.r[di], h, -foot, length - foot)) * weights[di]
+    if zone_set is None:
+        groups = [(profiles.LINEAR, np.arange(len(di)), {})]
+    else:
+        groups = zone_set.profile_groups(di)
+    val = np.zeros(len(di))
+    r, s0, s1 = z.r[di], -foot, length - foot
+    for prof, where, params in groups:
+        val[where] = prof.line_integral(r[where], h[where], s0[where], s1[where], **params)
+    val = val * weights[di]
     np.add.at(out, si, val)
     return out

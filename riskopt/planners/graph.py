@@ -13,8 +13,8 @@ names.
     from S and T.  Edges are those tangent segments and the arcs between consecutive nodes of a
     circle.  In *zero-risk* mode a segment is an edge only when it enters no disk (tangency is not
     a crossing) and an arc only when no other disk covers it; in *weighted* mode every segment and
-    arc is an edge, with cost ``length + w * exposure`` (linear metric, the original zones), and
-    the graph also holds the circles' intersection points and the nearest boundary points of the
+    arc is an edge, with cost ``length + w * exposure`` (the original zones, each with its own
+    profile), and the graph also holds the circles' intersection points and the nearest boundary points of the
     disks that contain S or T.
 
 Geometry is exact up to a penetration tolerance ``eps = 1e-12 * scale`` (``scale`` = the
@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import Arc, Straight
+from ..zones import ZoneSet
 from .circles import TWO_PI, _blocked_gaps, arc_exposures, arc_inside, pair_tangents
 from .disks import Disks, segment_exposures
 
@@ -94,6 +95,9 @@ class TangentGraph:
         The original (not inflated) zone circles with their weights (``zone_w``) for exposure.
     zone_w : ndarray or None
         Weights of ``zones``.
+    zone_set : ZoneSet or None
+        The zones' risk profiles (circle row ``i`` is circle ``i`` of ``zones``): every exposure
+        uses each zone's own profile; None: the linear profile for all.
     upper : float
         An upper bound on the optimal cost (``inf`` if unknown): edges that cannot lie on a path
         of cost ``<= upper`` are never tested.
@@ -101,13 +105,14 @@ class TangentGraph:
 
     def __init__(self, disks: Disks, S: np.ndarray, T: np.ndarray, *, weight: float | None = None,
                  zones: Disks | None = None, zone_w: np.ndarray | None = None,
-                 upper: float = math.inf):
+                 zone_set: ZoneSet | None = None, upper: float = math.inf):
         self.d = disks
         self.S = np.asarray(S, dtype=float)
         self.T = np.asarray(T, dtype=float)
         self.w = weight
         self.zones = zones
         self.zone_w = zone_w
+        self.zone_set = zone_set
         n = disks.n
         self.P = n + 5
         self.SC, self.TC, self.SX, self.TX, self.SP = n, n + 1, n + 2, n + 3, n + 4
@@ -133,8 +138,9 @@ class TangentGraph:
         return self.upper * (1 + 1e-9) + 10 * self.d.eps
 
     def seg_exposure(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Linear-metric exposure of segments ``a[j] -> b[j]`` to the original zones, shape (m,)."""
-        return segment_exposures(self.zones, self.zone_w, a, b)
+        """Exposure of segments ``a[j] -> b[j]`` to the original zones (each with its own
+        profile), shape (m,)."""
+        return segment_exposures(self.zones, self.zone_w, a, b, self.zone_set)
 
     def _seg_costs(self, a: np.ndarray, b: np.ndarray, near: np.ndarray | None) -> np.ndarray:
         length = np.hypot(*(b - a).T) if len(a) else np.zeros(0)
@@ -482,7 +488,9 @@ class TangentGraph:
         ci = d.c[i]
         _, zi = z.query_boxes(np.array([[ci[0] - ri, ci[1] - ri, ci[0] + ri, ci[1] + ri]]))
         if zi.size:
-            expo = arc_exposures(ci, ri, ang[todo], gap[todo], z.c[zi], z.r[zi], self.zone_w[zi])
+            groups = None if self.zone_set is None else self.zone_set.profile_groups(zi)
+            expo = arc_exposures(ci, ri, ang[todo], gap[todo], z.c[zi], z.r[zi], self.zone_w[zi],
+                                 groups)
             out = out + self.w * expo
         return out
 

@@ -63,13 +63,13 @@ def _weighted(pb: _Problem, disks: Disks, w: float, status: CurvilinearStatus, s
     zs = pb.zones
     zd = Disks(zs.centers, zs.radii, zs.circle_ids, scale=pb.scale, merge_identical=False)
     zw = np.asarray(zs.weights, dtype=float)
-    probe = TangentGraph(disks, S, T, weight=w, zones=zd, zone_w=zw)
+    probe = TangentGraph(disks, S, T, weight=w, zones=zd, zone_w=zw, zone_set=zs)
     j_st = float(math.hypot(*(T - S)) + w * probe.seg_exposure(S[None, :], T[None, :])[0])
     ub = min(j_st, upper)
     keep = (np.hypot(*(disks.c - S).T) + np.hypot(*(disks.c - T).T) - 2 * disks.r
             <= ub * (1 + 1e-9) + 10 * disks.eps) if disks.n else np.zeros(0, dtype=bool)
     sub = disks.subset(keep)
-    g = TangentGraph(sub, S, T, weight=w, zones=zd, zone_w=zw, upper=ub)
+    g = TangentGraph(sub, S, T, weight=w, zones=zd, zone_w=zw, zone_set=zs, upper=ub)
     gp = g.run()
     if gp is None:  # cannot happen: S -> T is an edge
         raise RuntimeError("internal error: the weighted graph lost the edge S -> T")
@@ -94,8 +94,8 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
     terrain : Rectangle, optional, keyword-only
         The path stays inside it (S and T must lie in it).
     risk_weight : float, 1/m, >= 0, optional, keyword-only
-        When given, minimise ``length + risk_weight * exposure`` (linear metric) over the crossing
-        graph, even if a zero-risk path exists.  When None and no zero-risk path exists, the same
+        When given, minimise ``length + risk_weight * exposure`` (each zone with its own risk
+        profile, as ``path_exposure(..., metric="profile")``) over the crossing graph, even if a zero-risk path exists.  When None and no zero-risk path exists, the same
         with ``risk_weight = DEFAULT_RISK_WEIGHT / mean radius``.
 
     Returns
@@ -132,8 +132,10 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
     samples, and the nearest boundary point of a disk containing S or T.  Edges: every tangent
     segment and every arc (covered or not), the common chord of each pair of overlapping circles,
     straight crossings from S and to T to every sample, and between the samples of a circle and of
-    the circles overlapping it, and ST itself; cost ``length + w * exposure`` (exposure of arcs by
-    16-point Gauss-Legendre on the exact in/out angles, relative error about 1e-12).  A* with the
+    the circles overlapping it, and ST itself; cost ``length + w * exposure``, each zone with its
+    own profile (segments by the profile's closed form; arcs of linear zones by 16-point
+    Gauss-Legendre on the exact in/out angles, of other zones by the profile's ``arc_integral``,
+    relative error about 1e-12).  A* with the
     bound ``length(ST) + w * exposure(ST)`` keeps it exact over this graph.
 
     *How far from optimal.*  No a-priori factor is known: the result is the optimum over the
@@ -148,13 +150,17 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
     The bound is the largest of
 
     * ``|ST| + w sum_j F_j``: along any path the distance ``d`` to a zone's centre changes at
-      most as fast as arc length, so with ``Psi(d) = (r - d)_+² / 2`` (``-Psi'`` the linear
-      density) a piece from ``d0`` to ``d1`` has exposure ``>= w_j |Psi(d0) - Psi(d1)|``.  A zone
+      most as fast as arc length, so with ``Psi(d)`` the zone's density integrated along a
+      radius from ``d`` to ``r`` (``(r - d)_+² / 2`` for the linear profile; the profile's
+      ``line_integral`` at ``h = 0``) a piece from ``d0`` to ``d1`` has exposure
+      ``>= w_j |Psi(d0) - Psi(d1)|``.  A zone
       holding S but not T gives ``F_j = w_j Psi(d_S)`` (the radial exit); one holding both gives
-      ``F_j = w_j min_t max(Psi(d_S) + Psi(d_T) - 2 Psi(t), (r - t) |ST|)`` over the farthest
-      distance ``t`` the path reaches (out and back, or density ``>= r - t`` all along);
+      ``F_j = w_j min_t max(Psi(d_S) + Psi(d_T) - 2 Psi(t), rho(t) |ST|)`` over the farthest
+      distance ``t`` the path reaches (out and back, or density ``>= rho(t)`` all along; closed
+      form for linear zones, bisection for the others);
     * with a terrain, per axis, ``|S_x - T_x| + w ∫ m(x) dx`` with ``m(x)`` a lower bound of the
-      density on the terrain's cross-section at ``x`` (exact minimum over ``y``, 512 strips in
+      density on the terrain's cross-section at ``x`` (exact minimum over ``y`` for linear zones,
+      a cell-wise bound for densities not concave along it such as a gaussian; 512 strips in
       ``x``; the zones holding S or T may be left out of ``m`` and counted by their ``F_j``).
       This is what certifies walls that close the terrain.
 
