@@ -52,13 +52,15 @@ it).  ``E = sum_k P(u_k) h`` (momentum-theory power, :mod:`riskopt.dynamics.ener
 **Smoothed risk.**  ``R`` integrates the zones' risk density (each zone's own profile) along the
 ground track, per distance (``rho |v| dt``) or per time (``rho dt``).  The density is made
 smooth for the solver with one continuation parameter ``kappa``: for a zone of radius ``r``,
-``delta = kappa r``,
+``delta = kappa r``, each profile's
+:meth:`~riskopt.profiles.RiskProfile.smoothed_density` (:mod:`.risk_model` holds no formula):
 
 - ``d~ = sqrt(|x - p|² + delta²)`` replaces the distance (smooth at the centre),
 - ``linear``: ``w softplus_delta(r - d~)`` with ``softplus_delta(z) = delta log(1 + e^{z/delta})``
   replaces ``w max(0, r - d)``;
 - ``uniform``: ``w sigma((r - d~) / delta)`` (a logistic step);
 - ``quadratic``: ``w softplus_delta(r - d~) (r + d~) / r``;
+- ``gaussian``: ``w exp(-d~² / (2 sigma²))`` times the logistic step at ``r``;
 - polygon zones (uniform): the product of logistic steps across the edges of each convex piece
   (``delta = kappa`` times twice the area over the perimeter).
 
@@ -80,7 +82,7 @@ are both split by zone kind, and each part that differs is refined its own way:
 
 - the smooth densities' (``linear``, ``quadratic`` circles): ``kappa`` is halved and the NLP
   re-solved warm (no rebuild);
-- the step densities' (``uniform`` circles, polygon zones): ``M`` is doubled instead (up to a
+- the step densities' (``uniform`` and ``gaussian`` circles, polygon zones): ``M`` is doubled instead (up to a
   cap, then ``kappa`` is halved).  There the midpoint rule errs by up to a sample spacing at
   each boundary crossing, much more than the smoothing (``delta = 0.005 r``), and a sharper
   step only lets the solver place samples between the zone's boundary and the true crossing

@@ -195,7 +195,7 @@ class Planner:
         self._polygons = risk_model.polygon_data(problem)
         self._terrain = problem.terrain.as_tuple() if problem.terrain is not None else None
         self._wr2 = risk_model.max_wr2(problem)
-        # uniform circles and polygons have a step at their boundary, the other profiles are
+        # step profiles (uniform, gaussian) and polygons jump at their boundary, the others are
         # continuous: each kind's part of the risk estimate is refined its own way (refine)
         self._step_zones = risk_model.step_zones(problem)      # per zone, in zone order
         self._wr2_parts = risk_model.wr2_parts(problem)

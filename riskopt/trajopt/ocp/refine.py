@@ -119,12 +119,12 @@ def mismatch(planner: Planner, a: _Attempt, w: Objective, budget: float | None) 
 def mismatch_causes(planner: Planner, a: _Attempt, w: Objective) -> tuple[bool, bool]:
     """Which zones' part of a mismatching risk estimate is off: ``(step, smooth)``.
 
-    The NLP's estimate and the exact risk are split alike (step densities: uniform circles
-    and polygons; smooth ones: linear and quadratic circles).  A part is off when it
-    differs by more than its share of the :func:`mismatch` tolerance (2 % of the part's
-    exact risk plus ``1e-3 w r²`` of its largest zone); when neither is (the whole differs,
-    or the exact risk breaks the budget, within the parts' tolerances), the part farther
-    out of its tolerance is blamed.  A problem with one kind blames that kind.
+    The NLP's estimate and the exact risk are split alike (step densities: circles whose
+    profile ``is_step``, uniform or gaussian, and polygons; smooth ones: linear and quadratic
+    circles).  A part is off when it differs by more than its share of the :func:`mismatch`
+    tolerance (2 % of the part's exact risk plus ``1e-3 w r²`` of its largest zone); when
+    neither is (the whole differs, or the exact risk breaks the budget, within the parts'
+    tolerances), the part farther out of its tolerance is blamed.  A problem with one kind blames that kind.
     """
     opts = planner.options
     has = (bool(np.any(planner._step_zones)), bool(np.any(~planner._step_zones)))
@@ -173,7 +173,7 @@ def refine(planner: Planner, a: _Attempt, w: Objective, budget: float | None,
         m_cap = max(spec.subsamples, opts.sample_budget // (spec.nodes * n_zones))
         steps_off, smooth_off = mismatch_causes(planner, a, w) if off else (False, False)
         if steps_off and spec.subsamples < m_cap:
-            # the step densities' part (uniform circles, polygons): the midpoint rule's
+            # the step densities' part (uniform/gaussian circles, polygons): the midpoint rule's
             # error is about a sample spacing per boundary crossing, far above the
             # smoothing's; a sharper step would only alias between the samples, so
             # sample more instead

@@ -1,19 +1,25 @@
 r"""The smoothed risk model of the NLP: the zones' densities made smooth for IPOPT.
 
-The one place the NLP knows the risk profiles: :func:`smoothed_density` (the CasADi
-expression of every zone's smoothed density, split into step and smooth kinds) and the
-problem's zone data it reads (:func:`circle_data`, :func:`polygon_data`), the kind of each zone
-(:func:`step_zones`) and their risk scales (:func:`max_wr2`, :func:`wr2_parts`).  The formulas
-are in :mod:`riskopt.trajopt.ocp` ("Smoothed risk").
+The NLP does not know the risk formulas: :func:`smoothed_density` sums, per profile, the
+registered profile's :meth:`~riskopt.profiles.RiskProfile.smoothed_density` over its circle
+zones (with their profile parameters, e.g. a ``gaussian`` zone's ``sigma``) and adds the polygon
+zones' smoothed indicator, split into the step densities (profiles with
+:attr:`~riskopt.profiles.RiskProfile.is_step`, polygons) and the smooth ones.  It also reads the
+problem's zone data (:func:`circle_data`, :func:`polygon_data`), the kind of each zone
+(:func:`step_zones`) and their risk scales (:func:`max_wr2`, :func:`wr2_parts`).  The smoothing is
+described in :mod:`riskopt.trajopt.ocp` ("Smoothed risk").
 
 Examples
 --------
 >>> from riskopt.problem import Problem
 >>> from riskopt.zones import CircleZone
->>> p = Problem("p", [CircleZone([5, 0], 2.0), CircleZone([9, 0], 1.0, profile="uniform")],
-...             start=[0, 0], goal=[10, 0])
+>>> p = Problem("p", [CircleZone([5, 0], 2.0), CircleZone([9, 0], 1.0, profile="uniform"),
+...                   CircleZone([14, 0], 3.0, profile="gaussian", sigma=1.5)],
+...             start=[0, 0], goal=[20, 0])
 >>> step_zones(p).tolist(), max_wr2(p), wr2_parts(p)
-([False, True], 4.0, (1.0, 4.0))
+([False, True, True], 9.0, (9.0, 4.0))
+>>> circle_data(p)[2]
+(14.0, 0.0, 3.0, 1.0, 'gaussian', (('sigma', 1.5),))
 """
 
 from __future__ import annotations
@@ -21,29 +27,29 @@ from __future__ import annotations
 import numpy as np
 from shapely.ops import triangulate
 
+from ... import profiles
 from ...problem import Problem
-from ...zones import PROFILE_CODES, Profile
+from ...zones import ZoneSet
 
 __all__ = ["smoothed_density", "circle_data", "polygon_data", "zone_sizes", "max_wr2",
            "step_zones", "wr2_parts"]
 
 
-_LINEAR = PROFILE_CODES[Profile.LINEAR]
-_UNIFORM = PROFILE_CODES[Profile.UNIFORM]      # a step at the boundary, like polygon zones
-_QUADRATIC = PROFILE_CODES[Profile.QUADRATIC]
-
-
 def smoothed_density(ca, circles: tuple, polygons: tuple, px, py, kappa) -> tuple:
     """Smoothed risk density at (px, py) (SX scalars), split by zone kind:
-    ``(step, smooth)`` -- the step densities (uniform circles, polygons) and the smooth ones
-    (linear and quadratic circles), whose estimates are refined differently (see
-    :func:`riskopt.trajopt.ocp.refine.refine`).
+    ``(step, smooth)`` -- the step densities (circles whose profile
+    :attr:`~riskopt.profiles.RiskProfile.is_step`, e.g. ``uniform`` and ``gaussian``, and
+    polygons) and the smooth ones (``linear``, ``quadratic``), whose estimates are refined
+    differently (see :func:`riskopt.trajopt.ocp.refine.refine`).
+
+    Each profile's circles (in the registry's order, zones in their order) contribute
+    ``dot(w, rho~)`` with ``rho~`` the profile's unweighted smoothed density.
 
     Parameters
     ----------
     ca : module
         CasADi.
-    circles : tuple of (cx, cy, r, w, code)
+    circles : tuple of (cx, cy, r, w, profile name, ((param, value), ...))
         :func:`circle_data`.
     polygons : tuple of (w, size, ((nx, ny, b), ...))
         :func:`polygon_data` (convex pieces).
@@ -57,23 +63,19 @@ def smoothed_density(ca, circles: tuple, polygons: tuple, px, py, kappa) -> tupl
     (step, smooth) : casadi.SX
     """
     step, smooth = 0, 0
-    if circles:
-        arr = np.array(circles, dtype=float)
-        for code in (_LINEAR, _UNIFORM, _QUADRATIC):
-            sel = arr[arr[:, 4] == code]
-            if not len(sel):
-                continue
-            cx, cy, r, w = (ca.DM(sel[:, j]) for j in range(4))
-            delta = kappa * r
-            d = ca.sqrt((px - cx) ** 2 + (py - cy) ** 2 + delta ** 2)
-            z = r - d
-            if code == _UNIFORM:
-                step = step + ca.dot(w, 0.5 * (1 + ca.tanh(z / (2 * delta))))
-                continue
-            val = ca.fmax(z, 0) + delta * ca.log1p(ca.exp(-ca.fabs(z) / delta))
-            if code == _QUADRATIC:
-                val = val * (r + d) / r
-            smooth = smooth + ca.dot(w, val)
+    for name in profiles.names():
+        rows = [c for c in circles if c[4] == name]
+        if not rows:
+            continue
+        prof = profiles.get(name)
+        cx, cy, r, w = (ca.DM([c[j] for c in rows]) for j in range(4))
+        params = {k: ca.DM([dict(c[5])[k] for c in rows]) for k in prof.params}
+        d2 = (px - cx) ** 2 + (py - cy) ** 2
+        val = ca.dot(w, prof.smoothed_density(ca, d2, r, 1.0, kappa, **params))
+        if prof.is_step:
+            step = step + val
+        else:
+            smooth = smooth + val
     for w, size, edges in polygons:
         e = np.array(edges, dtype=float)
         delta = kappa * size
@@ -84,12 +86,21 @@ def smoothed_density(ca, circles: tuple, polygons: tuple, px, py, kappa) -> tupl
     return step, smooth
 
 
+def _circle_steps(zs: ZoneSet) -> np.ndarray:
+    """Per circle zone: whether its profile is a step density."""
+    out = np.zeros(len(zs.radii), dtype=bool)
+    for prof, where, _params in zs.profile_groups():
+        out[where] = prof.is_step
+    return out
+
+
 def step_zones(problem: Problem) -> np.ndarray:
-    """Per zone (in zone order): whether its density is a step at its boundary (uniform
-    circles and polygons) rather than continuous (linear and quadratic circles)."""
+    """Per zone (in zone order): whether its density is a step at its boundary (circles whose
+    profile :attr:`~riskopt.profiles.RiskProfile.is_step`, and polygons) rather than
+    continuous (``linear`` and ``quadratic`` circles)."""
     zs = problem.zones
     out = np.zeros(len(zs), dtype=bool)
-    out[zs.circle_ids[zs.profile_codes == _UNIFORM]] = True
+    out[zs.circle_ids[_circle_steps(zs)]] = True
     out[zs.polygon_ids] = True
     return out
 
@@ -99,17 +110,25 @@ def wr2_parts(problem: Problem) -> tuple[float, float]:
     pieces: weight times size squared, as :func:`max_wr2`)."""
     zs = problem.zones
     circle_wr2 = zs.weights * zs.radii ** 2
-    step_circle = zs.profile_codes == _UNIFORM
+    step_circle = _circle_steps(zs)
     return (float(max([*circle_wr2[step_circle],
                        *(w * size ** 2 for w, size, _ in polygon_data(problem))], default=0.0)),
             float(max(circle_wr2[~step_circle], default=0.0)))
 
 
 def circle_data(problem: Problem) -> tuple:
-    """``((cx, cy, r, w, profile code), ...)`` of the circle zones (hashable, for the spec)."""
+    """``((cx, cy, r, w, profile name, ((param, value), ...)), ...)`` of the circle zones, in
+    zone order (hashable, for the spec); the parameters are the profile's
+    :attr:`~riskopt.profiles.RiskProfile.params` (a ``gaussian`` zone's resolved ``sigma``)."""
     zs = problem.zones
-    return tuple((float(c[0]), float(c[1]), float(r), float(w), int(code))
-                 for c, r, w, code in zip(zs.centers, zs.radii, zs.weights, zs.profile_codes))
+    names: list = [None] * len(zs.radii)
+    params: list = [()] * len(zs.radii)
+    for prof, where, kw in zs.profile_groups():
+        for j, i in enumerate(where):
+            names[i] = prof.name
+            params[i] = tuple((k, float(v[j])) for k, v in kw.items())
+    return tuple((float(c[0]), float(c[1]), float(r), float(w), name, par)
+                 for c, r, w, name, par in zip(zs.centers, zs.radii, zs.weights, names, params))
 
 
 def polygon_data(problem: Problem) -> tuple:

@@ -57,7 +57,7 @@ class _Spec:
     nodes: int
     steps: int
     subsamples: int
-    circles: tuple            # ((cx, cy, r, w, code), ...)
+    circles: tuple            # ((cx, cy, r, w, profile, ((param, value), ...)), ...)
     polygons: tuple           # ((w, size, ((nx, ny, b), ...)), ...) convex pieces
     terrain: tuple | None     # (x_min, x_max, y_min, y_max)
     per: str
@@ -442,7 +442,7 @@ class MultipleShooting:
 
     def estimate(self, w: np.ndarray, p: np.ndarray) -> tuple[float, float]:
         """The smoothed risk ``R`` at a solution, split by zone kind: ``(step, smooth)``
-        (uniform circles and polygons; linear and quadratic circles)."""
+        (step-profile circles and polygons; linear and quadratic circles)."""
         with _CASADI_LOCK:
             R_step, R_smooth, _E, _T = self.parts(w, p)
         return float(R_step), float(R_smooth)
