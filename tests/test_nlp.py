@@ -367,9 +367,8 @@ def test_infeasible_problems_raise_before_solving():
     p = Problem("hop", [], start=[0, 0], goal=[10, 0])
     with pytest.raises(InfeasibleProblemError, match="max_time"):
         Planner(p, max_time=0.5)
-    weak = p.replace(vehicle={"preset": "rpg-quad", "thrust_max": 1.0})
-    with pytest.raises(InfeasibleProblemError, match="thrust_max"):
-        Planner(weak)
+    with pytest.raises(InfeasibleProblemError, match="thrust_max"):   # the problem's vehicle
+        Planner(p.replace(vehicle={"preset": "rpg-quad", "thrust_max": 1.0}))  # resolved first
     with pytest.raises(InfeasibleProblemError, match="altitude_band"):
         Planner(p, altitude_band=(40.0, 50.0))
     with pytest.raises(InfeasibleProblemError, match="start_velocity"):
