@@ -36,9 +36,8 @@ from .errors import RiskoptTypeError, ValidationError
 from .exposure import Per, path_exposure
 from .geometry import Straight
 from .pareto import ParetoFront, _is_fallback, _usable, non_dominated
-from .plan import SEED_NAMES, Planner
+from .plan import SEED_NAMES, Planner, WarmStartPool
 from .problem import Objective, problem_from_dict
-from .results import status_name as _status_name  # noqa: F401  (riskopt.commands' old name)
 
 __all__ = ["ParetoFront", "sweep", "default_risk_weights", "non_dominated"]
 
@@ -74,52 +73,6 @@ def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarr
 def _make_planner(problem_data: dict, model: str, nodes: Any, planner_options: dict):
     prob = problem_from_dict(problem_data)
     return Planner(prob, model=model, nodes=nodes, **planner_options)
-
-
-class _Pool:
-    """Distinct local solutions seen so far, one per way round the zones (homotopy class).
-
-    Warm starts from a single previous solution stay in its homotopy class, so a sweep that
-    only followed the previous point would never leave the straight line's class as the risk
-    weight grows.  Each new weight is therefore warm-started from every class in the pool (up
-    to ``max_classes``, the best under the new weights first) and the best solution kept.
-    """
-
-    def __init__(self, max_classes: int):
-        self.max_classes = max_classes
-        self.items: dict[Any, Any] = {}
-
-    def add(self, res: Any) -> None:
-        for cand in getattr(res, "candidates", ()) or ():
-            if getattr(cand, "stage", "") == "final" and cand.success \
-                    and cand.trajectory is not None and cand.feasible is not False:
-                self._put(cand.way_round, cand.trajectory, cand.objective)
-        way = getattr(res, "way", getattr(res, "way_round", None))
-        if way is not None and getattr(res, "trajectory", None) is not None:
-            self._put(tuple(way), res, float(getattr(res, "objective", math.inf)))
-
-    def _put(self, way: Any, start: Any, objective: float) -> None:
-        key = tuple(way) if way is not None else ()
-        self.items[key] = start
-
-    def starts(self, objective: Objective) -> list[Any]:
-        """The ``max_classes`` best starts under ``objective``: least ``w_time T + w_risk R``
-        (plus ``w_energy E`` when the energy weight is positive)."""
-        def score(item: Any) -> float:
-            traj = getattr(item, "trajectory", item)
-            value = objective.time * traj.duration + objective.risk * float(
-                getattr(item, "risk", 0.0) or 0.0)
-            if objective.energy:
-                value += objective.energy * _energy(item)
-            return value
-
-        return sorted(self.items.values(), key=score)[: self.max_classes]
-
-
-def _energy(item: Any) -> float:
-    """Energy (J) of a pool item: a result's ``energy``, or a trajectory's ``energy()``."""
-    e = getattr(item, "energy", 0.0)
-    return float((e() if callable(e) else e) or 0.0)
 
 
 def _objective(problem: Any, risk: float, time_weight: float, energy_weight: float,
@@ -193,7 +146,8 @@ def _run(planner: Any, objectives: list[Objective], budgets: list[float],
 
     Weighted sums: the first and the last solve are cold (multi-start from every seed, which
     finds the homotopy classes that matter at both ends of the weight range); the others are
-    warm-started from every class seen so far (see :class:`_Pool`).
+    warm-started from every class seen so far, ranked by the full objective
+    (:class:`~riskopt.plan.WarmStartPool`).
 
     Budgets: each is warm-started from the known solutions that bracket it
     (:func:`_budget_starts` over ``known``, the weighted sums of this run and the budgets
@@ -211,7 +165,7 @@ def _run(planner: Any, objectives: list[Objective], budgets: list[float],
         if warm_start:
             tries = [planner.solve(weights=wts, risk_budget=b, warm_start=s)
                      for s in starts]
-        if not any(_meets(r, b, planner) and not _is_fallback(r) for r in tries):
+        if not any(_meets(r, b, planner) and not r.status.is_fallback for r in tries):
             seeds = list(SEED_NAMES) + [s.trajectory for s in starts]
             tries.append(planner.solve(weights=wts, risk_budget=b, seeds=seeds))
         res = _best(tries, b, planner)
@@ -224,7 +178,7 @@ def _run(planner: Any, objectives: list[Objective], budgets: list[float],
 
 def _run_weights(planner: Any, objectives: list[Objective], warm_start: bool,
                  max_classes: int, progress: Callable[[], None] | None = None) -> list:
-    pool = _Pool(max_classes)
+    pool = WarmStartPool(max_classes)
     out = []
     jobs = list(objectives)
     cold = {0, len(jobs) - 1} if warm_start else set(range(len(jobs)))

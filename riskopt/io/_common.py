@@ -246,14 +246,19 @@ def _yaw_of(traj: Any, convention: str = "zyx") -> np.ndarray | None:
 # ----------------------------------------------------------------------------- metadata
 
 
+# circle profiles whose density is the bare weight times a dimensionless factor
+_WEIGHT_VALUED = frozenset({Profile.UNIFORM, Profile.GAUSSIAN})
+
+
 def _risk_units(zones: Any, per: str) -> tuple[str, str]:
     """Units of the ``risk_rate`` and ``cumulative_risk`` columns.
 
     The risk density (:meth:`~riskopt.zones.ZoneSet.density`) is ``weight x metres`` for circle
     zones with a ``linear`` or ``quadratic`` profile and the bare ``weight`` (dimensionless) for
-    ``uniform`` circles and polygons; the risk integrates it per metre of ground track
-    (``per="distance"``: rate = density x ground speed) or per second (``per="time"``)."""
-    kinds = {"m" if isinstance(z, CircleZone) and z.profile is not Profile.UNIFORM else "1"
+    ``uniform`` and ``gaussian`` circles (``w`` times a step or ``exp(-d²/2sigma²)``) and
+    polygons; the risk integrates it per metre of ground track (``per="distance"``: rate =
+    density x ground speed) or per second (``per="time"``)."""
+    kinds = {"m" if isinstance(z, CircleZone) and z.profile not in _WEIGHT_VALUED else "1"
              for z in (zones if zones is not None else [])}
     if kinds == {"m"}:
         return ("m^2/s", "m^2") if per == "distance" else ("m", "m*s")
