@@ -93,11 +93,8 @@ class TangentGraph:
         crossing graph, edge cost ``length + w * exposure`` against ``zones``.
     zones : Disks or None
         The original (not inflated) zone circles with their weights (``zone_w``) for exposure.
-    zone_w : ndarray or None
-        Weights of ``zones``.
-    zone_set : ZoneSet or None
-        The zones' risk profiles (circle row ``i`` is circle ``i`` of ``zones``): every exposure
-        uses each zone's own profile; None: the linear profile for all.
+    zone_w, zone_set : ndarray or None, ZoneSet or None
+        Weights of ``zones`` and their risk profiles (row ``i`` is circle ``i``; None: linear).
     upper : float
         An upper bound on the optimal cost (``inf`` if unknown): edges that cannot lie on a path
         of cost ``<= upper`` are never tested.
@@ -111,8 +108,7 @@ class TangentGraph:
         self.T = np.asarray(T, dtype=float)
         self.w = weight
         self.zones = zones
-        self.zone_w = zone_w
-        self.zone_set = zone_set
+        self.zone_w, self.zone_set = zone_w, zone_set
         n = disks.n
         self.P = n + 5
         self.SC, self.TC, self.SX, self.TX, self.SP = n, n + 1, n + 2, n + 3, n + 4
@@ -138,8 +134,7 @@ class TangentGraph:
         return self.upper * (1 + 1e-9) + 10 * self.d.eps
 
     def seg_exposure(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Exposure of segments ``a[j] -> b[j]`` to the original zones (each with its own
-        profile), shape (m,)."""
+        """Exposure of segments ``a[j] -> b[j]`` to the original zones, shape (m,)."""
         return segment_exposures(self.zones, self.zone_w, a, b, self.zone_set)
 
     def _seg_costs(self, a: np.ndarray, b: np.ndarray, near: np.ndarray | None) -> np.ndarray:

@@ -70,6 +70,11 @@ Shapes of the profile (DESIGN.md §4), and how they are used
   between consecutive shadow ends (tangent events) and its minima lie at events or at the terrain
   bounds; cells are split at events and a cell with no event inside is bounded exactly by the
   smaller of its end values.
+- ``profile``: each zone's own profile (:mod:`riskopt.profiles`, through
+  :meth:`ZoneSet.profile_groups <riskopt.zones.ZoneSet.profile_groups>`); the bounds above use
+  only that every density is nonincreasing in the distance.  A step density that is not constant
+  (``gaussian``) has its shadow ends as split points, like ``chord``, but none of the chord's
+  concavity shortcuts: it is bounded by the derivative enclosures (its ``dh_enclosure``).
 - ``linear`` (and ``quadratic``): no global shape (``linear`` terms change from concave to convex
   at ``h = 0.55243 r``); the derivative enclosures give the rigorous branch and bound.
 - For the rotating line (:func:`best_ray`), ``chord`` terms of zones lying in ``s_x <= x <=
@@ -107,7 +112,7 @@ terrain's height (``1e-7`` in 2-D), so mirror-image optima are resolved by the r
 
 Modules
 -------
-:mod:`.kernels` (the per-metric formulas), :mod:`.shadows` (which lines meet which zones),
+:mod:`.kernels` (each zone's kernel from the profiles registry, ``segment``'s own), :mod:`.shadows` (which lines meet which zones),
 :mod:`.families` (the three line families and their cell bounds), :mod:`.branch_bound` (the
 searches), :mod:`.result` (status and result); this module holds the public functions.
 
