@@ -10,10 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from riskopt.exposure import path_exposure
+from riskopt.exposure import Metric, path_exposure
 from riskopt.geometry import Rectangle
 from riskopt.planners.curvilinear import safest_path
 from riskopt.planners.rectilinear import best_crossing, best_offset, best_ray
+from riskopt.planners.rectilinear.kernels import _Terms
 from riskopt.zones import ZoneSet
 
 BOX = Rectangle(0.0, 10.0, 0.0, 4.0)
@@ -78,9 +79,6 @@ def test_best_crossing_gaussian(seed, mixed):
 
 
 def test_gaussian_is_a_step_not_a_chord():
-    from riskopt.exposure import Metric
-    from riskopt.planners.rectilinear.kernels import _Terms
-
     zs = ZoneSet.from_circles([[1, 1], [3, 1], [5, 1]], 1.0,
                               profile=["gaussian", "uniform", "linear"])
     t = _Terms(zs, Metric.PROFILE)
