@@ -77,6 +77,7 @@ __all__ = [
     "chord_length",
     "quadratic_integral",
     "crossing",
+    "METRIC_PROFILES",
     "ExposureReport",
     "path_exposure",
 ]
@@ -283,8 +284,9 @@ def quadratic_integral(r: Any, h: Any, s0: Any = None, s1: Any = None) -> Any:
     return profiles.QUADRATIC.line_integral(r, h, s0, s1)
 
 
-# the density each fixed metric applies to every circle zone
-_METRIC_PROFILE = {Metric.LINEAR: profiles.LINEAR, Metric.CHORD: profiles.UNIFORM,
+#: the risk profile each fixed metric applies to every circle zone (``segment`` is Lemma 1's
+#: area, not a density; ``profile`` uses each zone's own)
+METRIC_PROFILES = {Metric.LINEAR: profiles.LINEAR, Metric.CHORD: profiles.UNIFORM,
                    Metric.QUADRATIC: profiles.QUADRATIC}
 
 
@@ -302,7 +304,7 @@ def crossing(metric: Metric | str, r: Any, h: Any, s0: Any = None, s1: Any = Non
     if m is Metric.PROFILE:
         raise MetricError("metric", "must name one closed form here (segment, linear, chord, "
                           "quadratic); 'profile' depends on each zone", "profile")
-    return _METRIC_PROFILE[m].line_integral(r, h, s0, s1)
+    return METRIC_PROFILES[m].line_integral(r, h, s0, s1)
 
 
 # ----------------------------------------------------------------------------- reports
@@ -348,7 +350,7 @@ def _groups(metric: Metric, zones: ZoneSet, rows: np.ndarray):
     if metric is Metric.PROFILE:
         yield from zones.profile_groups(rows)
     else:
-        yield _METRIC_PROFILE.get(metric), np.arange(len(rows)), {}
+        yield METRIC_PROFILES.get(metric), np.arange(len(rows)), {}
 
 
 def _straight_batch(a: np.ndarray, b: np.ndarray, zones: ZoneSet, metric: Metric):

@@ -25,23 +25,19 @@ from typing import Any
 
 import numpy as np
 
-from .. import profiles
 from ..errors import MetricError
-from ..exposure import ExposureReport, Metric, Per, path_exposure
+from ..exposure import METRIC_PROFILES, ExposureReport, Metric, Per, path_exposure
 from ..zones import CircleZone, ZoneSet, as_zoneset
 
 __all__ = ["track_exposure"]
 
-_METRIC_PROFILE = {Metric.LINEAR: profiles.get("linear"), Metric.CHORD: profiles.get("uniform"),
-                   Metric.QUADRATIC: profiles.get("quadratic")}
-"""The profile a metric applies to every circle zone (``profile``: each zone's own)."""
 
 
 def _zone_density(zone: Any, metric: Metric, points: np.ndarray) -> np.ndarray:
     """Density (m,) of one zone at ``points`` (m, 2) under ``metric`` (not ``segment``)."""
     if isinstance(zone, CircleZone) and metric is not Metric.PROFILE:
         d = np.hypot(points[:, 0] - zone.center[0], points[:, 1] - zone.center[1])
-        out = _METRIC_PROFILE[metric].density(d, zone.radius, zone.weight)
+        out = METRIC_PROFILES[metric].density(d, zone.radius, zone.weight)
     else:
         out = zone.density(points)
     return np.asarray(out, dtype=float).reshape(len(points))

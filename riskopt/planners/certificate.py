@@ -21,9 +21,6 @@ _SLAB_ROWS = 64
 :func:`_slab_floor`) is bounded cell by cell."""
 _BISECTIONS = 60
 """Bisection steps of the crossing in :func:`_zone_floors` (profiles other than linear)."""
-_CONCAVE = (profiles.LINEAR, profiles.UNIFORM, profiles.QUADRATIC)
-"""Profiles whose density ``rho(hypot(a, y))`` is concave in ``y`` on the chord ``rho > 0``
-(``r - hypot``, a constant, ``(r² - a² - y²) / r``); a gaussian is not."""
 
 
 def _zone_floors(pb: _Problem) -> tuple[np.ndarray, np.ndarray]:
@@ -104,7 +101,7 @@ def _slab_floor(pb: _Problem, axis: int, keep: np.ndarray) -> float:
     Per column ``[x0, x1]`` (``_SLAB_COLUMNS`` of them), a zone's density at ``(x, y)`` is at least
     ``rho(hypot(a, y - c_y))`` with ``a = max(|x0 - c_x|, |x1 - c_x|)`` (``rho`` nonincreasing).
     Cut the cross-section at the ends of these terms' chords: on each cell every term is
-    either 0 or inside its chord.  A term of a profile in ``_CONCAVE`` is concave there, so
+    either 0 or inside its chord.  A term of a profile with ``concave_on_chords`` is concave there, so
     their sum's minimum over the cell is at one of its ends (for linear zones only this is the
     exact minimum over ``y`` at those points, no sampling in ``y``); any other term (a gaussian)
     is at least its value at the cell's end farthest from ``c_y``, and the cross-section is
@@ -161,7 +158,7 @@ def _column_min(zs, zi: np.ndarray, a: np.ndarray, cy: np.ndarray, half: np.ndar
     concave = np.zeros(len(zi), dtype=bool)
     groups = list(zs.profile_groups(zi))
     for prof, where, _ in groups:
-        concave[where] = any(prof is p for p in _CONCAVE)
+        concave[where] = prof.concave_on_chords
     if not np.all(concave):
         yb = np.concatenate([yb, np.linspace(ylo, yhi, _SLAB_ROWS + 1)])
     yb = np.unique(yb)

@@ -84,11 +84,17 @@ class RiskProfile(Protocol):
         step density's risk estimate by denser sampling rather than by sharper smoothing.
     params : tuple of str
         Zone fields the profile reads, passed as keyword arguments (``()`` for none).
+    concave_on_chords : bool
+        True when the density restricted to any straight line is concave on the line's chord of
+        the disk (``linear``, ``uniform``, ``quadratic``; not ``gaussian``): the safest path's
+        cross-section certificate then needs no sampling across the chord.  False is always safe
+        (a looser bound).
     """
 
     name: str
     is_step: bool
     params: tuple[str, ...]
+    concave_on_chords: bool
 
     def density(self, d: Any, r: Any, w: Any = 1.0, **params: Any) -> Any:
         """Density at distance ``d >= 0`` (zero for ``d >= r``).

@@ -117,6 +117,7 @@ class GaussianProfile:
 
     name: str = "gaussian"
     is_step: bool = True
+    concave_on_chords: bool = False
     params: tuple[str, ...] = ("sigma",)
 
     def density(self, d: Any, r: Any, w: Any = 1.0, sigma: Any = None) -> Any:

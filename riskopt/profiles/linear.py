@@ -59,6 +59,7 @@ class LinearProfile:
 
     name: str = "linear"
     is_step: bool = False
+    concave_on_chords: bool = True
     params: tuple[str, ...] = ()
 
     def density(self, d: Any, r: Any, w: Any = 1.0) -> Any:

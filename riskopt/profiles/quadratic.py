@@ -32,6 +32,7 @@ class QuadraticProfile:
 
     name: str = "quadratic"
     is_step: bool = False
+    concave_on_chords: bool = True
     params: tuple[str, ...] = ()
 
     def density(self, d: Any, r: Any, w: Any = 1.0) -> Any:

@@ -61,6 +61,7 @@ class UniformProfile:
 
     name: str = "uniform"
     is_step: bool = True
+    concave_on_chords: bool = True
     params: tuple[str, ...] = ()
 
     def density(self, d: Any, r: Any, w: Any = 1.0) -> Any:

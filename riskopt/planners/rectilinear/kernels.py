@@ -28,8 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ... import profiles
-from ...exposure import Metric, segment_area
+from ...exposure import METRIC_PROFILES, Metric, segment_area
 from ...profiles._numerics import chord_piece
 from ...zones import ZoneSet
 
@@ -56,9 +55,8 @@ class _SegmentKernel:
 
 
 _SEGMENT = _SegmentKernel()
-_CHORD = profiles.get("uniform")
-_METRIC_KERNEL = {Metric.SEGMENT: _SEGMENT, Metric.LINEAR: profiles.get("linear"),
-                  Metric.CHORD: _CHORD, Metric.QUADRATIC: profiles.get("quadratic")}
+_CHORD = METRIC_PROFILES[Metric.CHORD]
+_METRIC_KERNEL = {Metric.SEGMENT: _SEGMENT, **METRIC_PROFILES}
 """The kernel a fixed metric applies to every zone (``profile``: each zone's own profile)."""
 
 
