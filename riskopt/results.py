@@ -14,6 +14,15 @@ strings:
   (``"optimal"``, ``"locally-optimal"``, ``"fallback"``); the Python identifier of the member is
   ``status._name_``.
 
+Field names mean one thing each across the results:
+
+- ``risk``: the integral along the returned path or trajectory of each zone's *own* risk profile
+  (``PlanResult.risk``, ``StrategyResult.risk``, front points, ``CurvilinearResult.risk``);
+- ``exposure``: the value of a *named* metric (``segment``, ``linear``, ``chord``, ...) that
+  the result says it used (``RectilinearResult.exposure`` with its ``metric``,
+  ``ExposureReport.total``); ``CurvilinearResult.exposure`` is its ``risk`` (metric
+  ``profile``), kept under its old name.
+
 Examples
 --------
 >>> from riskopt.results import Status

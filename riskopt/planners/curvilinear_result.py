@@ -125,6 +125,12 @@ class CurvilinearResult:
     zones: ZoneSet | None = field(default=None, compare=False, repr=False)
     clearance: float = 0.0
 
+    @property
+    def risk(self) -> float:
+        """The path's risk: :attr:`exposure`, which here is each zone's own profile (the
+        library-wide meaning of ``risk``; ``exposure`` is a named metric's value)."""
+        return self.exposure
+
     def sample(self, max_deviation: float) -> np.ndarray:
         """A polyline within ``max_deviation`` metres of the path that enters no zone the path
         does not enter: ``path.sample(max_deviation, avoid=zones)``.
