@@ -267,13 +267,18 @@ def test_verify_catches_states_that_disagree_with_the_inputs(pm):
     x = tr0.x.copy()
     x[:, 0] += 0.05 * tr0.t                      # drifts 5 cm/s with zero velocity: impossible
     bad = Trajectory(tr0.t, x, tr0.u, pm)
-    report = bad.verify(tol=1e-3)
+    report = bad.verify(tol=1e-3, reset=False)   # open loop: the error accumulates
     assert not report.ok
     [v] = [v for v in report.violations if v.limit == "dynamics.position"]
     assert v.time == 4.0 and v.value == pytest.approx(0.2, rel=1e-9) and v.bound == 1e-3
     assert v.count == 8                          # every node after the first
     assert report.max_position_error == pytest.approx(0.2, rel=1e-9)
     assert "t = 4 s" in str(v) and "by 0.199 m" in str(v) and "re-simulation" in str(v)
+    default = bad.verify(tol=1e-3)               # per interval: 2.5 cm at every node
+    [v] = [v for v in default.violations if v.limit == "dynamics.position"]
+    assert not default.ok and v.count == 8 and v.value == pytest.approx(0.025, rel=1e-9)
+    assert default.open_loop_drift == pytest.approx(0.2, rel=1e-9)
+    assert default.open_loop_drift_time == 4.0
 
 
 def test_verify_catches_a_bad_quaternion(quad_model):
@@ -321,7 +326,7 @@ def test_verify_reset_reports_shooting_defects(pm):
     x = tr0.x.copy()
     x[5:, 1] += 0.5                                 # a 0.5 m jump at node 5
     tr = Trajectory(t, x, tr0.u, pm)
-    open_loop = tr.verify()
+    open_loop = tr.verify(reset=False)
     [v] = [v for v in open_loop.violations if v.limit == "dynamics.position"]
     assert v.count == 4
     shooting = tr.verify(reset=True)

@@ -80,32 +80,50 @@ class Violation:
 
 @dataclass(frozen=True, eq=False)
 class FeasibilityReport:
-    """Result of :func:`verify`.
+    """Result of :func:`verify`: is the plan flyable as planned, and how far it drifts open loop.
 
     Attributes
     ----------
     ok : bool
-        No violation (``bool(report)`` is ``ok``).
+        The verdict (``bool(report)`` is ``ok``): no violation.  What it covers depends on the
+        mode (see :func:`verify`): by default (and with ``reset=True``) the vehicle's limits and
+        the per-interval consistency of the plan; with ``reset=False`` the limits and the
+        agreement of one open-loop integration from ``x0`` with every stored node.
     max_position_error : float
-        Largest distance between stored and re-simulated node positions, m.
+        Largest distance between stored and re-simulated node positions in the checked mode,
+        m: per interval (each interval re-integrated from its own stored state) unless
+        ``reset=False``, open loop otherwise.
     violations : tuple of Violation
         Worst instance of each violated limit.
     state_errors : dict
-        Largest error per state group (``position`` m, ``velocity`` m/s, ``attitude``
-        (quaternion distance, up to sign), ``body_rate`` rad/s).
+        Largest error per state group in the checked mode (``position`` m, ``velocity`` m/s,
+        ``attitude`` (quaternion distance, up to sign), ``body_rate`` rad/s).
     simulated : ndarray, shape (n, nx)
-        The re-simulated states at the nodes.
+        The re-simulated states at the nodes (checked mode).
     tol : float
-        The state tolerance used.
+        The state tolerance used (SI units).
     reset : bool
-        Whether each interval restarted from the stored state (shooting defects) rather than
-        integrating once from ``x0``.
+        Whether the consistency check restarted each interval from the stored state (the
+        default and ``reset=True``) rather than integrating once from ``x0`` (``reset=False``).
+    open_loop_drift : float
+        Largest distance between the stored node positions and ONE integration of the inputs
+        from ``x0``, m: how far the plan flown blind (no feedback) ends up from itself.  A
+        figure, not a failure in the default mode: the quadrotor is open-loop unstable, so any
+        per-interval defect grows like ``g t²`` times the attitude error.  ``inf`` if the
+        open-loop integration fails, ``nan`` when not computed (``reset=True``).
+    open_loop_drift_time : float
+        When the open-loop drift is largest (or the integration failed), s; ``nan`` when not
+        computed.
 
     Examples
     --------
-    >>> r = FeasibilityReport(True, 0.0, (), {}, np.zeros((1, 6)), 1e-3, False)
+    >>> r = FeasibilityReport(True, 2e-10, (), {}, np.zeros((1, 6)), 1e-3, True, 0.0465, 32.5)
     >>> print(r)
-    feasible: max position error 0 m (open loop from x0, tolerance 0.001), no limit violated
+    feasible: no vehicle limit violated; dynamics checked per interval (each re-integrated \
+from the plan's own state), largest position defect 2e-10 m (tolerance 0.001). Open-loop drift \
+(one integration from the start, no feedback; a figure, not a check): 0.0465 m at t = 32.5 s.
+    >>> bool(r), r.open_loop_drift
+    (True, 0.0465)
     """
 
     ok: bool
@@ -115,17 +133,31 @@ class FeasibilityReport:
     simulated: np.ndarray
     tol: float
     reset: bool
+    open_loop_drift: float = math.nan
+    open_loop_drift_time: float = math.nan
 
     def __bool__(self) -> bool:
         return self.ok
 
     def __str__(self) -> str:
-        mode = "per interval from the stored states" if self.reset else "open loop from x0"
-        head = (f"{'feasible' if self.ok else 'NOT feasible'}: max position error "
-                f"{self.max_position_error:.3g} m ({mode}, tolerance {self.tol:g})")
+        verdict = "feasible" if self.ok else "NOT feasible"
+        bad = [v for v in self.violations if not v.limit.startswith(("dynamics.", "integration"))]
+        limits = f"{len(bad)} vehicle limits violated" if bad else "no vehicle limit violated"
+        if self.reset:
+            how = ("dynamics checked per interval (each re-integrated from the plan's own "
+                   "state), largest position defect")
+        else:
+            how = "dynamics checked open loop (one integration from x0), largest position error"
+        text = (f"{verdict}: {limits}; {how} {self.max_position_error:.3g} m (tolerance "
+                f"{self.tol:g}).")
+        if self.reset and not math.isnan(self.open_loop_drift):
+            drift = ("the integration failed" if math.isinf(self.open_loop_drift) else
+                     f"{self.open_loop_drift:.3g} m")
+            text += (f" Open-loop drift (one integration from the start, no feedback; a figure,"
+                     f" not a check): {drift} at t = {self.open_loop_drift_time:.6g} s.")
         if not self.violations:
-            return head + ", no limit violated"
-        return head + "\n" + "\n".join(f"  - {v}" for v in self.violations)
+            return text
+        return text + "\n" + "\n".join(f"  - {v}" for v in self.violations)
 
 
 class _Checker:
@@ -154,19 +186,35 @@ class _Checker:
 
 def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6,
            quaternion_tol: float = 1e-6, terrain: Any = None, altitude: Any = None,
-           reset: bool = False, rtol: float = 1e-10, atol: float = 1e-10,
+           reset: bool | None = None, rtol: float = 1e-10, atol: float = 1e-10,
            substeps: int = 4) -> FeasibilityReport:
-    """Check a trajectory independently: re-simulate its inputs and check every limit.
+    """Check a trajectory independently: is it flyable as planned?
 
-    **Dynamics.**  The model is integrated from the stored ``x0`` (or, with ``reset=True``,
-    from each stored ``x_i`` over its interval: the multiple-shooting defects, the right check
-    for long trajectories of the open-loop unstable quadrotor, whose open-loop error grows like
-    ``g t²`` times the attitude error) with the trajectory's inputs under its interpolation
-    rule, by scipy's ``solve_ivp`` (DOP853, ``rtol``, ``atol``), one call per interval so the
-    integrator never steps across an input change.  At every node the stored and simulated
-    states are compared per group: position (m), velocity (m/s), attitude (quaternion
-    distance, up to sign), body rate (rad/s); a group whose largest difference exceeds ``tol``
-    is a ``dynamics.<group>`` violation.
+    **What ``ok`` means** (three modes, chosen by ``reset``):
+
+    - default (``reset=None``): the vehicle's limits hold and the plan is consistent *per
+      interval*: each interval, re-integrated from the plan's own stored state ``x_i`` under
+      its inputs, ends within ``tol`` of the stored ``x_{i+1}`` (the multiple-shooting
+      defects).  This is what a planner certifies, and what a user means by "the plan obeys
+      the dynamics and the limits".  The *open-loop drift* (one integration of the inputs from
+      ``x0`` over the whole flight, no feedback) is measured too and reported as a named
+      figure, :attr:`FeasibilityReport.open_loop_drift` (m, with its time), **not** as a
+      failure: the quadrotor is open-loop unstable (an attitude error ``e`` grows the position
+      error like ``g t² e``), so a 30 s plan drifts centimetres from sub-millimetre defects.
+      The closed-loop figure a pilot cares about is :func:`~riskopt.dynamics.tracking.track`.
+    - ``reset=True``: the same check and verdict, without the open-loop integration (the
+      planners' fast check; ``open_loop_drift`` is ``nan``).
+    - ``reset=False``: the strict open-loop check (riskopt < 0.9's default): ``ok`` also needs
+      the single integration from ``x0`` to stay within ``tol`` of every stored node.  Right
+      for short flights and for the (stable) point mass; ``open_loop_drift`` equals
+      ``max_position_error``.
+
+    **Dynamics.**  The integrator is scipy's ``solve_ivp`` (DOP853, ``rtol``, ``atol``), one
+    call per interval so that it never steps across an input change, with the trajectory's
+    inputs under its interpolation rule.  At every node the stored and simulated states are
+    compared per group: position (m), velocity (m/s), attitude (quaternion distance, up to
+    sign), body rate (rad/s); a group whose largest difference exceeds ``tol`` is a
+    ``dynamics.<group>`` violation.
 
     **Limits** (from the vehicle), each reported once at its worst instance when exceeded by
     more than ``limit_tol * max(1, |bound|)``: rotor thrusts (quadrotor; exact extrema under
@@ -189,8 +237,9 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
         Anything with ``x_min, x_max, y_min, y_max`` (m).
     altitude : (float, float), optional
         ``(min, max)`` altitude, m.
-    reset : bool, keyword-only
-        Restart every interval from the stored state (see above).
+    reset : None or bool, keyword-only
+        ``None`` (default): per-interval check plus the open-loop drift figure; ``True``:
+        per-interval check only; ``False``: strict open-loop check (see above).
     rtol, atol : float, keyword-only
         Integrator tolerances.
     substeps : int, keyword-only
@@ -202,6 +251,7 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
 
     Examples
     --------
+    >>> import numpy as np
     >>> from riskopt.dynamics import Quadrotor, simulate
     >>> m = Quadrotor("rpg-quad")
     >>> up = m.hover_input() * 1.1
@@ -213,6 +263,16 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
     thrust[0].max violated at t = 1 s: 7 N > 6.87926 N (by 0.121 N; 1 sample)
     >>> verify(tr, altitude=(0.0, 5.0)).violations[-1].limit
     'altitude.max'
+
+    The default verdict is per interval; the open-loop drift is a separate figure:
+
+    >>> hov = simulate(m, m.hover_state(), [0.0, 1.0, 2.0], np.tile(m.hover_input(), (2, 1)))
+    >>> x = hov.x.copy(); x[1:, 0] += 5e-4            # a 0.5 mm defect at node 1
+    >>> r = verify(Trajectory(hov.t, x, hov.u, m))
+    >>> r.ok, round(r.max_position_error, 6), round(r.open_loop_drift, 6), r.open_loop_drift_time
+    (True, 0.0005, 0.0005, 1.0)
+    >>> verify(Trajectory(hov.t, x, hov.u, m), tol=1e-4, reset=False).ok
+    False
     """
     if not isinstance(trajectory, Trajectory):
         raise RiskoptTypeError(f"trajectory must be a Trajectory, got "
@@ -228,7 +288,8 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
     quad = model.kind is ModelKind.QUADROTOR
     check = _Checker(limit_tol)
 
-    nodes, it, ix, err = _integrate(tr, tr.x[0], reset=bool(reset), rtol=rtol, atol=atol,
+    per_interval = reset is None or bool(reset)
+    nodes, it, ix, err = _integrate(tr, tr.x[0], reset=per_interval, rtol=rtol, atol=atol,
                                     substeps=int(substeps))
     groups: dict[str, tuple[slice, str]] = {"position": (slice(0, 3), "m"),
                                             "velocity": (slice(3, 6), "m/s")}
@@ -311,11 +372,32 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
             check.lower("altitude.min", gt, gp[:, 2], lo, "m")
             check.upper("altitude.max", gt, gp[:, 2], hi, "m")
 
+    if reset is None:
+        drift, drift_t = _open_loop_drift(tr, rtol, atol)
+    elif not per_interval:
+        drift, drift_t = _drift_of(tr, nodes, err)
+    else:
+        drift, drift_t = math.nan, math.nan
+
     violations = tuple(check.found)
     report = FeasibilityReport(not violations, max_pos, violations, state_errors,
-                               _ro(nodes), tol, bool(reset))
+                               _ro(nodes), tol, per_interval, drift, drift_t)
     logger.debug("verify: %s", report)
     return report
+
+
+def _drift_of(tr: Trajectory, nodes: np.ndarray, err: Any) -> tuple[float, float]:
+    """Largest stored-vs-open-loop node distance (m) and its time (s); inf where it failed."""
+    if err is not None:
+        return math.inf, float(err[0])
+    e = np.linalg.norm(tr.x[:, 0:3] - nodes[:, 0:3], axis=1)
+    k = int(np.argmax(e))
+    return float(e[k]), float(tr.t[k])
+
+
+def _open_loop_drift(tr: Trajectory, rtol: float, atol: float) -> tuple[float, float]:
+    nodes, _, _, err = _integrate(tr, tr.x[0], reset=False, rtol=rtol, atol=atol, substeps=0)
+    return _drift_of(tr, nodes, err)
 
 
 def _trajectory_verify(self: Trajectory, **options: Any) -> FeasibilityReport:
