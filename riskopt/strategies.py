@@ -29,7 +29,7 @@ from .geometry import Path, Straight
 from .plan import plan
 from .planners.dispatch import GEOMETRIC, Strategy, default_clearance, plan_path
 from .problem import Problem
-from .results import status_name
+from .results import Status, status_name
 from .trajopt.smoothing import smooth
 from .zones import as_zoneset
 
@@ -78,6 +78,9 @@ class StrategyResult:
         The raw planner result.
     smoothing : SmoothResult or None
         The smoothing of a geometric path (its polynomial pieces feed the Crazyflie export).
+    statuses : tuple of Status
+        The planner's and the smoother's statuses as :class:`~riskopt.results.Status` members
+        (``status`` is their names joined); empty for the straight line's plain ``"ok"``.
     """
 
     strategy: Strategy
@@ -97,6 +100,12 @@ class StrategyResult:
     planning_time: float
     detail: Any = field(default=None, compare=False, repr=False)
     smoothing: Any = field(default=None, compare=False, repr=False)
+    statuses: tuple[Status, ...] = field(default=(), compare=False, repr=False)
+
+    @property
+    def fallback_or_worse(self) -> bool:
+        """True when the planner or the smoother fell back to a seed or has no solution."""
+        return any(s.is_fallback or not s.has_solution for s in self.statuses)
 
     def summary(self) -> dict[str, Any]:
         """The scalar metrics as a JSON-safe mapping."""
@@ -106,6 +115,7 @@ class StrategyResult:
             v = float(getattr(self, k))
             out[k] = v if math.isfinite(v) else None
         out["verified"] = bool(self.verified)
+        out["fallback_or_worse"] = self.fallback_or_worse
         return out
 
 
@@ -241,6 +251,8 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
                      cruise_speed=cruise_speed, corridor=_corridor(detail, c))
             traj = sm.trajectory
             status = f"{status}; smoothing {status_name(sm)}"
+    statuses = tuple(r.status for r in (detail, sm) if isinstance(getattr(r, "status", None),
+                                                                   Status))
     elapsed = time.perf_counter() - t0
     m = _metrics(problem, traj, path)
     ok = False
@@ -255,7 +267,7 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
         energy=m.get("energy", nan), battery_used=m.get("battery_used", nan),
         counter_risk=m.get("counter_risk", nan),
         min_boundary_distance=m.get("min_boundary_distance", nan), verified=ok,
-        planning_time=elapsed, detail=detail, smoothing=sm)
+        planning_time=elapsed, detail=detail, smoothing=sm, statuses=statuses)
 
 
 def _corridor(raw: Any, clearance: float) -> float:

@@ -165,8 +165,7 @@ SUMMARY_COLUMNS = [("strategy", "strategy"), ("risk", "risk (exact)"), ("time", 
                    ("verified", "verified"), ("status", "status")]
 
 
-def _bad_status(status: str, verified: bool) -> bool:
-    """FALLBACK or worse, or not verified.  ``status`` is a name, or a strategy's composite
-    ``"planner; smoothing status"`` string, so each part is looked at."""
-    s = status.lower()
-    return (not verified) or "fallback" in s or "failed" in s
+def _bad_status(fallback_or_worse: bool, verified: bool) -> bool:
+    """FALLBACK or worse (a status that fell back to its seed or has no solution), or not
+    verified: the exit code 1 rule of solve, sweep and demo."""
+    return bool(fallback_or_worse) or not verified

@@ -51,7 +51,7 @@ def _demo(args: argparse.Namespace) -> int:
     summary = run_demo(args.out, problem=args.problem, quick=args.quick, force=args.force,
                        progress=Progress("demo"))
     bad = [r["strategy"] for r in summary["strategies"]
-           if _bad_status(str(r["status"]), bool(r["verified"]))]
+           if _bad_status(r["fallback_or_worse"], bool(r["verified"]))]
     code = EXIT_FALLBACK if bad else EXIT_OK
     if args.json:
         _out(json.dumps({**summary, "exit_code": code}, indent=2, default=str))

@@ -173,7 +173,7 @@ def _solve(args: argparse.Namespace) -> int:
                                   cruise_speed=args.cruise_speed, nodes=args.nodes,
                                   plan_options=plan_options)
     written = _write_outputs(res, prob, args.out, stem, formats, args.plot)
-    bad = _bad_status(res.status, res.verified)
+    bad = _bad_status(res.fallback_or_worse, res.verified)
     summary = {"problem": prob.name, **res.summary(),
                "exit_code": EXIT_FALLBACK if bad else EXIT_OK,
                "files": [w["file"] for w in written],

@@ -124,7 +124,8 @@ def _sweep(args: argparse.Namespace) -> int:
 def _bad_point(res: Any) -> bool:
     """A sweep solution with a FALLBACK or worse status, or one that failed verification."""
     report = getattr(res, "report", None)
-    return _bad_status(status_name(res), bool(getattr(report, "ok", True)))
+    st = res.status
+    return _bad_status(st.is_fallback or not st.has_solution, bool(getattr(report, "ok", True)))
 
 
 COMMAND = Command("sweep", "Pareto front of exact risk against flight time (weighted sums and "
