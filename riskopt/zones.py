@@ -47,10 +47,7 @@ class Profile(Choice):
     GAUSSIAN = "gaussian"
 
 
-# Legacy: integer profile codes, still read by the rectilinear planner and the NLP; new code
-# goes through riskopt.profiles (ZoneSet.profile_groups).  To be removed once they are switched.
-PROFILE_CODES = {Profile.LINEAR: 0, Profile.UNIFORM: 1, Profile.QUADRATIC: 2, Profile.GAUSSIAN: 3}
-_CODE_PROFILES = {v: k for k, v in PROFILE_CODES.items()}
+_ORDER = tuple(Profile)        # ZoneSet keeps each circle's place in it; groups come in this order
 _PARAM_FIELDS = {"sigma": "sigmas"}          # profile parameter -> ZoneSet array
 
 
@@ -289,8 +286,6 @@ class ZoneSet:
     radii, weights : ndarray, shape (kc,)
     sigmas : ndarray, shape (kc,)
         Plume width of each circle zone (``radius / 3`` unless set; read by ``gaussian`` only).
-    profile_codes : ndarray of int, shape (kc,)
-        Legacy: 0 linear, 1 uniform, 2 quadratic, 3 gaussian (use :meth:`profile_groups`).
     circle_ids : ndarray of int, shape (kc,)
         Index in the whole set of each circle zone.
     polygon_ids : ndarray of int, shape (kp,)
@@ -327,9 +322,9 @@ class ZoneSet:
         self.weights = np.array([z.weight for z in cz], dtype=float)
         self.sigmas = np.array([z.radius / 3.0 if z.sigma is None else z.sigma for z in cz],
                                dtype=float)
-        self.profile_codes = np.array([PROFILE_CODES[z.profile] for z in cz], dtype=int)
+        self._order = np.array([_ORDER.index(z.profile) for z in cz], dtype=int)
         for arr in (self.circle_ids, self.polygon_ids, self.centers, self.radii, self.weights,
-                    self.sigmas, self.profile_codes):
+                    self.sigmas, self._order):
             arr.setflags(write=False)
 
     @classmethod
@@ -383,9 +378,9 @@ class ZoneSet:
         out.radii = r.copy()
         out.weights = w.copy()
         out.sigmas = np.where(np.isnan(given), r / 3.0, given)
-        out.profile_codes = np.array([PROFILE_CODES[p] for p in profs], dtype=int)
+        out._order = np.array([_ORDER.index(p) for p in profs], dtype=int)
         for arr in (out.circle_ids, out.polygon_ids, out.radii, out.weights, out.sigmas,
-                    out.profile_codes):
+                    out._order):
             arr.setflags(write=False)
         return out
 
@@ -430,7 +425,7 @@ class ZoneSet:
     @cached_property
     def profiles(self) -> tuple[Profile, ...]:
         """Profile of each circle zone."""
-        return tuple(_CODE_PROFILES[int(c)] for c in self.profile_codes)
+        return tuple(_ORDER[int(i)] for i in self._order)
 
     def profile_groups(self, rows: Any = None
                        ) -> Iterator[tuple[_profiles.RiskProfile, np.ndarray, dict[str, Any]]]:
@@ -447,10 +442,10 @@ class ZoneSet:
         [('linear', [0, 2], []), ('gaussian', [1], ['sigma'])]
         """
         rows = np.arange(len(self.radii)) if rows is None else np.asarray(rows, dtype=int)
-        codes = self.profile_codes[rows]
-        for code in np.unique(codes):
-            prof = _profiles.get(_CODE_PROFILES[int(code)].value)
-            where = np.flatnonzero(codes == code)
+        order = self._order[rows]
+        for i in np.unique(order):
+            prof = _profiles.get(_ORDER[int(i)].value)
+            where = np.flatnonzero(order == i)
             params = {name: getattr(self, _PARAM_FIELDS[name])[rows[where]]
                       for name in prof.params}
             yield prof, where, params

@@ -98,7 +98,7 @@ def test_zoneset_gaussian_sigmas_and_profile_groups():
                               profile=["gaussian", "gaussian", "linear"], sigmas=[np.nan, 2.0, 9.0])
     assert zs.sigmas.tolist() == [1.0, 2.0, 1 / 3]        # unset -> r/3; ignored for linear
     assert [z.sigma for z in zs] == [None, 2.0, None]
-    assert zs.profile_codes.tolist() == [3, 3, 0]          # legacy codes still there
+    assert zs.profiles == (Profile.GAUSSIAN, Profile.GAUSSIAN, Profile.LINEAR)
     same = ZoneSet(list(zs))
     assert same == zs and same.sigmas.tolist() == zs.sigmas.tolist()
     pts = np.array([[1.0, 0.0], [5.0, 1.0], [10.2, 0.0]])
