@@ -278,6 +278,18 @@ def builtin_problems() -> dict[str, Problem]:
         description="A 4 km delivery corridor east of Ottawa's centre: three thunderstorm "
                     "cells (linear, weight 2), busy airspace (quadratic) and a bird colony "
                     "(polygon, uniform, weight 0.5)."))
+    add(Problem(
+        "plume-release",
+        [CircleZone([120, 100], 30, 3.0, "gaussian", 10.0),
+         CircleZone([175, 110], 45, 2.0, "gaussian", 18.0),
+         CircleZone([240, 122], 60, 1.0, "gaussian"), CircleZone([300, 55], 25, 1.0, "linear")],
+        start=[0, 100], goal=[400, 100], terrain=Rectangle(0, 400, 0, 200), altitude=30,
+        vehicle="rpg-quad",
+        description="A chemical release: a plume of three truncated Gaussian zones (profile "
+                    "gaussian, density w exp(-d²/(2 sigma²)) inside r) drifting east from the "
+                    "source at (120, 100), wider and weaker downwind, and a school (linear "
+                    "profile) south of the corridor; the drone flies west to east across the "
+                    "plume's path."))
     return out
 
 

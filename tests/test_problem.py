@@ -35,6 +35,7 @@ def test_problem_file_round_trip_unchanged(path, tmp_path):
 
 def test_shipped_files_match_the_generators():
     shipped = {p.stem: load_problem(p) for p in PROBLEM_FILES}
+    assert set(shipped) == set(builtin_problems())    # every shipped file has its generator
     for name, prob in builtin_problems().items():
         assert shipped[name] == prob, name
 
