@@ -2,7 +2,8 @@
 
 Writes into one folder: the comparison table (``summary.json``), figures (terrain with every
 strategy, the paper's Fig. 11 panels for Algorithm 2 against boundary following, the Pareto
-front, the NLP's controls) and exports of the NLP's trajectory in every format.
+front, the NLP's controls), exports of the NLP's trajectory in every format, and the
+interactive flight report (``report.html``, :func:`riskopt.report.report`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from ._io import atomic_write, check_outputs, staged
 from .io import export
 from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain, save_figure
 from .problem import Problem, load_problem
+from .report import report as flight_report
 from .scenarios import builtin_problems
 from .strategies import run_strategy
 from .sweep import sweep
@@ -39,7 +41,7 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
              strategies: tuple[str, ...] = ("straight", "rectilinear", "paper", "boundary",
                                             "safest", "nlp"),
              sweep_points: int | None = None, model: str | None = None,
-             nodes: int | None = None) -> dict[str, Any]:
+             nodes: int | None = None, report: bool = True) -> dict[str, Any]:
     """Run the demo and return its summary (also written to ``out/summary.json``).
 
     The files are written all or nothing (a staging folder renamed into place): a failure
@@ -64,6 +66,9 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
         Model of the ``nlp`` strategy (default quadrotor, quick pointmass).
     nodes : int, optional
         NLP intervals of the ``nlp`` strategy and the sweep (default: the planner's, quick 30).
+    report : bool
+        Also write ``report.html``, the interactive flight report (every strategy, the front,
+        the NLP's exports geo-referenced at the exports' origin).
 
     Returns
     -------
@@ -74,7 +79,8 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
     """
     t0 = time.perf_counter()
     folder = FsPath(out)
-    check_outputs([folder / f for f in _FILES], overwrite=force, field="out")
+    check_outputs([folder / f for f in _FILES + (("report.html",) if report else ())],
+                  overwrite=force, field="out")
     if problem is None:
         prob = builtin_problems()["paper-fig10-overlap"]
     elif isinstance(problem, Problem):
@@ -145,6 +151,11 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
             "origin_for_exports": list(origin) if not hasattr(origin, "lat")
             else [origin.lat, origin.lon, origin.alt],
         }
+        if report:
+            flight_report(prob, results, front=front, out=stage / "report.html", origin=origin,
+                          problem_file=None if isinstance(problem, (Problem, type(None)))
+                          else problem)
+            names.append("report.html")
         summary["seconds"] = time.perf_counter() - t0
         summary["files"] = [str(folder / n) for n in names] + [str(folder / "summary.json")]
         atomic_write(stage / "summary.json", json.dumps(summary, indent=2, default=str) + "\n")

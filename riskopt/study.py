@@ -38,6 +38,7 @@ import numpy as np
 
 from ._io import atomic_write
 from .plot import plot_fig11, save_figure
+from .report import report as flight_report
 from .scenarios import companion_problem
 from .strategies import run_strategy
 from .sweep import default_risk_weights, sweep
@@ -151,12 +152,15 @@ def run_configuration(cfg: dict[str, Any], study: StudyConfig) -> list[dict[str,
 
 @dataclass(frozen=True)
 class StudyResult:
-    """All runs of a study, with the summary, the side-by-side with the paper, and a figure."""
+    """All runs of a study, with the summary, the side-by-side with the paper, a figure and
+    the flight report (HTML) of the Fig. 11 scenario (with the sweep's front when it was
+    swept on that scenario)."""
 
     config: StudyConfig
     rows: list[dict[str, Any]]
     fig11: Any = field(default=None, repr=False)
     front: Any = field(default=None, repr=False)
+    report: str | None = field(default=None, repr=False)
 
     _METRICS = ("risk", "counter_risk", "time", "battery_used", "length", "detour_factor",
                 "planning_time")
@@ -234,13 +238,16 @@ class StudyResult:
         return "\n".join(lines) + "\n"
 
     def write(self, folder: str | FsPath, *, overwrite: bool = False) -> list[FsPath]:
-        """Write runs.csv, summary.md, paper.md and fig11.png (and the sweep front) to folder."""
+        """Write runs.csv, summary.md, paper.md, fig11.png, report.html (and the sweep front) to
+        folder."""
         d = FsPath(folder)
         files = [atomic_write(d / "runs.csv", self.to_csv(), overwrite=overwrite),
                  atomic_write(d / "summary.md", self.summary_markdown(), overwrite=overwrite),
                  atomic_write(d / "paper.md", self.paper_markdown(), overwrite=overwrite)]
         if self.fig11 is not None:
             files.append(save_figure(self.fig11, d / "fig11.png", overwrite=overwrite))
+        if self.report is not None:
+            files.append(atomic_write(d / "report.html", self.report, overwrite=overwrite))
         if self.front is not None:
             files.append(self.front.to_csv(d / "front.csv", overwrite=overwrite))
             files.append(save_figure(self.front.plot(), d / "front.png", overwrite=overwrite))
@@ -277,18 +284,25 @@ def run(config: StudyConfig | None = None, *, executor: Any = None,
             rows.extend(fut.result())
             if progress:
                 progress(i + 1, len(cfgs))
-    fig = _fig11(study)
+    fig, prob11, runs11 = _fig11(study)
     front = None
     if study.sweep_configurations and study.sweep_points:
         front = sweep(_problem(cfgs[0]) if cfgs else None, n=study.sweep_points,
                       model=study.nlp_model, nodes=study.nlp_nodes)
-    return StudyResult(study, rows, fig, front)
+    # the front goes on the report's map only when it was swept on the same scenario
+    same = front is not None and front.points and front.problem == prob11.name
+    page = flight_report(prob11, runs11, front=front if same else None,
+                         title=f"riskopt study: the Fig. 11 scenario ({prob11.name})")
+    return StudyResult(study, rows, fig, front, page)
 
 
-def _fig11(study: StudyConfig) -> Any:
-    """Fig. 11-like panels on the companion's 14-zone scenario: straight against Algorithm 2."""
+def _fig11(study: StudyConfig) -> tuple[Any, Any, dict[str, Any]]:
+    """Fig. 11-like panels on the companion's 14-zone scenario: straight against Algorithm 2
+    (the figure, the scenario, and the two runs)."""
     prob = _problem({"blocks": 4, "radii": "fixed", "route": "companion", "seed": 0})
-    a = run_strategy(prob, "straight", cruise_speed=study.cruise_speed, verify=False)
-    b = run_strategy(prob, "paper", cruise_speed=study.cruise_speed, verify=False)
+    # verified, since the report's table shows it (the figure itself does not need it)
+    a = run_strategy(prob, "straight", cruise_speed=study.cruise_speed)
+    b = run_strategy(prob, "paper", cruise_speed=study.cruise_speed)
     return plot_fig11(a, b, prob.zones, labels=("straight (companion 'rectilinear')",
-                                                "Algorithm 2 (paper mode)"))
+                                                "Algorithm 2 (paper mode)")), prob, {
+        "straight": a, "paper": b}

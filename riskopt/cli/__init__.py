@@ -5,14 +5,14 @@ Exit codes: 0 success (:data:`EXIT_OK`); 1 solved, but with a FALLBACK or worse 
 
 One module per command (:mod:`~riskopt.cli.validate`, :mod:`~riskopt.cli.exposure`,
 :mod:`~riskopt.cli.solve`, :mod:`~riskopt.cli.sweep`, :mod:`~riskopt.cli.demo`,
-:mod:`~riskopt.cli.study`), each with a :class:`Command` named ``COMMAND``; :data:`COMMANDS`
-lists them explicitly, in the order of ``riskopt --help``.  A further command is added with
+:mod:`~riskopt.cli.study`, :mod:`~riskopt.cli.report`), each with a :class:`Command` named
+``COMMAND``; :data:`COMMANDS` lists them explicitly, in the order of ``riskopt --help``.  A further command is added with
 :func:`register_command` (or the :func:`command` decorator) before :func:`main` runs.
 
 Examples
 --------
 >>> list(COMMANDS)
-['validate', 'exposure', 'solve', 'sweep', 'demo', 'study']
+['validate', 'exposure', 'solve', 'sweep', 'demo', 'study', 'report']
 >>> COMMANDS["solve"].help
 'plan one problem with one strategy, print its exact metrics, export and plot it'
 """
@@ -26,7 +26,7 @@ from collections.abc import Callable, Sequence
 
 from .._version import __version__
 from ..errors import RiskoptError
-from . import demo, exposure, solve, study, sweep, validate
+from . import demo, exposure, report, solve, study, sweep, validate
 from ._common import EXIT_BAD_INPUT, EXIT_FALLBACK, EXIT_OK, Command
 
 __all__ = ["main", "build_parser", "COMMANDS", "Command", "register_command", "command",
@@ -35,7 +35,7 @@ __all__ = ["main", "build_parser", "COMMANDS", "Command", "register_command", "c
 #: the commands, by name, in the order ``riskopt --help`` lists them
 COMMANDS: dict[str, Command] = {c.name: c for c in (
     validate.COMMAND, exposure.COMMAND, solve.COMMAND, sweep.COMMAND, demo.COMMAND,
-    study.COMMAND)}
+    study.COMMAND, report.COMMAND)}
 
 
 def register_command(cmd: Command) -> Command:

@@ -31,6 +31,9 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true",
                    help="a short run: the NLP on the point mass with 30 intervals and a "
                         "3-point sweep without risk budgets")
+    p.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
+                   help="write report.html, the interactive flight report (default; "
+                        "--no-report skips it)")
     _add_force_json(p)
     p.epilog = (
         "examples:\n"
@@ -40,16 +43,16 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
         "Flies every strategy (straight, rectilinear, Algorithm 2, boundary following, "
         "safest,\nthe NLP) with the problem's vehicle, measures each exactly, sweeps a short "
         "Pareto front\n(point mass) and writes: summary.json, terrain.png, fig11.png "
-        "(Algorithm 2 against\nboundary following), pareto.png, nlp-controls.png, front.csv "
-        "and the NLP's trajectory\nin every export format (geo-referenced at an illustrative "
-        "origin when the problem has\nnone).\n\n"
+        "(Algorithm 2 against\nboundary following), pareto.png, nlp-controls.png, front.csv, "
+        "report.html and the NLP's\ntrajectory in every export format (geo-referenced at an "
+        "illustrative origin when the\nproblem has none).\n\n"
         "exit codes: 0 every strategy verified; 1 one ended FALLBACK or worse, or failed "
         "verification;\n2 bad input (e.g. demo files already in --out without --force).")
 
 
 def _demo(args: argparse.Namespace) -> int:
     summary = run_demo(args.out, problem=args.problem, quick=args.quick, force=args.force,
-                       progress=Progress("demo"))
+                       progress=Progress("demo"), report=args.report)
     bad = [r["strategy"] for r in summary["strategies"]
            if _bad_status(r["fallback_or_worse"], bool(r["verified"]))]
     code = EXIT_FALLBACK if bad else EXIT_OK

@@ -20,6 +20,7 @@ from .._io import staged
 from ..errors import ValidationError
 from ..plot import plot_controls, plot_risk, plot_terrain, save_figure
 from ..problem import Origin, load_problem
+from ..report import report
 from ._common import (
     _MAX_ITER_HELP,
     _MODEL_HELP,
@@ -95,6 +96,9 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plot", action="store_true",
                    help="write figures into --out: terrain with the path, risk and controls "
                         "over time (PNG)")
+    p.add_argument("--report", type=Path, default=None, metavar="FILE",
+                   help="also write an interactive HTML flight report of the solve (one "
+                        "self-contained file; see 'riskopt report --help')")
     _add_force_json(p)
     p.epilog = (
         "examples:\n"
@@ -164,6 +168,8 @@ def _solve(args: argparse.Namespace) -> int:
     outputs = [args.out / f"{stem}{_suffix(f)}" for f in formats]
     if args.plot:
         outputs += [args.out / f"{stem}-{k}.png" for k in ("terrain", "risk", "controls")]
+    if args.report is not None:
+        outputs.append(args.report)
     _check_outputs(outputs, args.force)
 
     plan_options: dict = {"progress": Progress(f"solve {prob.name} (multi-start)")}
@@ -173,11 +179,14 @@ def _solve(args: argparse.Namespace) -> int:
                                   cruise_speed=args.cruise_speed, nodes=args.nodes,
                                   plan_options=plan_options)
     written = _write_outputs(res, prob, args.out, stem, formats, args.plot)
+    if args.report is not None:
+        report(prob, {args.strategy: res}, out=args.report, problem_file=args.problem)
+        written.append({"file": str(args.report), "format": "html"})
     bad = _bad_status(res.fallback_or_worse, res.verified)
     summary = {"problem": prob.name, **res.summary(),
                "exit_code": EXIT_FALLBACK if bad else EXIT_OK,
                "files": [w["file"] for w in written],
-               "exports": [w for w in written if w["format"] != "png"]}
+               "exports": [w for w in written if w["format"] not in ("png", "html")]}
     if args.json:
         _out(json.dumps(summary, indent=2))
     else:

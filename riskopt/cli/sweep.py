@@ -13,6 +13,7 @@ from typing import Any
 from .._io import staged
 from ..plot import save_figure
 from ..problem import load_problem
+from ..report import report
 from ..results import status_name
 from ..sweep import sweep as _loaded  # noqa: F401  (loads the module riskopt.sweep)
 from ._common import (
@@ -58,6 +59,9 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
                    help=_MAX_ITER_HELP)
     p.add_argument("--out", type=Path, required=True, metavar="DIR",
                    help="folder for front.csv (every solve), front.json and front.png")
+    p.add_argument("--report", type=Path, default=None, metavar="FILE",
+                   help="also write an interactive HTML flight report of the front (one "
+                        "self-contained file; see 'riskopt report --help')")
     _add_parallel_args(p)
     p.epilog = (
         "examples:\n"
@@ -81,7 +85,7 @@ def _sweep(args: argparse.Namespace) -> int:
     prob = load_problem(args.problem)
     names = ("front.csv", "front.json", "front.png")
     outputs = [args.out / n for n in names]
-    _check_outputs(outputs, args.force)
+    _check_outputs(outputs + ([args.report] if args.report is not None else []), args.force)
     options = ({"solver_options": {"max_iter": args.max_iter}}
                if args.max_iter is not None else None)
     with _executor(args, pool=False) as executor:
@@ -93,6 +97,9 @@ def _sweep(args: argparse.Namespace) -> int:
         front.to_csv(stage / names[0])
         front.to_json(stage / names[1])
         save_figure(front.plot(), stage / names[2])
+    if args.report is not None and front.points:      # an empty front has nothing to draw
+        report(prob, front=front, out=args.report, problem_file=args.problem)
+        outputs.append(args.report)
     knee = front.knee()
     rows = [{"time": p.time, "risk": p.risk, "energy": p.energy, "status": status_name(p),
              "knee": "<- knee" if p is knee else ""} for p in front.points]

@@ -10,6 +10,7 @@ time, one set of traces per entry, shown on :func:`profile_layout`).
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -204,9 +205,10 @@ def _zone_text(i: int, z: Any, origin: Any) -> tuple[np.ndarray, str]:
 
 
 def map_figure(problem: Any, entries: list[Entry], selected: Entry | None, *,
-               origin: Any = None, resolution: int = 160) -> Any:
-    """The map: density raster, zone outlines, terrain, every strategy's path, the selected
-    trajectory (the trace named ``selected``, which a click on the front replaces), S and T."""
+               origin: Any = None, resolution: int = 160) -> dict[str, Any]:
+    """The map, as a plotly figure dict: density raster, zone outlines, terrain, every
+    strategy's path, the selected trajectory (the trace named ``selected``, which a click on
+    the front replaces), S and T."""
     import plotly.graph_objects as go
 
     x0, y0, x1, y1 = _bounds(problem, entries)
@@ -225,13 +227,16 @@ def map_figure(problem: Any, entries: list[Entry], selected: Entry | None, *,
     if origin is not None:
         custom = _latlon(np.stack([mx, my], axis=-1), origin)
         hover += "<br>%{customdata[0]:.6f}°, %{customdata[1]:.6f}°"
+    # the raster goes in as a plain dict, after the figure is serialised: plotly's validation
+    # of a 160 x 160 nested list takes seconds
+    heat = {"type": "heatmap", "x": _sig(gx), "y": _sig(gy), "z": [_sig(r, 4) for r in z],
+            "colorscale": "Reds", "zmin": 0, "hoverongaps": False, "name": "risk density",
+            "hovertemplate": hover + "<extra>risk density</extra>",
+            "colorbar": {"title": {"text": "risk density", "side": "right"}, "thickness": 12,
+                         "len": 0.75}}
+    if custom is not None:
+        heat["customdata"] = custom
     fig = go.Figure()
-    fig.add_trace(go.Heatmap(
-        x=_sig(gx), y=_sig(gy), z=[_sig(r, 4) for r in z], customdata=custom,
-        colorscale="Reds", zmin=0, hoverongaps=False, name="risk density",
-        hovertemplate=hover + "<extra>risk density</extra>",
-        colorbar={"title": {"text": "risk density", "side": "right"}, "thickness": 12,
-                  "len": 0.75}))
     for i, zone in enumerate(zones):
         ring, text = _zone_text(i, zone, origin)
         fig.add_trace(go.Scatter(
@@ -265,7 +270,9 @@ def map_figure(problem: Any, entries: list[Entry], selected: Entry | None, *,
         legend={"orientation": "h", "y": -0.12, "x": 0, "font": {"size": 11}},
         margin={"l": 55, "r": 10, "t": 45, "b": 10}, height=560, plot_bgcolor="white",
         hovermode="closest")
-    return fig
+    out = json.loads(fig.to_json())
+    out["data"].insert(0, heat)
+    return out
 
 
 def track_data(e: Entry, origin: Any) -> dict[str, Any]:

@@ -334,8 +334,8 @@ def report(problem: Any, results: Any = None, *, front: Any = None, out: Any = N
     _, cum_unit = _risk_units(problem.zones, per)
     flown = [e for e in entries if e.trajectory is not None]
     data = {
-        "map": json.loads(map_figure(problem, entries, primary, origin=origin,
-                                     resolution=opts.resolution).to_json()),
+        "map": map_figure(problem, entries, primary, origin=origin,
+                          resolution=opts.resolution),
         "front": json.loads(front_figure(entries, has_front, cum_unit).to_json()),
         "profiles_layout": profile_layout(problem.zones, per),
         "profiles": {e.key: profile_traces(e, problem.zones, per) for e in flown},
@@ -346,7 +346,7 @@ def report(problem: Any, results: Any = None, *, front: Any = None, out: Any = N
     for tr in data["map"]["data"]:
         if tr.get("name") == "selected" and primary is not None:
             tr.update(meta="selected", name=f"selected: {primary.label}")
-    payload = json.dumps(data, separators=(",", ":"), default=_json_default)
+    payload = json.dumps(data, separators=(",", ":"), ensure_ascii=False, default=_json_default)
     links, notes = (_exports(primary, problem, origin, opts.export_budget) if exports
                     else ([], []))
     prov = _provenance(problem, problem_file, command)
