@@ -123,6 +123,8 @@ def test_page_in_a_browser(browser, hop, solved, tmp_path):
         row: document.querySelector("tr.selected").dataset.key})""")
     assert after["map"] != before["map"] and after["prof"] != before["prof"]
     assert after["label"] != before["label"] and after["row"] == target
+    page.mouse.move(5, 5)                                  # no hover label in the picture
+    page.wait_for_timeout(300)
     page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
     SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(SCREENSHOT), full_page=True)

@@ -55,16 +55,16 @@ class ReportOptions:
     resolution : int
         Cells of the density raster along the map's longer side (default 160).
     export_budget : int
-        Most bytes of exported files embedded as download links (default 2,000,000); files
-        past it are listed with their size and not embedded.
+        Most bytes of exported files embedded as download links (default 1,500,000), the
+        smallest first; files past it are listed with their size and not embedded.
     compress : bool
         Embed plotly's bundle and the data gzip-compressed (default True: a demo report of
-        about 2.5 MB instead of 6 MB); False embeds them as they are, for browsers without
+        about 3 MB instead of 6 MB); False embeds them as they are, for browsers without
         ``DecompressionStream``.
     """
 
     resolution: int = 160
-    export_budget: int = 2_000_000
+    export_budget: int = 1_500_000
     compress: bool = True
 
 
@@ -152,18 +152,13 @@ def _pack(text: str) -> str:
     return base64.b64encode(gzip.compress(text.encode("utf-8"), 9, mtime=0)).decode("ascii")
 
 
-def _fmt(v: Any, digits: int = 4) -> str:
-    if v is None:
-        return "-"
+def _fmt(v: Any) -> str:
+    """A table cell: 4 significant digits, yes/NO, '-' for nothing."""
     if isinstance(v, bool):
         return "yes" if v else "NO"
     if isinstance(v, float):
-        if not math.isfinite(v):
-            return "-"
-        if v != 0 and (abs(v) >= 1e5 or abs(v) < 1e-3):
-            return f"{v:.{digits - 1}e}"
-        return f"{v:.{digits}g}"
-    return html.escape(str(v))
+        return f"{v:.4g}" if math.isfinite(v) else "-"
+    return "-" if v is None else html.escape(str(v))
 
 
 def _bad(row: dict[str, Any]) -> bool:
@@ -212,6 +207,7 @@ def _exports(entry: Entry | None, problem: Problem, origin: Any, budget: int
     if entry is None or entry.trajectory is None:
         return [], ["no trajectory to export"]
     links: list[tuple[str, str, int]] = []
+    written: list[tuple[str, bytes]] = []
     notes: list[str] = []
     used = 0
     slug = re.sub(r"[^a-z0-9]+", "-", entry.label.lower().split("(")[0]).strip("-")
@@ -231,12 +227,18 @@ def _exports(entry: Entry | None, problem: Problem, origin: Any, budget: int
             except RiskoptError as err:
                 notes.append(f"{w.name}: {err}")
                 continue
-            data = rep.path.read_bytes()
-            if used + len(data) > budget:
-                notes.append(f"{name} ({len(data) / 1e6:.1f} MB) is not embedded (over the "
-                             "report's export budget): write it with riskopt solve --export")
-                continue
+            written.append((name, rep.path.read_bytes()))
+    # the smallest files first, so that one large file does not crowd out the others
+    fits = set()
+    for name, data in sorted(written, key=lambda nd: len(nd[1])):
+        if used + len(data) <= budget:
             used += len(data)
+            fits.add(name)
+        else:
+            notes.append(f"{name} ({len(data) / 1e6:.1f} MB) is not embedded (over the "
+                         "report's export budget): write it with riskopt solve --export")
+    for name, data in written:
+        if name in fits:
             uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode()
             links.append((name, uri, len(data)))
     return links, notes
@@ -401,7 +403,8 @@ def _page(problem: Problem, title: str | None, entries: list[Entry], primary: En
 <div class="card"><h2>Comparison</h2>{_table(entries, cum_unit)}
 <p class="note">Exact risk (each zone's own profile) of the flown trajectory; click a row to
 show it.  Battery: state of charge used by the flight.</p></div>
-<div class="card exports"><h2>Exports of {opening}</h2>{export_html or ''}{note_html}</div>
+<div class="card exports"><h2>Exports of {opening}</h2>
+<p class="note">The trajectory the report opens with, in every format riskopt writes.</p>{export_html or ''}{note_html}</div>
 <div class="card"><h2>Provenance</h2><dl>{prov_html}</dl></div>
 </main>
 {_script("plotly-bundle", _bundle(compress), compress, "text/plain" if compress else "text/javascript")}
