@@ -32,6 +32,7 @@ from .plan import Planner, PlannerOptions, PlanResult, PlanStatus, plan
 from .pareto import ParetoFront
 from .sweep import sweep
 from .io import ExportFormat, ExportReport, export
+from .report import report
 
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 
@@ -77,6 +78,6 @@ __all__ = [
     # smoothing, the NLP, sweeps
     "smooth", "SmoothOptions", "SmoothResult", "SmoothStatus", "PiecewisePolynomial",
     "plan", "Planner", "PlannerOptions", "PlanResult", "PlanStatus", "sweep", "ParetoFront",
-    # exports
-    "export", "ExportFormat", "ExportReport",
+    # exports and the flight report
+    "export", "ExportFormat", "ExportReport", "report",
 ]

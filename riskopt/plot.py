@@ -298,7 +298,7 @@ def plot_controls(trajectory: Any):
     tt = np.linspace(tr.t[0], tr.t[-1], max(400, 10 * tr.n))
     state = tr.sample(tt)
     ax1.plot(tt, np.linalg.norm(state[:, 3:6], axis=1), color="k")
-    vmax = getattr(tr.model.vehicle, "speed_max", None)
+    vmax = getattr(tr.model.vehicle, "max_speed", None)
     if vmax:
         ax1.axhline(vmax, color="r", ls="--", lw=1, label="limit")
         ax1.legend(fontsize="small")

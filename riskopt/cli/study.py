@@ -37,7 +37,7 @@ def _study_args(p: argparse.ArgumentParser) -> None:
         "Flies the strategies over the companion code's configurations (1, 3, 8 or 14 "
         "zones; fixed,\noverlapping or disjoint random radii, --seeds layouts each; two "
         "routes) and writes\nruns.csv (one row per run), summary.md (per strategy), "
-        "fig11.png and paper.md (the\ncomparison with the paper's Section VI).  The full "
+        "fig11.png, paper.md and report.html (the\ncomparison with the paper's Section VI).  The full "
         "study is hundreds of configurations:\nspread it with --workers or --scheduler.\n\n"
         "exit codes: 0 done; 2 bad input (e.g. existing files in --out without --force).")
 
@@ -46,7 +46,7 @@ def _study(args: argparse.Namespace) -> int:
     cfg = study.StudyConfig.quick() if args.quick else study.StudyConfig()
     if args.seeds is not None:
         cfg = cfg.replace(seeds=args.seeds)
-    names = ["runs.csv", "summary.md", "fig11.png", "paper.md"]
+    names = ["runs.csv", "summary.md", "fig11.png", "paper.md", "report.html"]
     if cfg.sweep_configurations and cfg.sweep_points:
         names += ["front.csv", "front.png"]         # StudyResult.write adds the sweep's front
     outputs = [args.out / n for n in names]
