@@ -37,7 +37,7 @@ def _study_args(p: argparse.ArgumentParser) -> None:
         "Flies the strategies over the companion code's configurations (1, 3, 8 or 14 "
         "zones; fixed,\noverlapping or disjoint random radii, --seeds layouts each; two "
         "routes) and writes\nruns.csv (one row per run), summary.md (per strategy), "
-        "fig11.png, paper.md and report.html (the\ncomparison with the paper's Section VI).  The full "
+        "fig11.png, paper.md (the\ncomparison with the paper's Section VI) and report.html.  The full "
         "study is hundreds of configurations:\nspread it with --workers or --scheduler.\n\n"
         "exit codes: 0 done; 2 bad input (e.g. existing files in --out without --force).")
 
