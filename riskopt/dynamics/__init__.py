@@ -5,12 +5,13 @@ The layer above :mod:`riskopt.exposure` and below :mod:`riskopt.problem`: a :cla
 (:mod:`~riskopt.dynamics.energy`), a dynamics :class:`Model` (:class:`PointMass`,
 :class:`Quadrotor`, :mod:`~riskopt.dynamics.models`), a :class:`Trajectory` of a model
 (:mod:`~riskopt.dynamics.trajectory`), its integration :func:`simulate` and independent
-feasibility check :func:`verify`, and the flat outputs (:mod:`~riskopt.dynamics.flatness`).
+feasibility check :func:`verify`, the flat outputs (:mod:`~riskopt.dynamics.flatness`), and
+the closed-loop check :func:`track` (:mod:`~riskopt.dynamics.tracking`).
 
 Modules, bottom up (each imports only those before it): ``energy``, ``vehicles``, ``model``,
 ``quadrotor``, ``pointmass``, ``models``, ``curves``, ``power``, ``groundtrack``,
 ``_trajectory`` (the class), ``simulate``, ``verify``, ``trajectory`` (the trajectory API:
-the class, :func:`simulate` and :func:`verify`), ``flatness``.
+the class, :func:`simulate` and :func:`verify`), ``flatness``, ``tracking``.
 
 Importing this package does not import CasADi: the models build their CasADi functions on
 first use.
@@ -40,6 +41,7 @@ from .flatness import FlatState, flat_state, flat_trajectory
 from .models import Constraint, Model, ModelKind, PointMass, Quadrotor, make_model, model_from_dict
 from .power import PowerModel, battery_along
 from .simulate import simulate
+from .tracking import TrackingGains, TrackingReport, track
 from .vehicles import Vehicle, preset_names, vehicle
 from .verify import FeasibilityReport, Violation, verify
 
@@ -55,6 +57,8 @@ __all__ = [
     "PointMass",
     "PowerModel",
     "Quadrotor",
+    "TrackingGains",
+    "TrackingReport",
     "Trajectory",
     "Vehicle",
     "Violation",
@@ -73,6 +77,7 @@ __all__ = [
     "rotor_speed",
     "simulate",
     "swarmlab_motor_power",
+    "track",
     "verify",
     "vehicle",
 ]

@@ -1,5 +1,7 @@
-r"""Integration of a model under a trajectory's inputs: :func:`simulate`, and the integrator
-:func:`~riskopt.dynamics.verify.verify` re-simulates with.
+r"""Integration of a model under a trajectory's inputs: :func:`simulate`, the integrator
+:func:`~riskopt.dynamics.verify.verify` re-simulates with, and the plan's own states between
+its nodes (each interval from its stored state) that :func:`~riskopt.dynamics.tracking.track`
+flies as its reference.
 
 scipy's ``solve_ivp`` (DOP853, tight tolerances) integrates one interval at a time, so the
 integrator never steps over a change of input; the inputs follow the trajectory's
@@ -72,6 +74,45 @@ def _integrate(traj: Trajectory, x0: np.ndarray, *, reset: bool, rtol: float, at
             it.append(sol.t[:-1])
             ix.append(sol.y[:, :-1].T)
     return nodes, it, ix, None
+
+
+def _states_at(traj: Trajectory, times: np.ndarray, *, rtol: float = 1e-10,
+               atol: float = 1e-10) -> np.ndarray:
+    """The plan's states at sorted ``times`` (m,) -> (m, nx), each interval integrated from its
+    own stored state ``x_i`` under its inputs (the motion ``verify`` checks per interval).
+
+    A time on a node ``t_i`` (``i < n - 1``) gives the stored ``x_i``; the final time gives the
+    end of the last interval's integration.
+
+    Examples
+    --------
+    >>> from riskopt.dynamics import PointMass
+    >>> m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
+    >>> tr = simulate(m, np.zeros(6), [0.0, 1.0], [[0.0, 0.0, 0.0]])    # free fall
+    >>> _states_at(tr, np.array([0.0, 0.5, 1.0]))[:, 2].round(9).tolist()
+    [0.0, -1.22625, -4.905]
+    """
+    from scipy.integrate import solve_ivp  # on use, as in _integrate
+
+    rhs = traj.model.numeric_rhs()
+    t = traj.t
+    out = np.empty((len(times), traj.model.nx))
+    idx = traj._interval(times)
+    for i in np.unique(idx):
+        sel = np.nonzero(idx == i)[0]
+        at_node = times[sel] <= t[i]
+        out[sel[at_node]] = traj.x[i]
+        later = sel[~at_node]
+        if not len(later):
+            continue
+        u_of = _piece_input(traj, int(i))
+        sol = solve_ivp(lambda s, y, u_of=u_of: rhs(y, u_of(s)), (t[i], times[later[-1]]),
+                        traj.x[i], method="DOP853", t_eval=times[later], rtol=rtol, atol=atol)
+        if sol.status != 0 or sol.y.shape[1] != len(later):
+            raise ValidationError("trajectory", f"cannot be integrated past t = {t[i]} s "
+                                  f"({sol.message})")
+        out[later] = sol.y.T
+    return out
 
 
 def simulate(model: Model, x0: Any, t: Any, u: Any, *, interpolation: Any = "zoh",
