@@ -388,3 +388,45 @@ def test_battery_of_a_trajectory_for_a_named_vehicle():
     assert len(s.t) == 11 and 0.0 < 100 - s.final_percent
     assert s.final_percent < 100 * (1 - m.vehicle.battery.initial_charge_used
                                     / m.vehicle.battery.capacity)
+
+
+@pytest.fixture(scope="module")
+def fig10():
+    import riskopt
+
+    return riskopt.load_problem("problems/paper-fig10-overlap.yaml")
+
+
+def _passes_default_verify_and_reports_the_drift(tr, **kw):
+    report = tr.verify(**kw)
+    assert report.ok, str(report)
+    assert report.reset and report.max_position_error <= 1e-3
+    strict = tr.verify(reset=False, **kw)                      # the old default
+    assert report.open_loop_drift == pytest.approx(strict.max_position_error, rel=1e-9)
+    assert report.open_loop_drift_time == strict.open_loop_drift_time
+    assert strict.ok == (strict.max_position_error <= 1e-3 and report.ok)
+    assert "Open-loop drift" in str(report) and "a figure, not a check" in str(report)
+    return report, strict
+
+
+def test_the_planners_fig10_quadrotor_plan_passes_the_default_verify(fig10):
+    """Finding 6 of issue 14: verify() said NOT feasible (0.0465 m open-loop drift) for the
+    planner's own verified fig10 trajectory.  The default now checks what the planner
+    certifies; the drift is reported as a figure."""
+    import riskopt
+
+    res = riskopt.plan(fig10, model="quadrotor")
+    assert res.status.has_solution
+    report, strict = _passes_default_verify_and_reports_the_drift(
+        res.trajectory, terrain=fig10.terrain)
+    assert report.open_loop_drift > 1e-3 and not strict.ok      # what the old default said
+
+
+def test_smoothed_fig10_safest_path_passes_the_default_verify(fig10):
+    import riskopt
+
+    sp = riskopt.safest_path(fig10.zones, fig10.start, fig10.goal, clearance=1.0,
+                             terrain=fig10.terrain)
+    tr = riskopt.smooth(sp, "rpg-quad", altitude=30.0).trajectory
+    report, strict = _passes_default_verify_and_reports_the_drift(tr)
+    assert report.open_loop_drift > 1e-3 and not strict.ok
