@@ -89,7 +89,7 @@ def test_zoh_round_trip_point_mass_meets_its_stated_bound():
         t = np.linspace(0.0, T_END, round(T_END / h) + 1)
         tr = flat_trajectory(model, PATH, t, interpolation="zoh")
         assert tr.u.shape == (len(t) - 1, 3)
-        err = tr.verify(tol=1.0).max_position_error
+        err = tr.verify(tol=1.0, reset=False).max_position_error
         assert err <= 1.1 * h * h * du / 12
         errors.append(err)
     assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.05)   # second order
@@ -103,7 +103,7 @@ def test_zoh_round_trip_quadrotor_is_second_order():
     for h in (0.02, 0.01):
         t = np.linspace(0.0, T_END, round(T_END / h) + 1)
         errors.append(flat_trajectory(model, PATH, t, interpolation="zoh")
-                      .verify(tol=1.0).max_position_error)
+                      .verify(tol=1.0, reset=False).max_position_error)
     assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.1)
     assert 1e-5 < errors[1] < 1e-2
 
