@@ -27,9 +27,11 @@ from ..exposure import ExposureReport, Metric, Per
 from ..zones import as_zoneset
 from .curves import hermite, hermite_d1, horner, thrust_tilt, tilt
 from .energy import BatteryState
+from .exact_risk import RiskQuadratureOptions, RiskReport, cumulative_exposure, pieces_exposure
 from .groundtrack import track_exposure
 from .model import Model, ModelKind
 from .models import model_from_dict
+from .polypieces import hermite_pieces
 from .power import PowerModel, battery_along
 
 __all__ = ["Interpolation", "PowerModel", "Trajectory"]
@@ -372,38 +374,47 @@ class Trajectory:
                                 for i, k in enumerate(pieces)] + [self.t[-1:]])
         return times, self._sample(times)[:, 0:3]
 
-    def exposure(self, zones: Any, metric: Any = "linear", per: Any = "distance", *,
-                 max_deviation: float = 0.01) -> ExposureReport:
-        """Exposure of the ground track (x, y) to risky zones (vertical cylinders).
+    @cached_property
+    def _ground_pieces(self) -> tuple[np.ndarray, np.ndarray]:
+        """The ground track's cubic Hermite pieces (x, y) in ``u = (t - t_i) / h_i``."""
+        coef, h = hermite_pieces(self.t, self.x[:, 0:2], self.x[:, 3:5])
+        return _ro(coef), _ro(h)
 
-        The position curve (cubic Hermite through the node positions and velocities) is
-        sampled so that the polyline through the samples stays within ``max_deviation`` of it
-        (sub-steps of length ``h_j <= sqrt(8 delta / max|p''|)`` per interval), and the
-        polyline's exposure is computed exactly (closed forms, :func:`riskopt.exposure.
-        path_exposure`, timed by
-        :func:`~riskopt.dynamics.groundtrack.track_exposure`).  The polyline is shorter than the curve by at most
-        ``dL = (8/3) sum delta_j² / l_j``; for the ``linear`` density (``w``-Lipschitz, at most
-        ``w r``) the difference from the curve's exposure is at most ``sum_zones w (delta L +
-        r dL)`` (L the path length), i.e. ``O(delta)``.  For ``uniform``/``chord`` densities
-        each boundary crossing at angle ``alpha`` moves by at most ``delta / sin alpha``.
+    def exposure(self, zones: Any, metric: Any = "linear", per: Any = "distance", *,
+                 max_deviation: float | None = None,
+                 options: RiskQuadratureOptions | None = None) -> ExposureReport:
+        """The exact risk of the ground track (x, y) to risky zones (vertical cylinders).
+
+        Each zone's density is integrated along the actual position curve, the cubic Hermite
+        pieces through the node positions and velocities, split at every zone boundary and
+        integrated by adaptive Gauss-Kronrod quadrature (:mod:`riskopt.dynamics.exact_risk`):
+        the result carries an error bound, far below the printed digits (the default target is
+        ``1e-12`` relative).  This is the risk that planners report (``PlanResult.risk``,
+        sweep fronts, exports).
 
         Parameters
         ----------
         zones : ZoneSet or sequence of zones
         metric : str, default ``"linear"``
-            ``linear``, ``chord``, ``quadratic``, ``profile`` or ``segment`` (see
-            :mod:`riskopt.exposure`).
+            ``linear``, ``chord``, ``quadratic`` (that density on every circle), ``profile``
+            (each zone's own; what the planners report) or ``segment`` (see below).
         per : {"distance", "time"}
-            ``"time"`` integrates ``rho dt``: each polyline segment's distance integral is
-            divided by its mean speed (segment length over its duration); segments with no
-            horizontal motion (hover, vertical climb) add ``rho(p) dt`` at their midpoint.
-        max_deviation : float, keyword-only
-            ``delta``, m.
+            ``∫ rho |p'| dt`` (the paper's) or ``∫ rho dt`` (a dose; hovering counts).
+        max_deviation : float, optional, keyword-only
+            No longer sets the accuracy (accepted for compatibility, and checked to be > 0).
+            It is used only by ``metric="segment"``: Lemma 1's area is defined for straight
+            pieces, so that metric keeps summing it over the polyline within ``max_deviation``
+            (default 0.01 m) of the curve (:meth:`dense_positions`,
+            :func:`~riskopt.dynamics.groundtrack.track_exposure`).
+        options : RiskQuadratureOptions, optional, keyword-only
+            Tolerances of the quadrature.
 
         Returns
         -------
-        ExposureReport
-            ``total`` and ``per_zone`` (k,); ``per_piece`` refers to the sampled polyline.
+        RiskReport
+            An :class:`~riskopt.exposure.ExposureReport` (``total``, ``per_zone`` (k,),
+            ``per_piece`` per interval) with ``error_bound``; a plain ``ExposureReport`` of the
+            polyline for ``segment``.
 
         Examples
         --------
@@ -415,13 +426,47 @@ class Trajectory:
         >>> zs = ZoneSet.from_circles([[5, 0]], [1.0])
         >>> round(tr.exposure(zs).total, 9), round(tr.exposure(zs, per="time").total, 9)
         (1.0, 0.5)
+        >>> tr.exposure(zs).error_bound < 1e-12
+        True
         """
-        delta = positive(max_deviation, "max_deviation")
+        delta = 0.01 if max_deviation is None else positive(max_deviation, "max_deviation")
         zs = as_zoneset(zones)
         met = Metric.coerce(metric, "metric")
         pr = Per.coerce(per, "per")
-        times, pts = self._dense_positions(delta)
-        return track_exposure(times, pts[:, 0:2], zs, met, pr)
+        if met is Metric.SEGMENT:
+            times, pts = self._dense_positions(delta)
+            return track_exposure(times, pts[:, 0:2], zs, met, pr)
+        coef, h = self._ground_pieces
+        return pieces_exposure(coef, h, zs, met, pr, options=options)
+
+    def cumulative_exposure(self, zones: Any, times: Any, metric: Any = "linear",
+                            per: Any = "distance", *,
+                            options: RiskQuadratureOptions | None = None
+                            ) -> tuple[np.ndarray, RiskReport]:
+        """The exact risk flown from ``t[0]`` up to each of ``times`` (as :meth:`exposure`).
+
+        Returns
+        -------
+        cumulative : ndarray, shape (q,)
+        report : RiskReport
+            Of the pieces split at ``times``; its ``error_bound`` bounds every value's error.
+
+        Examples
+        --------
+        >>> from riskopt.dynamics import PointMass
+        >>> from riskopt.zones import ZoneSet
+        >>> m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
+        >>> tr = Trajectory([0.0, 5.0], [[0, 0, 5, 2, 0, 0], [10, 0, 5, 2, 0, 0]],
+        ...                 [[0, 0, 9.81]], m)
+        >>> cum, _ = tr.cumulative_exposure(ZoneSet.from_circles([[5, 0]], [1.0]), [2.5, 5.0])
+        >>> [round(float(c), 12) for c in cum]
+        [0.5, 1.0]
+        """
+        tq, _ = self._times(times, "times")
+        met = Metric.coerce(metric, "metric")
+        coef, h = self._ground_pieces
+        return cumulative_exposure(coef, h, float(self.t[0]), as_zoneset(zones), tq, met,
+                                   Per.coerce(per, "per"), options=options)
 
     # -- power, energy, battery ------------------------------------------------------------
     def power(self, times: Any = None) -> np.ndarray:
