@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from riskopt.dynamics import PointMass, Trajectory
-from riskopt.dynamics.exact_risk import RiskReport, pieces_exposure
+from riskopt.dynamics.exact_risk import RiskReport, pieces_exposure, piecewise_exposure
 from riskopt.dynamics.polypieces import hermite_pieces, real_roots01
 from riskopt.zones import CircleZone, PolygonZone, ZoneSet
 
@@ -87,16 +87,17 @@ class Oracle:
         return self.w * np.exp(-d**2 / (2 * self.sigma**2)) * (d < self.r)
 
 
-def breakpoints(tr, zone, grid=200_001):
+def breakpoints(tr, zone, grid=200_001, curve=None):
+    curve = curve or (lambda s: hermite(tr, s))
     t = np.linspace(tr.t[0], tr.t[-1], grid)
-    pos, _ = hermite(tr, t)
+    pos, _ = curve(t)
     ins = zone.inside(pos)
     pts = list(tr.t)
     for k in np.flatnonzero(ins[1:] != ins[:-1]):
         lo, hi = t[k], t[k + 1]
         for _ in range(80):
             mid = 0.5 * (lo + hi)
-            if zone.inside(hermite(tr, mid)[0])[0] == ins[k]:
+            if zone.inside(curve(mid)[0])[0] == ins[k]:
                 lo = mid
             else:
                 hi = mid
@@ -106,13 +107,16 @@ def breakpoints(tr, zone, grid=200_001):
     return np.unique(pts)
 
 
-def oracle(tr, zone, per="distance"):
+def oracle(tr, zone, per="distance", curve=None):
+    """``tr`` needs ``t`` (the nodes); ``curve(t) -> (pos, vel)`` defaults to its Hermite."""
+    curve = curve or (lambda s: hermite(tr, s))
+
     def f(s):
-        pos, vel = hermite(tr, s)
+        pos, vel = curve(s)
         rho = float(zone.density(pos)[0])
         return rho * (math.hypot(*vel[0]) if per == "distance" else 1.0)
 
-    bp = breakpoints(tr, zone)
+    bp = breakpoints(tr, zone, curve=curve)
     total = 0.0
     for a, b in zip(bp[:-1], bp[1:]):
         val, _ = quad(f, a, b, epsabs=1e-15, epsrel=1e-13, limit=200)
@@ -286,6 +290,42 @@ def test_random_cubic_pieces_and_circles(vals, cx, cy, r, profile, per):
     zone = CircleZone([cx, cy], r, weight=1.3, profile=profile, sigma=sigma)
     ora = Oracle(profile, 1.3, np.array([cx, cy]), r, sigma=sigma)
     check(tr, [zone], [ora], per, rel=1e-8)
+
+
+@pytest.mark.parametrize("per", ["distance", "time"])
+def test_polynomial_pieces_of_degree_seven(per):
+    """The smoothing's layout: ascending powers of local time, two pieces of degree 7."""
+    rng = np.random.default_rng(7)
+    dur = np.array([3.0, 2.0])
+    coef = rng.normal(0.0, 1.0, (2, 8, 2)) / np.array([1, 1, 1, 2, 4, 8, 16, 32])[None, :, None]
+    coef[:, 0] = [[0.0, 0.0], [0.0, 0.0]]
+    coef[1, 0] = np.polynomial.polynomial.polyval(3.0, coef[0])   # continuous at the knot
+    nodes = np.array([0.0, 3.0, 5.0])
+
+    def curve(s):
+        s = np.atleast_1d(np.asarray(s, float))
+        j = (s >= 3.0).astype(int)
+        loc = s - nodes[j]
+        d = coef[:, 1:] * np.arange(1, 8)[None, :, None]
+        pos, vel = np.zeros((len(s), 2)), np.zeros((len(s), 2))
+        for jj in (0, 1):
+            m = j == jj
+            pos[m] = np.polynomial.polynomial.polyval(loc[m], coef[jj]).T
+            vel[m] = np.polynomial.polynomial.polyval(loc[m], d[jj]).T
+        return pos, vel
+
+    class Nodes:
+        t = nodes
+
+    pos, _ = curve(np.linspace(0, 5, 201))
+    c = pos[60] + [0.3, -0.2]
+    zones = ZoneSet([CircleZone(c, 1.5, weight=2.0), CircleZone(pos[150], 1.0,
+                                                                profile="uniform")])
+    ora = [Oracle("linear", 2.0, c, 1.5), Oracle("uniform", 1.0, pos[150], 1.0)]
+    rep = piecewise_exposure(dur, coef, zones, "profile", per)
+    ref = [oracle(Nodes, o, per, curve=curve) for o in ora]
+    assert rep.per_zone.tolist() == pytest.approx(ref, rel=1e-9, abs=1e-12)
+    assert min(ref) > 0.1 and rep.error_bound <= 1e-6 * rep.total
 
 
 def test_double_roots_are_found():

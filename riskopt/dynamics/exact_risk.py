@@ -34,12 +34,16 @@ tolerance are bisected, until the estimates sum to at most
 own (:meth:`riskopt.profiles.RiskProfile.density`), evaluated at the true distance, so a missed
 crossing would show as a large error estimate, not as a wrong value.
 
-**Error bound** (:attr:`RiskReport.error_bound`): the sum of the accepted intervals' estimates,
-plus ``50 eps`` times the integral of ``|integrand|`` (rounding), plus, at each crossing, the
-last Newton correction of the root times the density's jump there and the speed (where a step
-density's boundary could still be misplaced).  The estimate ``|K15 - G7|`` bounds the error of
-the 7-point rule; the 15-point value reported is far more accurate on analytic integrands, so the
-bound is conservative.
+**Error bound** (:attr:`RiskReport.error_bound`): the sum of the accepted intervals' estimates;
+plus rounding, ``50 eps`` times the integral of ``|integrand|`` and of the zone's peak density
+times the speed (a density such as ``w (r - d)`` loses ``eps w r`` to cancellation near its
+boundary); plus, at each crossing, the root's uncertainty
+(:func:`~riskopt.dynamics.polypieces.real_roots01`: where the polynomial stays within its
+rounding, to first order, or to second order at a tangency) times the density's jump there and
+the speed.  The estimate ``|K15 - G7|`` bounds the error of the 7-point rule; the 15-point value
+reported is far more accurate on analytic integrands, so the bound is conservative.  Near a
+tangency a step density's risk is ill-conditioned (a depth ``e`` gives a chord
+``2 sqrt(2 r e)``): there the bound grows to about ``w sqrt(r eps)`` metres, and says so.
 
 Examples
 --------
@@ -77,7 +81,7 @@ from .polypieces import (
 )
 
 __all__ = ["RiskQuadratureOptions", "RiskReport", "hermite_pieces", "split_pieces",
-           "pieces_exposure", "cumulative_exposure"]
+           "pieces_exposure", "cumulative_exposure", "piecewise_exposure"]
 
 logger = logging.getLogger(__name__)
 
@@ -154,31 +158,26 @@ class RiskReport(ExposureReport):
 
 # ----------------------------------------------------------------------------- tasks
 
-@dataclass
 class _Tasks:
-    """Sub-intervals to integrate (one zone each), as arrays (internal)."""
+    """Sub-intervals to integrate, one zone each, gathered as arrays (internal): the piece,
+    the zone (index in the set), the ends ``a < b`` in ``u``, the profile group (-1 for a
+    polygon) and the circle row (-1 for a polygon)."""
 
-    piece: list = field(default_factory=list)
-    zone: list = field(default_factory=list)
-    a: list = field(default_factory=list)
-    b: list = field(default_factory=list)
-    group: list = field(default_factory=list)     # index into profiles; -1 polygon
-    row: list = field(default_factory=list)       # circle row (for params), or -1
+    _NAMES = ("piece", "zone", "a", "b", "group", "row")
+
+    def __init__(self) -> None:
+        self._parts: dict[str, list] = {k: [] for k in self._NAMES}
 
     def add(self, piece, zone, a, b, group, row) -> None:
         n = len(a)
-        self.piece.append(np.broadcast_to(piece, n))
-        self.zone.append(np.broadcast_to(zone, n))
-        self.a.append(a)
-        self.b.append(b)
-        self.group.append(np.broadcast_to(group, n))
-        self.row.append(np.broadcast_to(row, n))
+        for k, v in zip(self._NAMES, (piece, zone, a, b, group, row)):
+            self._parts[k].append(np.broadcast_to(v, n))
 
     def arrays(self) -> dict[str, np.ndarray]:
-        names = ("piece", "zone", "a", "b", "group", "row")
-        if not self.a:
-            return {k: np.zeros(0, dtype=float if k in "ab" else int) for k in names}
-        return {k: np.concatenate(getattr(self, k)) for k in names}
+        if not self._parts["a"]:
+            return {k: np.zeros(0, dtype=float if k in ("a", "b") else int)
+                    for k in self._NAMES}
+        return {k: np.concatenate(v) for k, v in self._parts.items()}
 
 
 def _intervals(pair: np.ndarray, u: np.ndarray, n_pairs: int, lo: Any = 0.0, hi: Any = 1.0
@@ -535,3 +534,23 @@ def cumulative_exposure(coef: Any, h: Any, t0: float, zones: Any, times: Any,
     ends = np.concatenate([[nodes[0]], nodes[0] + np.cumsum(sub_h)])
     cum = np.concatenate([[0.0], np.cumsum(rep.per_piece)])
     return np.interp(tq, ends, cum), rep
+
+
+def piecewise_exposure(durations: Any, coefficients: Any, zones: Any,
+                       metric: Metric | str = "linear", per: Per | str = "distance", *,
+                       options: RiskQuadratureOptions | None = None) -> RiskReport:
+    """:func:`pieces_exposure` of pieces in ascending powers of local time ``s`` (s), the
+    layout of :class:`~riskopt.trajopt.bezier.PiecewisePolynomial` (the smoothing's curve):
+    ``coefficients`` (m, K+1, d >= 2), ``durations`` (m,).
+
+    Examples
+    --------
+    >>> from riskopt.zones import ZoneSet
+    >>> coef = [[[0.0, 0.0], [2.0, 0.0]]]                  # x = 2 s, y = 0 for 5 s
+    >>> round(piecewise_exposure([5.0], coef, ZoneSet.from_circles([[5, 0]], [1.0])).total, 12)
+    1.0
+    """
+    h = np.asarray(durations, dtype=float).reshape(-1)
+    c = np.asarray(coefficients, dtype=float)
+    scale = h[:, None] ** np.arange(c.shape[1])[None, :]
+    return pieces_exposure(c * scale[:, :, None], h, zones, metric, per, options=options)

@@ -1,7 +1,11 @@
 r"""Exposure of a timed ground track: a polyline whose points carry times.
 
-:meth:`~riskopt.dynamics.trajectory.Trajectory.exposure` samples the trajectory's position
-curve densely and hands the samples here.  Per distance, the polyline's exposure is
+:meth:`~riskopt.dynamics.trajectory.Trajectory.exposure` integrates the densities along the
+trajectory's actual curve (:mod:`riskopt.dynamics.exact_risk`); it hands a dense polyline of the
+curve (:meth:`~riskopt.dynamics.trajectory.Trajectory.dense_positions`) here only for
+``metric="segment"``, Lemma 1's area, which is defined for straight pieces and not as a
+density.  This module remains the exposure of a given timed polyline (flight logs, samples).
+Per distance, the polyline's exposure is
 :func:`riskopt.exposure.path_exposure`'s closed forms.  Per time, each segment's distance
 integral is divided by its mean speed (length over duration), and a segment with no
 horizontal motion (hover, vertical climb) adds ``rho(p) dt`` at its midpoint, with the zones'
