@@ -24,7 +24,8 @@ ORIGIN = (45.4215, -75.6972, 70.0)
 
 @pytest.fixture(scope="module")
 def cruise():
-    """A point-mass trajectory at 2 m/s along x, at 30 m, through a zone."""
+    """A point-mass trajectory at 2 m/s along x, at 30 m, through a zone (flyable formats
+    write its quadrotor lift, ``lift=True``)."""
     m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
     t = np.linspace(0.0, 10.0, 51)
     x = np.zeros((51, 6))
@@ -60,7 +61,7 @@ def test_enu_geodetic_matches_proj_to_a_centimetre_at_10_km():
 
 
 def test_plan_layout(cruise, tmp_path):
-    rep = ex.export(cruise, tmp_path / "m.plan", origin=ORIGIN)
+    rep = ex.export(cruise, tmp_path / "m.plan", origin=ORIGIN, lift=True)
     plan = ex.read_plan(rep.path)
     assert (plan["fileType"], plan["version"], plan["groundStation"]) == ("Plan", 1,
                                                                           "QGroundControl")
@@ -166,7 +167,7 @@ def test_csv_json_round_trip_and_risk_columns(cruise, tmp_path):
 
 
 def test_crazyflie_matches_trajectory(cruise, tmp_path):
-    rep = ex.export(cruise, tmp_path / "t.crazyflie.csv")
+    rep = ex.export(cruise, tmp_path / "t.crazyflie.csv", lift=True)
     header = rep.path.read_text().splitlines()[0].split(",")
     assert len(header) == 33 and header[0] == "Duration" and header[1] == "x^0" and \
         header[-1] == "yaw^7"
@@ -281,7 +282,7 @@ def _hover_then_move():
 
 
 def test_px4_is_ned_and_consistent(cruise, tmp_path):
-    rep = ex.export(cruise, tmp_path / "t.px4.csv", dt=0.05)
+    rep = ex.export(cruise, tmp_path / "t.px4.csv", dt=0.05, lift=True)
     cols = ex.read_px4(rep.path)
     assert cols["timestamp"][1] - cols["timestamp"][0] == 50_000
     np.testing.assert_allclose(cols["y"], 2 * cols["timestamp"] * 1e-6, atol=1e-9)  # east
@@ -449,3 +450,50 @@ def test_trajectory_only_and_geographic_flags_are_enforced(tmp_path):
             rio.export(Straight([0, 0], [1, 0]), tmp_path / "a.nt", origin=ORIGIN)
     finally:
         rio.unregister_writer("needs-time")
+
+
+def _swerve():
+    """A point-mass trajectory that accelerates sideways at 20 m/s² and back (a quadrotor
+    would tilt 1.11 rad, beyond rpg-quad's 1.05)."""
+    from riskopt.dynamics import simulate
+
+    m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
+    u = [[0.0, 20.0, 9.81]] * 5 + [[0.0, -20.0, 9.81]] * 5
+    return simulate(m, [0, 0, 30, 5, 0, 0], np.linspace(0.0, 2.0, 11), u)
+
+
+def test_flyable_formats_refuse_a_point_mass_trajectory_unless_lifted_and_verified(
+        cruise, detour, tmp_path):
+    from riskopt import io as rio
+
+    assert [w.name for w in rio.writers() if w.flyable] == ["plan", "wpl", "crazyflie", "px4"]
+    for name in ("m.plan", "m.waypoints", "m.crazyflie.csv", "m.px4.csv"):     # refused
+        with pytest.raises(ExportError, match="point-mass trajectory.*pass lift=True.*"
+                                              "model='quadrotor'"):
+            ex.export(cruise, tmp_path / name, origin=ORIGIN)
+        assert not (tmp_path / name).exists()
+    rep = ex.export(cruise, tmp_path / "m.px4.csv", lift=True)                 # accepted
+    assert "lifted to the quadrotor" in rep.notes[0]
+    assert np.all(np.isfinite(ex.read_px4(rep.path)["yaw"]))                  # it has attitude
+    lifted = ex.lift_to_quadrotor(cruise)
+    assert lifted.model.kind.value == "quadrotor" and lifted.verify().ok
+    assert ex.lift_to_quadrotor(lifted) is lifted
+    with pytest.raises(ExportError, match="lifted to the quadrotor.*fails verify.*tilt"):
+        ex.export(_swerve(), tmp_path / "s.px4.csv", lift=True)               # lift fails verify
+    assert not (tmp_path / "s.px4.csv").exists()
+    # geometric paths and the csv, json and geojson formats are unaffected
+    ex.export(detour[0], tmp_path / "p.plan", origin=ORIGIN)
+    for name in ("m.csv", "m.json", "m.geojson"):
+        ex.export(cruise, tmp_path / name, origin=ORIGIN)
+
+
+def test_exports_of_a_trajectory_name_its_model(cruise, tmp_path):
+    first = ex.export(cruise, tmp_path / "t.csv").path.read_text().splitlines()[0]
+    assert first.startswith("# riskopt ") and "model point-mass" in first
+    assert "vehicle rpg-quad" in first
+    assert list(ex.read_csv(tmp_path / "t.csv"))[0] == "t"                    # comment skipped
+    assert ex.read_json(ex.export(cruise, tmp_path / "t.json").path)["model"] == "point-mass"
+    quad = ex.lift_to_quadrotor(cruise)
+    assert ex.read_json(ex.export(quad, tmp_path / "q.json").path)["model"] == "quadrotor"
+    path_csv = ex.export(Straight([0, 0], [3, 4]), tmp_path / "p.csv").path.read_text()
+    assert path_csv.startswith("s,x,y,z")                                     # a path: no model

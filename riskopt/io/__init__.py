@@ -9,6 +9,12 @@ attribute (plans, smoothing, planners), and hands it to the :class:`Writer` of t
   trajectories.  Time-based formats (``crazyflie``, ``px4``; :attr:`Writer.needs_trajectory`)
   need a trajectory: smooth a path first (:func:`riskopt.smooth`), since a path with corners
   has no kinematically consistent time law.
+* Flyable formats (``plan``, ``wpl``, ``crazyflie``, ``px4``; :attr:`Writer.flyable`) are
+  what an autopilot flies: a point-mass trajectory (``model="pointmass"``) is written to them
+  only when lifted to the quadrotor by differential flatness (``lift=True``,
+  :func:`~riskopt.io.lift.lift_to_quadrotor`) and the lift passes the quadrotor
+  :func:`~riskopt.dynamics.verify`; otherwise :class:`~riskopt.errors.ExportError` says which
+  of the two is missing.  Quadrotor trajectories and paths are written as they are.
 * Geographic formats (``plan``, ``wpl``, ``geojson``; :attr:`Writer.geographic`) need an
   ``origin`` (lat, lon, alt of the local frame's origin), given directly or by the problem;
   positions are converted exactly (:mod:`riskopt.geo`).
@@ -56,7 +62,7 @@ from typing import Any
 
 from .._io import atomic_write
 from .._validation import positive
-from ..dynamics import Trajectory
+from ..dynamics import ModelKind, Trajectory, verify
 from ..errors import ExportError
 from ..zones import as_zoneset
 
@@ -86,6 +92,7 @@ from ._registry import (
 )
 from .crazyflie import CRAZYFLIE_MAX_PIECES, _eval_pieces, read_crazyflie
 from .csv_json import read_csv, read_json
+from .lift import lift_to_quadrotor
 from .px4 import read_px4
 from .qgc import read_plan
 from .wpl import read_wpl
@@ -93,7 +100,7 @@ from .wpl import read_wpl
 __all__ = ["export", "ExportFormat", "ExportReport", "ExportRequest", "Writer", "Written",
            "register_writer", "unregister_writer", "writers", "formats", "writer",
            "writer_for_file", "read_csv", "read_json", "read_plan", "read_wpl",
-           "read_crazyflie", "read_px4", "CRAZYFLIE_MAX_PIECES"]
+           "read_crazyflie", "read_px4", "CRAZYFLIE_MAX_PIECES", "lift_to_quadrotor"]
 
 #: private helpers that ``riskopt.exports`` (this package, under its old name) offered
 _LEGACY = (_cumulative_risk, _risk_units, _yaw_of, _eval_pieces)
@@ -104,7 +111,8 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
            per: str = "distance", overwrite: bool = True, max_deviation: float = 1.0,
            dt: float | None = None, takeoff: bool = True, land: bool = True,
            speed_tolerance: float = 0.5, cruise_speed: float | None = None,
-           max_pieces: int = CRAZYFLIE_MAX_PIECES, tolerance: float = 0.05) -> ExportReport:
+           max_pieces: int = CRAZYFLIE_MAX_PIECES, tolerance: float = 0.05,
+           lift: bool = False) -> ExportReport:
     """Write a trajectory or a path to a file that users fly with.
 
     Parameters
@@ -146,6 +154,12 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
         Crazyflie: most polynomial pieces (the firmware holds 31).
     tolerance : float, m
         Crazyflie: largest allowed fit error.
+    lift : bool
+        A point-mass trajectory to a flyable format (plan, wpl, crazyflie, px4): lift it to
+        the quadrotor (:func:`~riskopt.io.lift.lift_to_quadrotor`: quintic flat output through
+        its nodes, constant yaw 0) and write the lift if it passes
+        :func:`~riskopt.dynamics.verify`.  Without it such an export is refused.  Ignored for
+        quadrotor trajectories, paths and the csv, json and geojson formats.
 
     Returns
     -------
@@ -154,7 +168,9 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     Raises
     ------
     ExportError
-        A path given to a time-based format (crazyflie, px4), or a fit beyond its tolerance.
+        A path given to a time-based format (crazyflie, px4), a fit beyond its tolerance, or a
+        point-mass trajectory given to a flyable format without ``lift=True`` or whose lift
+        fails the quadrotor ``verify``.
     ValidationError, UnknownNameError
         A bad option, an unknown format, or a missing origin for a geographic format.
 
@@ -204,6 +220,11 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     if w.needs_trajectory and not isinstance(obj, Trajectory):
         raise ExportError(f"the '{w.name}' format needs a time-parameterised trajectory, got "
                           "a path; smooth it first: riskopt.smooth(path, vehicle)")
+    notes: tuple[str, ...] = ()
+    if w.flyable and isinstance(obj, Trajectory) and obj.model.kind is not ModelKind.QUADROTOR:
+        notes = (f"{obj.model.kind.value} trajectory lifted to the quadrotor (flatness, yaw 0)"
+                 " and verified",)
+        obj = original = _lifted(obj, w.name, lift)
     request = ExportRequest(original=original, problem=problem, zones=zones, altitude=alt,
                             per=per, origin=org, max_deviation=max_dev, dt=dt, takeoff=takeoff,
                             land=land, speed_tolerance=speed_tolerance,
@@ -212,4 +233,25 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     out = w.write(obj, request)
     path = atomic_write(target, out.text, overwrite=overwrite)
     return ExportReport(path, report_format(w), int(out.items), out.max_deviation,
-                        tuple(out.notes))
+                        notes + tuple(out.notes))
+
+
+def _lifted(traj: Trajectory, fmt: str, lift: bool) -> Trajectory:
+    """The quadrotor lift of a point-mass trajectory for the flyable format ``fmt``, verified;
+    an :class:`ExportError` naming what is missing (the lift, or a lift that verifies)."""
+    kind = traj.model.kind.value
+    if not lift:
+        raise ExportError(f"the '{fmt}' format is flown by an autopilot and this is a {kind} "
+                          "trajectory (no attitude: a quadrotor may not follow it); pass "
+                          "lift=True to lift it to the quadrotor by differential flatness "
+                          "and write it if it passes verify, or plan with model='quadrotor'")
+    quad = lift_to_quadrotor(traj)
+    check = verify(quad)
+    if not check.ok:
+        broken = ", ".join(dict.fromkeys(v.limit for v in check.violations)) or "not feasible"
+        first = f"; {check.violations[0]}" if check.violations else ""
+        raise ExportError(f"the '{fmt}' format is flown by an autopilot: this {kind} "
+                          "trajectory was lifted to the quadrotor (lift=True) but the lift "
+                          f"fails verify ({broken}{first}); plan with model='quadrotor' "
+                          "(riskopt.plan(problem, model='quadrotor'))")
+    return quad

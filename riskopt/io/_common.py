@@ -77,7 +77,7 @@ def _origin(origin: Any, problem: Any, needed: bool, fmt: str) -> Any:
 
 def read_csv(file: str | FsPath) -> dict[str, np.ndarray]:
     """Read a CSV written by :func:`~riskopt.io.export` (csv, crazyflie or px4): column name ->
-    array.
+    array (``#`` comment lines, such as a trajectory's model line, are skipped).
 
     Examples
     --------
@@ -90,7 +90,7 @@ def read_csv(file: str | FsPath) -> dict[str, np.ndarray]:
     (['s', 'x', 'y', 'z'], 5.0, 10.0)
     """
     with open(file, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
+        rows = list(csv.reader(line for line in fh if not line.startswith("#")))
     if not rows:
         raise ValidationError("file", "is empty", str(file))
     head, body = rows[0], rows[1:]

@@ -4,11 +4,13 @@ suffix that :func:`~riskopt.io.export` and the command line use.
 
 Examples
 --------
->>> from riskopt.io import formats, writer, writer_for_file
+>>> from riskopt.io import formats, writer, writer_for_file, writers
 >>> formats()
 ('csv', 'json', 'plan', 'wpl', 'geojson', 'crazyflie', 'px4')
 >>> writer("PX4").needs_trajectory, writer_for_file("m.waypoints").name
 (True, 'wpl')
+>>> [w.name for w in writers() if w.flyable]
+['plan', 'wpl', 'crazyflie', 'px4']
 >>> writer_for_file("f.crazyflie.csv").suffix
 '.crazyflie.csv'
 """
@@ -148,7 +150,11 @@ class Writer:
         File suffixes, lower case with the dot; the first names the command line's files.  A
         suffix with two dots (``".px4.csv"``) is matched before a plain one (``".csv"``).
     needs_trajectory : bool
-        A flyable, time-based format: a path (without a time law) is refused.
+        A time-based format: a path (without a time law) is refused.
+    flyable : bool
+        A file an autopilot flies (a mission or setpoints): :func:`~riskopt.io.export`
+        writes a point-mass trajectory to it only lifted to the quadrotor (``lift=True``)
+        and verified (:mod:`riskopt.io.lift`).  Paths are unaffected.
     geographic : bool
         Positions are written in latitude and longitude: an origin is required.
     """
@@ -156,6 +162,7 @@ class Writer:
     name: ClassVar[str] = ""
     suffixes: ClassVar[tuple[str, ...]] = ()
     needs_trajectory: ClassVar[bool] = False
+    flyable: ClassVar[bool] = False
     geographic: ClassVar[bool] = False
 
     @property

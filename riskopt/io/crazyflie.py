@@ -206,6 +206,7 @@ class CrazyflieWriter(Writer):
     name = "crazyflie"
     suffixes = (".crazyflie.csv",)
     needs_trajectory = True
+    flyable = True
 
     def write(self, obj: Any, request: ExportRequest) -> Written:
         text, items, err, notes = _crazyflie(obj, request.original,

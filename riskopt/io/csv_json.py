@@ -113,15 +113,27 @@ def _write_table(cols: dict[str, np.ndarray]) -> str:
     return buf.getvalue()
 
 
+def _comment(traj: Trajectory) -> str:
+    """The first line of a trajectory's CSV: ``# riskopt VERSION; model KIND; vehicle NAME``
+    (the model says whether the rows are a quadrotor's or a point mass's)."""
+    meta = _metadata(traj, None, None, "distance")
+    return (f"# {meta['generator']} {meta['riskopt_version']}; model {meta['model']}; "
+            f"vehicle {meta['vehicle']}; frame {meta['frame']}\n")
+
+
 class CsvWriter(Writer):
-    """``csv``: one row per sample, a header of column names (see :func:`~riskopt.io.export`)."""
+    """``csv``: one row per sample, a header of column names (see :func:`~riskopt.io.export`);
+    a trajectory's file starts with a ``#`` comment naming riskopt's version, the model
+    (``quadrotor`` or ``point-mass``) and the vehicle (:func:`~riskopt.io.read_csv` skips it;
+    pandas: ``comment="#"``)."""
 
     name = "csv"
     suffixes = (".csv",)
 
     def write(self, obj: Any, request: ExportRequest) -> Written:
         cols, deviation = _columns(obj, request)
-        return Written(_write_table(cols), len(next(iter(cols.values()))), deviation)
+        head = _comment(obj) if isinstance(obj, Trajectory) else ""
+        return Written(head + _write_table(cols), len(next(iter(cols.values()))), deviation)
 
 
 class JsonWriter(Writer):

@@ -69,8 +69,9 @@ def read_px4(file: str | FsPath) -> dict[str, np.ndarray]:
     >>> d = pathlib.Path(tempfile.mkdtemp())
     >>> t = np.linspace(0, 2, 5)
     >>> x = np.zeros((5, 6)); x[:, 0] = 3 * t; x[:, 2] = 10; x[:, 3] = 3    # east at 3 m/s
-    >>> traj = Trajectory(t, x, np.tile([0, 0, 9.81], (4, 1)), PointMass("crazyflie"))
-    >>> sp = read_px4(export(traj, d / "s.px4.csv", dt=0.5).path)
+    >>> pm = PointMass({"preset": "crazyflie", "drag_coefficient": 0.0})
+    >>> traj = Trajectory(t, x, np.tile([0, 0, 9.81], (4, 1)), pm)
+    >>> sp = read_px4(export(traj, d / "s.px4.csv", dt=0.5, lift=True).path)  # point mass
     >>> sp["timestamp"][:3].tolist(), [float(sp[k][-1]) for k in ("y", "z", "vy")]  # NED
     ([0.0, 500000.0, 1000000.0], [6.0, -10.0, 3.0])
     """
@@ -78,12 +79,13 @@ def read_px4(file: str | FsPath) -> dict[str, np.ndarray]:
 
 
 class Px4Writer(Writer):
-    """``px4``: setpoints sampled every ``dt``; yaw the Z-Y-X Euler yaw (NaN for the point
-    mass)."""
+    """``px4``: setpoints sampled every ``dt``; yaw the Z-Y-X Euler yaw (a point-mass
+    trajectory reaches it only lifted to the quadrotor, ``export(..., lift=True)``)."""
 
     name = "px4"
     suffixes = (".px4.csv",)
     needs_trajectory = True
+    flyable = True
 
     def write(self, obj: Any, request: ExportRequest) -> Written:
         text, items = _px4(obj, positive(request.dt if request.dt is not None else 0.02, "dt"))

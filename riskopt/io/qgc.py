@@ -47,6 +47,7 @@ class PlanWriter(Writer):
     name = "plan"
     suffixes = (".plan",)
     geographic = True
+    flyable = True
 
     def write(self, obj: Any, request: ExportRequest) -> Written:
         mission, cruise, deviation, notes = _mission_of(obj, request)

@@ -47,6 +47,7 @@ class WplWriter(Writer):
     name = "wpl"
     suffixes = (".waypoints", ".wpl")
     geographic = True
+    flyable = True
 
     def write(self, obj: Any, request: ExportRequest) -> Written:
         mission, _cruise, deviation, notes = _mission_of(obj, request)
