@@ -11,6 +11,7 @@ until they hold, at most ``max_refinements`` times.  The rules are in
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass, replace
@@ -18,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ... import profiles
 from ...dynamics import FeasibilityReport, ModelKind, Trajectory
 from ...problem import Objective
 from .homotopy import track, way_round
@@ -27,7 +29,7 @@ from .transcription import _P_KAPPA, _Raw, _Spec, _traj_from
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from .planner import Planner
 
-__all__ = ["refine", "mismatch", "rank"]
+__all__ = ["refine", "mismatch", "rank", "crossing_scales", "part_ratios"]
 
 logger = logging.getLogger(__name__)
 
@@ -64,6 +66,39 @@ class _Attempt:
         return float(sum(self.estimate_parts))
 
 
+@functools.lru_cache(maxsize=32)
+def _crossing_scales(circles: tuple, polygons: tuple) -> tuple[float, float, float]:
+    step, smooth = [0.0], [0.0]
+    by_name: dict = {}
+    for _cx, _cy, r, w, name, params in circles:
+        by_name.setdefault((name, tuple(k for k, _ in params)), []).append((r, w, params))
+    for (name, keys), rows in by_name.items():
+        prof = profiles.get(name)
+        r = np.array([row[0] for row in rows])
+        w = np.array([row[1] for row in rows])
+        kw = {k: np.array([dict(row[2])[k] for row in rows]) for k in keys}
+        full = np.atleast_1d(prof.line_integral(r, 0.0, None, None, w, **kw))
+        (step if prof.is_step else smooth).append(float(np.max(full)))
+    # a polygon piece is uniform: a crossing through it is about twice its size 2 A / P
+    step.extend(2.0 * w * size for w, size, _ in polygons)
+    s, m = max(step), max(smooth)
+    return (max(s, m) if (s > 0 or m > 0) else 1.0), s, m
+
+
+def crossing_scales(planner: Planner) -> tuple[float, float, float]:
+    """The risk scale of the mismatch check's absolute slack: the largest full crossing of a
+    zone, ``w * profile.line_integral(r, 0)`` (a straight line through the centre: ``w r²``
+    for ``linear``, ``2 w r`` for ``uniform``, ``w sigma sqrt(2 pi) erf(...)`` for
+    ``gaussian``; a polygon piece: ``2 w size``), over all zones, the step ones and the
+    smooth ones: ``(all, step, smooth)`` (``all`` is 1 without zones).
+
+    The NLP's smoothed estimate is checked against this, not against ``w r²`` of the largest
+    zone, which is far above a crossing of a uniform or gaussian zone (whose density is the
+    bare weight): ``1e-3 w r²`` let the estimate of a plume crossing be off by 10 %.
+    """
+    return _crossing_scales(planner._circles, planner._polygons)
+
+
 def rank(planner: Planner, a: Any, budget: float | None, slack: float = 0.0) -> tuple:
     """Sort key of a solution (an attempt or a :class:`Candidate`): its objective, or for a
     budget solve, the objective when the exact risk meets the budget (beyond ``slack``, in
@@ -75,12 +110,14 @@ def rank(planner: Planner, a: Any, budget: float | None, slack: float = 0.0) -> 
 
 
 def rank_explore(planner: Planner, a: _Attempt, budget: float | None) -> tuple:
-    """:func:`rank` with a budget broken by at most 2 % (plus ``1e-3 w r²``) as met: the
-    refinement of a polished solution tightens the NLP's budget by such gaps."""
+    """:func:`rank` with a budget broken by at most 2 % (plus ``1e-3`` of the largest zone
+    crossing, :func:`crossing_scales`) as met: the refinement of a polished solution tightens
+    the NLP's budget by such gaps."""
     if budget is None:
         return (0, a.objective)
     opts = planner.options
-    return rank(planner, a, budget, opts.mismatch_rel * budget + opts.mismatch_abs * planner._wr2)
+    return rank(planner, a, budget,
+                opts.mismatch_rel * budget + opts.mismatch_abs * crossing_scales(planner)[0])
 
 
 def candidate(a: _Attempt, stage: str) -> Candidate:
@@ -97,8 +134,13 @@ def mismatch(planner: Planner, a: _Attempt, w: Objective, budget: float | None) 
 
     A difference matters when it moves the objective by more than 0.1 % (weights), or when
     the exact risk breaks the budget or differs from it by more than 2 % of it (budget).
-    Below ``1e-3 w r²`` of the largest zone (0.1 % of a central crossing) it never matters
-    (zero-risk paths, whose estimate is the smoothing's tail near the zones).
+    Below 0.1 % of the largest zone's central crossing (``1e-3 w line_integral(r, 0)``,
+    :func:`crossing_scales`; ``1e-3 w r²`` for ``linear``) it never matters (zero-risk paths,
+    whose estimate is the smoothing's tail near the zones).  With both kinds of zone (step
+    and smooth densities), each part must also be within its own tolerance
+    (:func:`part_ratios`), so that a plume's slack is not a large linear zone's.  The exact
+    risk is exact to ``1e-12`` relative (:meth:`Trajectory.exposure
+    <riskopt.dynamics.trajectory.Trajectory.exposure>`), so the whole tolerance is the NLP's.
     """
     opts = planner.options
     d = abs(a.estimate - a.risk)
@@ -109,8 +151,10 @@ def mismatch(planner: Planner, a: _Attempt, w: Objective, budget: float | None) 
         # than the 2 % tolerance: it matters (the solution is not admissible), so refine
         # (halve kappa, tighten the NLP's budget by the gap)
         return True
-    if d <= opts.mismatch_rel * a.risk + opts.mismatch_abs * planner._wr2:
-        return False
+    if d <= opts.mismatch_rel * a.risk + opts.mismatch_abs * crossing_scales(planner)[0]:
+        ratios = part_ratios(planner, a, w)
+        if ratios is None or max(ratios) <= 1:
+            return False
     if budget is not None:
         return d > opts.mismatch_rel * max(budget, a.risk)
     return w.risk * d > opts.resolution * max(a.objective, 1e-12)
@@ -122,28 +166,39 @@ def mismatch_causes(planner: Planner, a: _Attempt, w: Objective) -> tuple[bool, 
     The NLP's estimate and the exact risk are split alike (step densities: circles whose
     profile ``is_step``, uniform or gaussian, and polygons; smooth ones: linear and quadratic
     circles).  A part is off when it differs by more than its share of the :func:`mismatch`
-    tolerance (2 % of the part's exact risk plus ``1e-3 w r²`` of its largest zone); when
+    tolerance (2 % of the part's exact risk plus ``1e-3`` of its largest zone's central
+    crossing, :func:`crossing_scales`); when
     neither is (the whole differs, or the exact risk breaks the budget, within the parts'
     tolerances), the part farther out of its tolerance is blamed.  A problem with one kind blames that kind.
     """
-    opts = planner.options
     has = (bool(np.any(planner._step_zones)), bool(np.any(~planner._step_zones)))
-    if not all(has):
+    ratios = part_ratios(planner, a, w)
+    if ratios is None:
         return has if any(has) else (False, True)
+    off = (ratios[0] > 1, ratios[1] > 1)
+    if any(off):
+        return off
+    return (ratios[0] >= ratios[1], ratios[1] > ratios[0])
+
+
+def part_ratios(planner: Planner, a: _Attempt, w: Objective) -> tuple[float, float] | None:
+    """Each part's (step, smooth) mismatch over its tolerance (2 % of the part's exact risk
+    plus ``1e-3`` of its largest zone's central crossing); None unless the problem has both
+    kinds of zone.  The exact parts are computed once per attempt."""
+    if not (np.any(planner._step_zones) and np.any(~planner._step_zones)):
+        return None
+    opts = planner.options
     if a.risk_parts is None:
         per_zone = a.trajectory.exposure(planner.problem.zones, "profile",
                                          w.per.value).per_zone
         a.risk_parts = (float(math.fsum(per_zone[planner._step_zones])),
                         float(math.fsum(per_zone[~planner._step_zones])))
     ratios = []
-    for est, exact, wr2 in zip(a.estimate_parts, a.risk_parts, planner._wr2_parts):
+    for est, exact, scale in zip(a.estimate_parts, a.risk_parts, crossing_scales(planner)[1:]):
         d = abs(est - exact)
-        ratios.append(d / (opts.mismatch_rel * exact + opts.mismatch_abs * wr2)
+        ratios.append(d / (opts.mismatch_rel * exact + opts.mismatch_abs * scale)
                       if math.isfinite(d) else math.inf)
-    off = (ratios[0] > 1, ratios[1] > 1)
-    if any(off):
-        return off
-    return (ratios[0] >= ratios[1], ratios[1] > ratios[0])
+    return ratios[0], ratios[1]
 
 
 def refine(planner: Planner, a: _Attempt, w: Objective, budget: float | None,
