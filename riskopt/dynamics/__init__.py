@@ -10,7 +10,7 @@ the closed-loop check :func:`track` (:mod:`~riskopt.dynamics.tracking`).
 
 Modules, bottom up (each imports only those before it): ``energy``, ``vehicles``, ``model``,
 ``quadrotor``, ``pointmass``, ``models``, ``curves``, ``power``, ``groundtrack``,
-``_trajectory`` (the class), ``simulate``, ``verify``, ``trajectory`` (the trajectory API:
+``polypieces`` and ``exact_risk`` (the risk along the flown curve), ``_trajectory`` (the class), ``simulate``, ``verify``, ``trajectory`` (the trajectory API:
 the class, :func:`simulate` and :func:`verify`), ``flatness``, ``tracking``.
 
 Importing this package does not import CasADi: the models build their CasADi functions on

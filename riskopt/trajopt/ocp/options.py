@@ -83,8 +83,9 @@ class PlannerOptions:
     mismatch_rel : float
         Relative tolerance of the NLP's risk estimate against the exact risk.  Default 0.02.
     mismatch_abs : float
-        Absolute tolerance of the same check, times the largest zone's ``w r²`` (zero-risk
-        solutions: the softplus tail).  Default 1e-3.
+        Absolute tolerance of the same check, times the largest zone's central-crossing line
+        integral (``w r²`` for linear zones, ``2 w r`` for uniform ones), per kind of zone
+        (zero-risk solutions: the softplus tail).  Default 1e-3.
     max_refinements : int
         Most re-solves of one solution by the risk check, the sample spacing or verification.
         Default 3.
