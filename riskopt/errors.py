@@ -23,6 +23,7 @@ True
 from __future__ import annotations
 
 import difflib
+import reprlib
 from collections.abc import Iterable
 from typing import Any
 
@@ -41,6 +42,49 @@ __all__ = [
 ]
 
 _MISSING = object()
+
+#: longest message any :class:`RiskoptError` carries (characters); longer ones lose their middle
+MAX_MESSAGE = 1000
+#: longest echo of a string value in a message (characters)
+MAX_VALUE = 200
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 10
+_REPR.maxstring = MAX_VALUE
+_REPR.maxother = MAX_VALUE
+_REPR.maxlong = MAX_VALUE
+for _attr in ("maxlist", "maxtuple", "maxdict", "maxset", "maxfrozenset", "maxdeque", "maxarray"):
+    setattr(_REPR, _attr, 40)
+
+
+def bounded_repr(value: Any, limit: int = MAX_VALUE) -> str:
+    """``repr(value)`` cut to at most ``limit`` characters, without building the full repr.
+
+    A huge or deeply nested value (a YAML list of a billion items, a 16 MB string) costs no more
+    than its first few dozen items.
+
+    Examples
+    --------
+    >>> bounded_repr("x" * 10_000, 20)
+    "'xxxxxxx...xxxxxxxx'"
+    >>> bounded_repr([[1, 2]] * 1000, 30)
+    '[[1, 2], [1, 2], [1, 2], [1...'
+    """
+    text = _REPR.repr(value)
+    if len(text) <= limit:
+        return text
+    if isinstance(value, str):
+        half = (limit - 3) // 2
+        return text[:half] + "..." + text[len(text) - (limit - 3 - half):]
+    return text[:limit - 3] + "..."
+
+
+def _cap(message: str, limit: int = MAX_MESSAGE) -> str:
+    """``message`` with its middle replaced by ``' ... '`` when longer than ``limit``."""
+    if len(message) <= limit:
+        return message
+    head = (limit - 5) * 3 // 4
+    return message[:head] + " ... " + message[len(message) - (limit - 5 - head):]
 
 
 def suggest(name: str, valid: Iterable[str]) -> str:
@@ -64,14 +108,18 @@ def _has_prefix(field: str, prefix: str) -> bool:
 
 
 def _fmt(value: Any) -> str:
-    if isinstance(value, str):
-        return repr(value)
-    text = repr(value)
-    return text if len(text) <= 80 else text[:77] + "..."
+    return bounded_repr(value, MAX_VALUE if isinstance(value, str) else 80)
 
 
 class RiskoptError(Exception):
-    """Base class of every error riskopt raises on purpose."""
+    """Base class of every error riskopt raises on purpose.
+
+    A message longer than :data:`MAX_MESSAGE` characters keeps its start and end, so no error
+    prints an unbounded value.
+    """
+
+    def __init__(self, *args: Any):
+        super().__init__(*(_cap(a) if isinstance(a, str) else a for a in args))
 
 
 class ValidationError(RiskoptError, ValueError):
@@ -159,7 +207,7 @@ class UnknownNameError(ValidationError, KeyError):
         )
 
     def __str__(self) -> str:  # KeyError would otherwise quote the message
-        return self._message()
+        return _cap(self._message())
 
 
 class GeometryError(ValidationError):

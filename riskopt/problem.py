@@ -17,7 +17,8 @@ A problem file is one mapping (DESIGN §5)::
     objective: {risk: 1.0, time: 1.0, energy: 0.0, per: distance}
     origin: {lat: 45.42, lon: -75.69, alt: 70}   # optional geo-reference for exports
 
-YAML is read with ``yaml.safe_load`` only.  Unknown keys are errors that suggest the nearest valid
+YAML is read with a safe loader only (:mod:`riskopt.problem_files`: no aliases, no repeated keys,
+bounded size and nesting; ``4e1`` is a number).  Unknown keys are errors that suggest the nearest valid
 key, and every error names the file and the field, e.g.
 ``problems/x.yaml: zones[3].radius must be > 0, got -2.0``.
 """
@@ -36,11 +37,6 @@ import numpy as np
 import tomli_w
 import yaml
 
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
-
 from ._io import atomic_write
 from ._validation import Choice, as_float, as_point, nonnegative, positive
 from .dynamics.vehicles import Vehicle
@@ -50,10 +46,13 @@ from .errors import (
     RiskoptTypeError,
     UnknownNameError,
     ValidationError,
+    bounded_repr,
     suggest,
 )
 from .exposure import Per
 from .geometry import Rectangle
+from .problem_files import DEFAULT_LIMITS, FileLimits, read_problem_file
+from .problem_files import PROBLEM_SUFFIXES as PROBLEM_SUFFIXES  # re-exported (cli.validate)
 from .zones import CircleZone, PolygonZone, ZoneSet, as_zoneset
 
 __all__ = ["Side", "FreeSide", "Objective", "Origin", "Problem", "load_problem", "problem_from_dict"]
@@ -218,7 +217,8 @@ class Problem:
                                   self.name)
         object.__setattr__(self, "zones", as_zoneset(self.zones))
         if self.terrain is not None and not isinstance(self.terrain, Rectangle):
-            raise RiskoptTypeError(f"terrain must be a Rectangle or None, got {self.terrain!r}")
+            raise RiskoptTypeError("terrain must be a Rectangle or None, got "
+                                   + bounded_repr(self.terrain))
         for name in ("start", "goal"):
             val = _endpoint(getattr(self, name), name)
             object.__setattr__(self, name, val)
@@ -234,13 +234,14 @@ class Problem:
             raise ValidationError("goal", "must be on another side than the start",
                                   self.goal.to_dict())
         if not isinstance(self.description, str):
-            raise RiskoptTypeError(f"description must be a string, got {self.description!r}")
+            raise RiskoptTypeError("description must be a string, got "
+                                   + bounded_repr(self.description))
         if self.units != "m":
             raise ValidationError("units", "must be 'm' (metres)", self.units)
         object.__setattr__(self, "altitude", positive(self.altitude, "altitude"))
         if not isinstance(self.vehicle, (str, Mapping)):
             raise RiskoptTypeError(f"vehicle must be a preset name or a mapping, "
-                                   f"got {self.vehicle!r}")
+                                   f"got {bounded_repr(self.vehicle)}")
         if isinstance(self.vehicle, Mapping):
             object.__setattr__(self, "vehicle", dict(self.vehicle))
         try:
@@ -401,7 +402,6 @@ def _build(cls: type, data: Any, where: str) -> Any:
 
 # ----------------------------------------------------------------------------- files
 
-PROBLEM_SUFFIXES = (".yaml", ".yml", ".json", ".toml")
 TOP_KEYS = ("name", "description", "units", "terrain", "zones", "start", "goal", "altitude",
             "vehicle", "objective", "origin")
 REQUIRED = ("name", "zones", "start", "goal")
@@ -490,36 +490,12 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     return Problem(**kwargs)
 
 
-def _read_mapping(path: Path) -> Any:
-    suffix = path.suffix.lower()
-    if suffix not in PROBLEM_SUFFIXES:
-        raise ProblemFileError(path, "has an unknown suffix: expected "
-                               + ", ".join(PROBLEM_SUFFIXES))
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise ProblemFileError(path, f"is not UTF-8 text (byte {exc.start}: {exc.reason})") \
-            from None
-    except OSError as exc:
-        raise ProblemFileError(path, f"cannot be read: {exc.strerror}") from None
-    if suffix in (".yaml", ".yml"):
-        try:
-            return yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise ProblemFileError(path, f"is not valid YAML: {exc}") from None
-    if suffix == ".json":
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ProblemFileError(path, f"is not valid JSON: {exc}") from None
-    try:                                           # .toml, the last of PROBLEM_SUFFIXES
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ProblemFileError(path, f"is not valid TOML: {exc}") from None
-
-
-def load_problem(path: str | Path) -> Problem:
+def load_problem(path: str | Path, *, limits: FileLimits = DEFAULT_LIMITS) -> Problem:
     """Load and validate a problem file (YAML with a safe loader, JSON or TOML).
+
+    The file is read by :func:`riskopt.problem_files.read_problem_file`: at most
+    ``limits.max_bytes`` (8 MiB) and ``limits.max_depth`` (32) levels of nesting, no YAML aliases,
+    no repeated keys.
 
     Raises
     ------
@@ -541,7 +517,7 @@ def load_problem(path: str | Path) -> Problem:
     path = Path(path)
     if not path.is_file():
         raise ProblemFileError(path, "does not exist or is not a file")
-    data = _read_mapping(path)
+    data = read_problem_file(path, limits)
     try:
         return problem_from_dict(data)
     except ValidationError as err:
