@@ -8,7 +8,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from .errors import RiskoptTypeError, UnknownNameError, ValidationError
+from .errors import RiskoptTypeError, UnknownNameError, ValidationError, bounded_repr
 
 E = TypeVar("E", bound=enum.Enum)
 
@@ -40,7 +40,7 @@ class Choice(str, enum.Enum):
 
 def as_float(value: Any, field: str, *, finite: bool = True) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise RiskoptTypeError(f"{field} must be a number, got {value!r}")
+        raise RiskoptTypeError(f"{field} must be a number, got {bounded_repr(value)}")
     out = float(value)
     if finite and not math.isfinite(out):
         raise ValidationError(field, "must be finite", out)
@@ -66,7 +66,7 @@ def as_points(value: Any, field: str, *, dim: int = 2, min_count: int = 0) -> np
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise RiskoptTypeError(f"{field} must be an array of shape (n, {dim}), got {value!r}") from exc
+        raise RiskoptTypeError(f"{field} must be an array of shape (n, {dim}), got {bounded_repr(value)}") from exc
     if arr.ndim != 2 or arr.shape[1] != dim:
         raise ValidationError(field, f"must have shape (n, {dim})", f"shape {arr.shape}")
     if arr.shape[0] < min_count:
@@ -83,7 +83,7 @@ def as_point(value: Any, field: str, *, dim: int = 2) -> np.ndarray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise RiskoptTypeError(f"{field} must be a point of {dim} numbers, got {value!r}") from exc
+        raise RiskoptTypeError(f"{field} must be a point of {dim} numbers, got {bounded_repr(value)}") from exc
     if arr.shape != (dim,):
         raise ValidationError(field, f"must be a point of {dim} numbers", value)
     if not np.all(np.isfinite(arr)):
