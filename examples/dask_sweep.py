@@ -29,7 +29,8 @@ def main(out: Path, *, quick: bool = False) -> dict:
                               progress=lambda done, total: print(f"  {done}/{total} solves"))
     out.mkdir(parents=True, exist_ok=True)
     front.to_csv(out / "dask-front.csv")
-    print(f"{len(front.points)} points on the front from {front.stats['solves']} solves "
+    print(f"{len(front.points)} point-mass points on the front (model='pointmass', the fast "
+          f"explorer; the default is the quadrotor) from {front.stats['solves']} solves "
           f"on {front.stats['executor']}")
     for p, b in zip(front.all, front.budgets):
         if b == b:       # a budget solve (NaN for weighted sums)

@@ -1,7 +1,9 @@
 """Pareto sweep: exact risk against flight time on the paper's Fig. 10 overlap problem.
 
 Weighted sums over a log-spaced grid of risk weights, then risk budgets (epsilon-constraint)
-in the largest gaps; the front goes to CSV, JSON and PNG, and its knee is printed.
+in the largest gaps; the front goes to CSV, JSON and PNG, and its knee is printed.  It asks
+for the fast point-mass model (``model="pointmass"``; ``riskopt.sweep``'s default is the
+quadrotor), and every printed line and file row says ``point-mass``.
 
 Run: ``python examples/pareto_sweep.py [--out DIR] [--quick]``.
 """
@@ -28,8 +30,8 @@ def main(out: Path, *, quick: bool = False) -> dict:
     for p in front.points:
         how = f"budget {budget_of[id(p)]:.4g}" if id(p) in budget_of else "weighted sum"
         mark = "  <- knee" if p is knee else ""
-        print(f"time {p.time:7.2f} s   risk {p.risk:10.4g}   energy {p.energy:8.0f} J   "
-              f"({how}){mark}")
+        print(f"{p.trajectory.model.kind.value}: time {p.time:7.2f} s   risk {p.risk:10.4g}   "
+              f"energy {p.energy:8.0f} J   ({how}){mark}")
     return {"points": len(front.points), "knee": (knee.time, knee.risk),
             "budget_statuses": [p.status.value for p, b in zip(front.all, front.budgets)
                                 if b == b]}

@@ -1,5 +1,7 @@
 """``riskopt demo``: every strategy and a short Pareto sweep on the paper's Fig. 10 problem.
 
+The NLP and the sweep run on the quadrotor (``--quick``: on the point mass, and it says so).
+
 Writes into one folder: the comparison table (``summary.json``), figures (terrain with every
 strategy, the paper's Fig. 11 panels for Algorithm 2 against boundary following, the Pareto
 front, the NLP's controls), exports of the NLP's trajectory in every format, and the
@@ -16,7 +18,9 @@ from pathlib import Path as FsPath
 from typing import Any
 
 from ._io import atomic_write, check_outputs, staged
+from .errors import ExportError
 from .io import export
+from .pareto import _model_of
 from .plot import plot_controls, plot_fig11, plot_pareto, plot_terrain, save_figure
 from .problem import Problem, load_problem
 from .report import report as flight_report
@@ -54,8 +58,10 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
     problem : Problem or path-like, optional
         Default: the paper's Fig. 10 overlap problem (built in, no file needed).
     quick : bool
-        A short run: the NLP on the point mass with 30 intervals, a 3-point sweep without
-        risk budgets.
+        A short run on the **point-mass** model (the fast explorer; not quadrotor-flyable):
+        the NLP with 30 intervals and a 3-point sweep without risk budgets.  Every table and
+        file says ``point-mass``; the flyable exports are the trajectory's quadrotor lift when
+        it passes verify, else not written (``not_written``).
     force : bool
         Replace existing files.
     progress : callable (done, total), optional
@@ -63,7 +69,7 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
     sweep_points : int, optional
         Weighted-sum points of the sweep (default 8, quick 3; 0 skips the sweep).
     model : {"quadrotor", "pointmass"}, optional
-        Model of the ``nlp`` strategy (default quadrotor, quick pointmass).
+        Model of the ``nlp`` strategy and the sweep (default quadrotor, quick pointmass).
     nodes : int, optional
         NLP intervals of the ``nlp`` strategy and the sweep (default: the planner's, quick 30).
     report : bool
@@ -73,9 +79,12 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
     Returns
     -------
     dict
-        ``problem``, ``vehicle``, ``per``, ``nlp_model``, ``strategies`` (one
-        :meth:`~riskopt.strategies.StrategyResult.summary` each), ``front`` (time, risk,
-        energy, knee), ``files``, ``seconds``.
+        ``problem``, ``vehicle``, ``per``, ``nlp_model`` and ``sweep_model`` (the models of
+        the ``nlp`` strategy and the sweep, ``"quadrotor"`` or ``"pointmass"``),
+        ``strategies`` (one :meth:`~riskopt.strategies.StrategyResult.summary` each, with its
+        ``model``), ``front`` (model, time, risk, energy, knee), ``files``, ``not_written``
+        (file -> reason: a point-mass NLP's flyable exports whose quadrotor lift fails
+        verify), ``seconds``.
     """
     t0 = time.perf_counter()
     folder = FsPath(out)
@@ -104,12 +113,13 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
             progress(done, total)
     front = None
     if n_sweep:
-        front = sweep(prob, n=n_sweep, model="pointmass", nodes=nlp_nodes, n_budgets=n_budgets)
+        front = sweep(prob, n=n_sweep, model=nlp_model, nodes=nlp_nodes, n_budgets=n_budgets)
         done += 1
         if progress:
             progress(done, total)
     origin = prob.origin if getattr(prob, "origin", None) is not None else DEMO_ORIGIN
     names: list[str] = []
+    skipped: dict[str, str] = {}
     with staged(folder) as stage:
 
         def save(fig: Any, name: str) -> None:
@@ -131,8 +141,13 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
             for ext, fmt in ((".csv", "csv"), (".json", "json"), (".plan", "plan"),
                              (".waypoints", "wpl"), (".geojson", "geojson"),
                              (".crazyflie.csv", "crazyflie"), (".px4.csv", "px4")):
-                rep = export(nlp.trajectory, stage / f"nlp{ext}", format=fmt, problem=prob,
-                             origin=origin)
+                try:       # a point-mass NLP reaches the flyable formats lifted and verified
+                    rep = export(nlp.trajectory, stage / f"nlp{ext}", format=fmt,
+                                 problem=prob, origin=origin, lift=True)
+                except ExportError as exc:
+                    log.warning("demo: nlp%s not written: %s", ext, exc)
+                    skipped[f"nlp{ext}"] = str(exc)
+                    continue
                 names.append(rep.path.name)
         safest = results.get("safest")
         if safest is not None and safest.smoothing is not None:
@@ -144,9 +159,11 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
             "vehicle": str(prob.vehicle),
             "per": prob.objective.per.value,
             "nlp_model": nlp_model,
+            "sweep_model": nlp_model if front is not None else None,
             "strategies": [r.summary() for r in results.values()],
-            "front": [{"time": p.time, "risk": p.risk, "energy": p.energy,
-                       "knee": "<- knee" if p is knee else ""} for p in front.points]
+            "front": [{"model": _model_of(p), "time": p.time, "risk": p.risk,
+                       "energy": p.energy, "knee": "<- knee" if p is knee else ""}
+                      for p in front.points]
             if front is not None else [],
             "origin_for_exports": list(origin) if not hasattr(origin, "lat")
             else [origin.lat, origin.lon, origin.alt],
@@ -156,6 +173,7 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
                           problem_file=None if isinstance(problem, (Problem, type(None)))
                           else problem)
             names.append("report.html")
+        summary["not_written"] = skipped
         summary["seconds"] = time.perf_counter() - t0
         summary["files"] = [str(folder / n) for n in names] + [str(folder / "summary.json")]
         atomic_write(stage / "summary.json", json.dumps(summary, indent=2, default=str) + "\n")

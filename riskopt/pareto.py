@@ -209,13 +209,15 @@ class ParetoFront:
         return pts[int(np.argmax(dist))]
 
     def rows(self) -> list[dict[str, Any]]:
-        """One mapping per solution of ``all``, in order: weight or budget, exact values,
-        status, seed, and whether it is on the front and the knee.
+        """One mapping per solution of ``all``, in order: weight or budget, the model that
+        produced it, exact values, status, seed, and whether it is on the front and the knee.
 
         Returns
         -------
         list of dict
-            Keys ``risk_weight``, ``risk_budget`` (NaN when not used), ``time`` (s), ``risk``
+            Keys ``risk_weight``, ``risk_budget`` (NaN when not used), ``model`` (the
+            trajectory's :class:`~riskopt.dynamics.ModelKind` value, ``"quadrotor"`` or
+            ``"point-mass"``; ``""`` for a solution without a trajectory), ``time`` (s), ``risk``
             (exact), ``energy`` (J), ``length`` (m), ``objective``, ``status``, ``seed``,
             ``on_front``, ``knee``.
 
@@ -231,12 +233,16 @@ class ParetoFront:
         [(0.0, 'optimal', True, False), (0.1, 'optimal', True, True), (10.0, 'optimal', True, False)]
         >>> rows[0]["risk_budget"], rows[0]["length"]          # not used, not given: NaN
         (nan, nan)
+        >>> rows[0]["model"]                                   # no trajectory, no model
+        ''
+
         """
         front_ids = {id(p) for p in self.points}
         knee = self.knee() if self.points else None
         out = []
         for p, w, b in zip(self.all, self.weights, self.budgets):
-            out.append({"risk_weight": w, "risk_budget": b, "time": float(p.time),
+            out.append({"risk_weight": w, "risk_budget": b, "model": _model_of(p),
+                        "time": float(p.time),
                         "risk": float(p.risk), "energy": float(p.energy),
                         "length": float(getattr(p, "length", math.nan)),
                         "objective": float(getattr(p, "objective", math.nan)),
@@ -284,8 +290,9 @@ class ParetoFront:
     def to_json(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:
         """Write the front, every solution and the knee as JSON (atomically).
 
-        The document holds ``problem``, ``riskopt_version``, ``units``, ``knee_method``,
-        ``solutions`` (:meth:`rows`, NaN as ``null``) and ``stats``.
+        The document holds ``problem``, ``riskopt_version``, ``models`` (the models of the
+        solutions, e.g. ``["quadrotor"]``), ``units``, ``knee_method``, ``solutions``
+        (:meth:`rows`, NaN as ``null``; each names its ``model``) and ``stats``.
 
         Parameters
         ----------
@@ -314,6 +321,7 @@ class ParetoFront:
         clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                   for k, v in r.items()} for r in rows]
         data = {"problem": self.problem, "riskopt_version": __version__,
+                "models": sorted({r["model"] for r in rows if r["model"]}),
                 "units": {"time": "s", "risk": "exact exposure (each zone's profile)",
                           "energy": "J", "length": "m"},
                 "knee_method": "maximum distance to the chord between the front's ends, on "
@@ -355,6 +363,13 @@ def _least_bad(results: Sequence) -> Any:
 
     return min(results, key=key)
 
+
+
+def _model_of(res: Any) -> str:
+    """The model that produced a solution: its trajectory's model kind (``"quadrotor"``,
+    ``"point-mass"``), ``""`` without one."""
+    kind = getattr(getattr(getattr(res, "trajectory", None), "model", None), "kind", None)
+    return str(getattr(kind, "value", kind or ""))
 
 
 def _status_of(res: Any) -> Any:

@@ -107,9 +107,17 @@ class StrategyResult:
         """True when the planner or the smoother fell back to a seed or has no solution."""
         return any(s.is_fallback or not s.has_solution for s in self.statuses)
 
+    @property
+    def model(self) -> str:
+        """The model of the flown trajectory: ``"quadrotor"`` (the NLP's default, and every
+        smoothed geometric path) or ``"point-mass"`` (the NLP with ``model="pointmass"``);
+        ``""`` when nothing was flown."""
+        kind = getattr(getattr(self.trajectory, "model", None), "kind", None)
+        return "" if kind is None else str(kind.value)
+
     def summary(self) -> dict[str, Any]:
-        """The scalar metrics as a JSON-safe mapping."""
-        out = {"strategy": self.strategy.value, "status": self.status}
+        """The scalar metrics as a JSON-safe mapping (with ``model``, see :attr:`model`)."""
+        out = {"strategy": self.strategy.value, "model": self.model, "status": self.status}
         for k in ("risk", "path_risk", "segment", "time", "length", "energy", "battery_used",
                   "counter_risk", "min_boundary_distance", "planning_time"):
             v = float(getattr(self, k))
@@ -220,7 +228,8 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
     fly_path : bool
         Smooth geometric paths into trajectories (otherwise only the path is measured).
     model, weights, nodes, plan_options
-        For the NLP (:func:`riskopt.plan`).
+        For the NLP (:func:`riskopt.plan`); ``model`` defaults to ``"quadrotor"``
+        (``"pointmass"``: the fast explorer, labelled ``point-mass`` in :meth:`summary`).
     verify : bool
         Run :func:`~riskopt.trajectory.verify` (``reset=True``) on the flown trajectory.
 

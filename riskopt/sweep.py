@@ -254,7 +254,7 @@ def _auto_budgets(results: list, n: int) -> list[float]:
 
 def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = None,
           risk_budgets: Sequence[float] | str | None = "auto", n_budgets: int | None = None,
-          model: str = "pointmass", nodes: int | None = None, per: Any = None,
+          model: str = "quadrotor", nodes: int | None = None, per: Any = None,
           executor: Any = None, workers: int | None = None, warm_start: bool = True,
           progress: Callable[[int, int], None] | None = None, time_weight: float = 1.0,
           energy_weight: float = 0.0, planner_options: dict | None = None,
@@ -279,7 +279,12 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
         front; ``None`` skips them.
     n_budgets : int, optional
         Number of automatic budgets.
-    model : {"pointmass", "quadrotor"}
+    model : {"quadrotor", "pointmass"}
+        The NLP's vehicle model (default ``"quadrotor"``: the full rigid body, whose
+        trajectories a quadrotor can fly).  ``"pointmass"`` is a fast explorer: its
+        trajectories hold a thrust acceleration and no attitude, every front row says
+        ``model="point-mass"``, and :func:`~riskopt.io.export` writes them to a flyable format
+        only lifted to the quadrotor and verified (``lift=True``).
     nodes : int, optional
         Shooting nodes (the Planner's default otherwise).
     per : {"distance", "time"}, optional
@@ -305,19 +310,24 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     -------
     ParetoFront
         Failed solves stay in ``all`` but never reach ``points``; every risk is the exact
-        risk of its trajectory.
+        risk of its trajectory, and every row of :meth:`~riskopt.pareto.ParetoFront.rows`
+        names the model that produced it.
 
     Examples
     --------
-    A 10 m hop past a zone 0.2 m off the straight line (a Crazyflie, point-mass model): three
-    weighted sums and one risk budget.
+    A 10 m hop past a zone 0.2 m off the straight line (a Crazyflie): three weighted sums and
+    one risk budget.  The example asks for the fast point-mass model (``model="pointmass"``;
+    the default is the quadrotor), and the front says so:
 
     >>> from riskopt import CircleZone, Problem
     >>> hop = Problem("hop", [CircleZone([5, 0.2], 1.5)], start=[0, 0], goal=[10, 0],
     ...               altitude=5, vehicle="crazyflie")
-    >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=[1.0], nodes=12)
+    >>> front = sweep(hop, risk_weights=[0.0, 0.1, 10.0], risk_budgets=[1.0], nodes=12,
+    ...               model="pointmass")
     >>> [(round(p.time, 2), round(p.risk, 2)) for p in front.points]   # s, exact risk
     [(2.02, 2.12), (2.04, 1.0), (2.09, 0.12), (2.11, 0.0)]
+    >>> {row["model"] for row in front.rows()}
+    {'point-mass'}
     >>> at_budget = front.all[-1]
     >>> front.budgets[-1], at_budget.status.value, bool(at_budget.risk <= 1.0)
     (1.0, 'optimal', True)

@@ -215,9 +215,10 @@ def test_solve_fallback_exits_1(tiny, capsys):
 def test_sweep_command(tiny, tmp_path, capsys):
     out = tmp_path / "front"
     assert main(["sweep", str(tiny), "--n", "3", "--budgets", "1", "--nodes", "24", "--out",
-                 str(out)]) == 0
+                 str(out), "--model", "pointmass"]) == 0
     captured = capsys.readouterr()
     assert "points on the front" in captured.out and "knee" in captured.out
+    assert "point-mass" in captured.out                      # the table names the model
     assert captured.err == ""                  # no progress bar: stderr is not a terminal
     for name in ("front.csv", "front.json", "front.png"):
         assert (out / name).stat().st_size > 0
@@ -227,10 +228,11 @@ def test_sweep_json_and_fallback_exit_code(tiny, tmp_path, capsys):
     """Exit code 1 when a point on the front has a FALLBACK (or worse) status."""
     out = tmp_path / "front"
     assert main(["sweep", str(tiny), "--n", "2", "--budgets", "0", "--nodes", "20",
-                 "--max-iter", "1", "--out", str(out), "--json"]) == 1
+                 "--max-iter", "1", "--out", str(out), "--json", "--model", "pointmass"]) == 1
     data = json.loads(capsys.readouterr().out)
     assert data["problem"] == "tiny" and data["exit_code"] == 1
     assert data["front"] and {row["status"] for row in data["front"]} == {"fallback"}
+    assert {row["model"] for row in data["front"]} == {"point-mass"}
     assert data["fallback_solves"] == data["stats"]["solves"] == 2
     assert sum(row["knee"] == "<- knee" for row in data["front"]) == 1
     assert data["files"] == [str(out / n) for n in ("front.csv", "front.json", "front.png")]
@@ -262,6 +264,7 @@ def test_workers_and_scheduler_reach_the_executor(tiny, tmp_path, monkeypatch):
     with pytest.raises(_Stop):
         main([*base, "--workers", "3"])
     assert seen["workers"] == 3 and seen["executor"] is None      # sweep makes the pool
+    assert seen["model"] == "quadrotor"                           # the default --model
     assert seen["progress"].enabled is False                      # stderr is not a terminal
 
     class FakeClient:
@@ -317,15 +320,26 @@ def test_demo_quick(tiny, tmp_path, capsys):
     assert main(["demo", "--quick", "--problem", str(tiny), "--out", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["exit_code"] == 0 and summary["nlp_model"] == "pointmass"
+    assert summary["sweep_model"] == "pointmass"                      # --quick says so
+    assert {r["model"] for r in summary["front"]} == {"point-mass"}
+    nlp = next(r for r in summary["strategies"] if r["strategy"] == "nlp")
+    assert nlp["model"] == "point-mass"
+    assert {r["model"] for r in summary["strategies"] if r["strategy"] != "nlp"} == {
+        "quadrotor"}                                       # smoothed paths fly the quadrotor
     assert [r["strategy"] for r in summary["strategies"]] == [
         "straight", "rectilinear", "paper", "boundary", "safest", "nlp"]
     assert all(r["verified"] for r in summary["strategies"])
     assert 1 <= len(summary["front"]) <= 3
     names = sorted(Path(f).name for f in summary["files"])
-    assert names == sorted(["summary.json", "terrain.png", "fig11.png", "pareto.png",
-                            "nlp-controls.png", "front.csv", "nlp.csv", "nlp.json", "nlp.plan",
-                            "nlp.waypoints", "nlp.geojson", "nlp.crazyflie.csv", "nlp.px4.csv",
-                            "safest.crazyflie.csv"])
+    # a point-mass NLP's flyable files are its verified quadrotor lift, or not written
+    flyable = {"nlp.plan", "nlp.waypoints", "nlp.crazyflie.csv", "nlp.px4.csv"}
+    refused = set(summary["not_written"])
+    assert refused <= flyable and all("fails verify" in why
+                                      for why in summary["not_written"].values())
+    assert names == sorted({"summary.json", "terrain.png", "fig11.png", "pareto.png",
+                            "nlp-controls.png", "front.csv", "nlp.csv", "nlp.json",
+                            "nlp.geojson", "safest.crazyflie.csv", "report.html"}
+                           | (flyable - refused))
     assert sorted(p.name for p in out.iterdir()) == names          # and nothing else
     assert json.loads((out / "summary.json").read_text())["problem"] == "tiny"
     before = (out / "summary.json").read_bytes()
@@ -351,6 +365,9 @@ def test_help_teaches():
         text = help_of(name)
         assert "examples:" in text and f"riskopt {name} " in text, name
     assert "pointmass (translational dynamics" in help_of("sweep")
+    for name in ("sweep", "report", "solve"):                # the default model, said
+        assert "(default quadrotor" in help_of(name), name
+    assert "point-mass model" in help_of("demo")
     assert "epsilon-constraint" in help_of("sweep") and "--scheduler" in help_of("study")
     assert "Lemma 1" in help_of("exposure")
 

@@ -156,10 +156,17 @@ def test_contents_exports_and_provenance(hop, solved, tmp_path):
     # one download link per format, each decoding to the export itself
     links = dict(re.findall(r'download="([^"]+)" href="data:application/octet-stream;base64,'
                             r'([^"]+)"', html))
-    assert {Path(n).name.split(".", 1)[1] for n in links} >= {
-        "csv", "json", "plan", "waypoints", "geojson", "px4.csv"}
-    plan = json.loads(base64.b64decode(links["report-hop-front-2.plan"]))
-    assert plan["fileType"] == "Plan"
+    kinds = {Path(n).name.split(".", 1)[1] for n in links}
+    assert kinds >= {"csv", "json", "geojson"}
+    assert "point-mass (crazyflie)" in html                 # the model column says so
+    # the knee is a point-mass solution (asked for, to stay fast): a flyable format is
+    # embedded only as its verified quadrotor lift, else a note says why (issue 14)
+    for kind, fmt in (("plan", "plan"), ("waypoints", "wpl"), ("px4.csv", "px4")):
+        assert kind in kinds or (f"{fmt}: the &#x27;{fmt}&#x27; format is flown by an "
+                                 "autopilot" in html and "fails verify" in html), kind
+    if "plan" in kinds:
+        plan = json.loads(base64.b64decode(links["report-hop-front-2.plan"]))
+        assert plan["fileType"] == "Plan"
 
 
 def test_demo_report_is_under_5_mb(tmp_path):
@@ -188,7 +195,8 @@ def test_commands_write_reports(hop, tmp_path, capsys):
     assert "straight" in solve_html.read_text()
     sweep_html = tmp_path / "sweep.html"
     assert cli.main(["sweep", str(problem_file), "--n", "2", "--budgets", "0", "--nodes", "12",
-                     "--out", str(tmp_path / "front"), "--report", str(sweep_html)]) in (0, 1)
+                     "--model", "pointmass", "--out", str(tmp_path / "front"), "--report",
+                     str(sweep_html)]) in (0, 1)
     assert "Pareto front" in sweep_html.read_text()
 
 

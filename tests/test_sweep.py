@@ -340,3 +340,39 @@ def test_auto_budgets_go_in_the_largest_risk_gaps():
     assert _auto_budgets(res, 1) == [5.0]
     assert _auto_budgets(res, 2) == [9.5, 5.0]
     assert _auto_budgets(res, 0) == [] and _auto_budgets(res[:1], 3) == []
+
+
+def test_default_model_is_the_quadrotor_and_rows_name_the_model(one_zone, front, monkeypatch):
+    """Issue 14, finding 1: ``sweep(problem)`` plans on the quadrotor unless told otherwise
+    (checked on the Planner it builds, without solving), and every row, CSV line and JSON
+    solution of a front names the model that produced it."""
+    import inspect
+    import sys
+
+    sweep_module = sys.modules["riskopt.sweep"]          # riskopt.sweep is the function
+    assert inspect.signature(sweep).parameters["model"].default == "quadrotor"
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def fake_planner(problem, **kwargs):
+        seen.update(kwargs)
+        raise Stop
+
+    monkeypatch.setattr(sweep_module, "Planner", fake_planner)
+    with pytest.raises(Stop):
+        sweep(one_zone, n=2, nodes=8)
+    assert seen["model"] == "quadrotor"
+    assert {row["model"] for row in front.rows()} == {"point-mass"}       # asked for
+    assert all(p.trajectory.model.kind.value == "point-mass" for p in front.all)
+
+
+def test_front_files_name_the_model(front, tmp_path):
+    import csv
+
+    table = list(csv.DictReader(front.to_csv(tmp_path / "f.csv").open()))
+    assert {r["model"] for r in table} == {"point-mass"}
+    data = json.loads(front.to_json(tmp_path / "f.json").read_text())
+    assert data["models"] == ["point-mass"]
+    assert {s["model"] for s in data["solutions"]} == {"point-mass"}

@@ -87,8 +87,10 @@ def _int_at_least(lo: int) -> Callable[[str], int]:
 _POSITIVE = _int_at_least(1)
 _NONNEGATIVE = _int_at_least(0)
 
-_MODEL_HELP = ("vehicle model of the NLP: quadrotor (full rigid body, rotor thrusts; slower) or "
-               "pointmass (translational dynamics with a thrust box; fast)")
+_MODEL_HELP = ("vehicle model of the NLP: quadrotor (full rigid body, rotor thrusts; what a "
+               "drone can fly) or pointmass (translational dynamics with a thrust box; a "
+               "fast explorer, labelled point-mass in every table and file, exported to a "
+               "flyable format only lifted and verified)")
 _MAX_ITER_HELP = ("IPOPT iteration limit per NLP solve (default 1000); a low limit answers "
                   "sooner, and a solve that stops before it beats its best seed returns that "
                   "seed with status FALLBACK (exit code 1)")
@@ -159,7 +161,8 @@ def print_table(rows: list[dict[str, Any]], columns: list[tuple[str, str]]) -> N
             _out("  ".join("-" * w for w in widths))
 
 
-SUMMARY_COLUMNS = [("strategy", "strategy"), ("risk", "risk (exact)"), ("time", "time s"),
+SUMMARY_COLUMNS = [("strategy", "strategy"), ("model", "model"), ("risk", "risk (exact)"),
+                   ("time", "time s"),
                    ("length", "length m"), ("energy", "energy J"),
                    ("battery_used", "battery %"), ("counter_risk", "companion risk"),
                    ("verified", "verified"), ("status", "status")]

@@ -29,8 +29,9 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--problem", default=None, metavar="PROBLEM",
                    help="problem file (default: the paper's Fig. 10 overlap problem)")
     p.add_argument("--quick", action="store_true",
-                   help="a short run: the NLP on the point mass with 30 intervals and a "
-                        "3-point sweep without risk budgets")
+                   help="a short run on the point-mass model (a fast explorer, not "
+                        "quadrotor-flyable; every table and file says point-mass): the NLP "
+                        "with 30 intervals and a 3-point sweep without risk budgets")
     p.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
                    help="write report.html, the interactive flight report (default; "
                         "--no-report skips it)")
@@ -42,9 +43,10 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
         "  riskopt demo --problem problems/paper-fig8-detour.yaml --out detour-demo --json\n\n"
         "Flies every strategy (straight, rectilinear, Algorithm 2, boundary following, "
         "safest,\nthe NLP) with the problem's vehicle, measures each exactly, sweeps a short "
-        "Pareto front\n(point mass) and writes: summary.json, terrain.png, fig11.png "
-        "(Algorithm 2 against\nboundary following), pareto.png, nlp-controls.png, front.csv, "
-        "report.html and the NLP's\ntrajectory in every export format (geo-referenced at an "
+        "Pareto front\n(the NLP and the sweep on the quadrotor; --quick: on the point "
+        "mass, and it says so)\nand writes: summary.json, terrain.png, fig11.png "
+        "(Algorithm 2 against boundary following),\npareto.png, nlp-controls.png, front.csv, "
+        "report.html and the NLP's trajectory in every\nexport format (geo-referenced at an "
         "illustrative origin when the\nproblem has none).\n\n"
         "exit codes: 0 every strategy verified; 1 one ended FALLBACK or worse, or failed "
         "verification;\n2 bad input (e.g. demo files already in --out without --force).")
@@ -61,18 +63,29 @@ def _demo(args: argparse.Namespace) -> int:
     else:
         _out(f"{summary['problem']}: every strategy flown by {summary['vehicle']} "
              f"(exact risk: each zone's profile per {summary['per']}; NLP on the "
-             f"{summary['nlp_model']})")
+             f"{_model_words(summary['nlp_model'])})")
         print_table(summary["strategies"], SUMMARY_COLUMNS)
         if summary.get("front"):
-            _out(f"\nPareto front ({len(summary['front'])} points, point-mass NLP):")
-            print_table(summary["front"], [("time", "time s"), ("risk", "risk (exact)"),
-                                           ("energy", "energy J"), ("knee", "")])
+            _out(f"\nPareto front ({len(summary['front'])} points, NLP on the "
+                 f"{_model_words(summary['sweep_model'])}):")
+            print_table(summary["front"], [("model", "model"), ("time", "time s"),
+                                           ("risk", "risk (exact)"), ("energy", "energy J"),
+                                           ("knee", "")])
+        for f, why in summary.get("not_written", {}).items():
+            _out(f"not written: {f} ({why})")
         for f in summary["files"]:
             _out(f"wrote {f}")
         if bad:
             _out(f"FALLBACK or worse, or not verified: {', '.join(bad)} (exit code 1)")
         _out(f"done in {summary['seconds']:.1f} s")
     return code
+
+
+def _model_words(model: str | None) -> str:
+    """'quadrotor', or the point mass said plainly (it is not what a drone flies)."""
+    if model in ("pointmass", "point-mass", "point_mass"):
+        return "point-mass model (a fast explorer, not quadrotor-flyable)"
+    return str(model)
 
 
 COMMAND = Command("demo", "every strategy and a short sweep on the paper's Fig. 10 problem, "

@@ -52,8 +52,8 @@ def _report_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--strategies", default=",".join(STRATEGIES), metavar="LIST",
                    help="comma-separated strategies to fly (default: all, "
                         + ",".join(STRATEGIES) + ")")
-    p.add_argument("--model", choices=("quadrotor", "pointmass"), default="pointmass",
-                   help=_MODEL_HELP + " (default pointmass; for nlp and the sweep)")
+    p.add_argument("--model", choices=("quadrotor", "pointmass"), default="quadrotor",
+                   help=_MODEL_HELP + " (default quadrotor; for nlp and the sweep)")
     p.add_argument("--nodes", type=_POSITIVE, default=None, metavar="N",
                    help="shooting intervals of the NLP and the sweep (default: from the "
                         "smallest zone)")

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from .._io import staged
+from ..pareto import _model_of
 from ..plot import save_figure
 from ..problem import load_problem
 from ..report import report
@@ -51,8 +52,8 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
                         "in the K largest risk gaps of the weighted-sum front; they find the "
                         "points a weighted sum misses on a non-convex front (default: the "
                         "sweep's, 0 for none)")
-    p.add_argument("--model", choices=("quadrotor", "pointmass"), default="pointmass",
-                   help=_MODEL_HELP + " (default pointmass)")
+    p.add_argument("--model", choices=("quadrotor", "pointmass"), default="quadrotor",
+                   help=_MODEL_HELP + " (default quadrotor)")
     p.add_argument("--nodes", type=_POSITIVE, default=None, metavar="N",
                    help="shooting intervals of the NLP (default: from the smallest zone)")
     p.add_argument("--max-iter", type=_NONNEGATIVE, default=None, metavar="N",
@@ -71,9 +72,10 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
         "  riskopt sweep problems/paper-fig10-overlap.yaml --n 40 --workers 4 --out front/\n"
         "  riskopt sweep mission.yaml --scheduler tcp://10.0.0.5:8786 --out front/\n\n"
         "Weighted sums (time weight 1, risk weights log-spaced) solved with warm starts, then "
-        "the\nrisk budgets; a non-dominated filter gives the front (risk against time, "
-        "exact).  The\ntable marks the knee, the point farthest from the chord between the "
-        "fastest and the\nsafest point.  With --workers or --scheduler the weights are split "
+        "the\nrisk budgets, on the quadrotor unless --model pointmass (the table, front.csv "
+        "and front.json\nname each point's model); a non-dominated filter gives the front "
+        "(risk against time, exact).\nThe table marks the knee, the point farthest from the "
+        "chord between the fastest and the\nsafest point.  With --workers or --scheduler the weights are split "
         "into chunks, each\nwarm-started along its own run (the same front within solver "
         "tolerance).\n\n"
         "exit codes: 0 front found; 1 the front is empty or holds a point with a FALLBACK or "
@@ -101,8 +103,9 @@ def _sweep(args: argparse.Namespace) -> int:
         report(prob, front=front, out=args.report, problem_file=args.problem)
         outputs.append(args.report)
     knee = front.knee()
-    rows = [{"time": p.time, "risk": p.risk, "energy": p.energy, "status": status_name(p),
-             "knee": "<- knee" if p is knee else ""} for p in front.points]
+    rows = [{"model": _model_of(p), "time": p.time, "risk": p.risk, "energy": p.energy,
+             "status": status_name(p), "knee": "<- knee" if p is knee else ""}
+            for p in front.points]
     bad_front = [p for p in front.points if _bad_point(p)]
     bad_all = sum(1 for p in front.all if _bad_point(p))
     code = EXIT_FALLBACK if not front.points or bad_front else EXIT_OK
@@ -114,7 +117,7 @@ def _sweep(args: argparse.Namespace) -> int:
         n = len(front.points)
         _out(f"{prob.name}: {n} point{'' if n == 1 else 's'} on the front "
              f"({front.stats['solves']} solves, {front.stats['seconds']:.1f} s)")
-        print_table(rows, [("time", "time s"), ("risk", "risk (exact)"),
+        print_table(rows, [("model", "model"), ("time", "time s"), ("risk", "risk (exact)"),
                            ("energy", "energy J"), ("status", "status"), ("knee", "")])
         if bad_all:
             _out(f"{bad_all} of {len(front.all)} solves ended FALLBACK or worse"

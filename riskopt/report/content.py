@@ -82,7 +82,7 @@ def _sig(values: Any, digits: int = 5) -> list:
 def _model_name(traj: Any) -> str:
     if traj is None:
         return "path"
-    kind = "quadrotor" if traj.model.kind is ModelKind.QUADROTOR else "point mass"
+    kind = "quadrotor" if traj.model.kind is ModelKind.QUADROTOR else "point-mass"
     return f"{kind} ({traj.model.vehicle.name})"
 
 

@@ -223,7 +223,7 @@ def _exports(entry: Entry | None, problem: Problem, origin: Any, budget: int
                 else entry.trajectory
             try:
                 rep = rio.export(obj, FsPath(tmp) / name, format=w.name, problem=problem,
-                                 origin=origin)
+                                 origin=origin, lift=True)   # a point mass: lifted, verified
             except RiskoptError as err:
                 notes.append(f"{w.name}: {err}")
                 continue
