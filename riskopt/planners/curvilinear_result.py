@@ -191,11 +191,26 @@ class _Problem:
     cache: dict = field(default_factory=dict)
 
 
+def _polygon_message(zs: ZoneSet, who: str) -> str | None:
+    """What ``who`` expects of ``zones`` when ``zs`` holds polygon zones (None: it has none),
+    phrased to follow the field name ``zones``."""
+    ids = [int(i) for i in zs.polygon_ids]
+    if not ids:
+        return None
+    names = ", ".join(f"zones[{i}]" for i in ids[:5]) + (f" and {len(ids) - 5} more"
+                                                          if len(ids) > 5 else "")
+    verb = "is a polygon zone" if len(ids) == 1 else "are polygon zones"
+    return (f"must contain only circle zones for {who} (curvilinear strategies follow circle "
+            f"boundaries): "
+            f"{names} {verb}; polygon zones are supported by the exposure metrics, the straight "
+            "and rectilinear strategies (straight-line evaluation), the nlp strategy and smoothing")
+
+
 def _prepare(zones: Any, start: Any, goal: Any, clearance: Any, terrain: Any) -> _Problem:
     zs = as_zoneset(zones)
-    if len(zs.polygon_ids):
-        raise ValidationError("zones", "must contain only circle zones (the curvilinear planners "
-                              "follow circle boundaries)", f"{len(zs.polygon_ids)} polygon zone(s)")
+    why = _polygon_message(zs, "the curvilinear planners (paper, boundary, safest)")
+    if why is not None:
+        raise ValidationError("zones", why)
     S = as_point(start, "start")
     T = as_point(goal, "goal")
     c = nonnegative(clearance, "clearance")

@@ -22,9 +22,10 @@ from .. import profiles
 from ..geometry import Rectangle
 from ..zones import ZoneSet
 
-__all__ = ["Disks", "segment_exposures"]
+__all__ = ["Disks", "segment_exposures", "terrain_points"]
 
 _CHUNK = 400_000  # (segment, disk) pairs per dense block
+_SEG_CHUNK = 20_000  # segments per block of segment_exposures
 
 
 def _boxes(c: np.ndarray, r: np.ndarray):
@@ -124,10 +125,22 @@ class Disks:
         return res[0].astype(int), res[1].astype(int)
 
     def query_segments(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(segment, disk) candidate pairs: the disk's box meets the segment's box."""
-        lo = np.minimum(a, b)
-        hi = np.maximum(a, b)
-        return self.query_boxes(np.column_stack([lo, hi]))
+        """(segment, disk) candidate pairs: the segment meets the disk's box.
+
+        With the index the segments themselves are tested against the boxes (not their own
+        boxes), so a long diagonal segment yields the disks along it, not every disk of the
+        rectangle it spans (which is O(k) per segment and exhausted memory on 10^4 zones).
+        """
+        a = np.asarray(a, dtype=float).reshape(-1, 2)
+        b = np.asarray(b, dtype=float).reshape(-1, 2)
+        if not self.index or self.n == 0 or len(a) == 0:
+            return self.query_boxes(np.column_stack([np.minimum(a, b), np.maximum(a, b)]))
+        geoms = shapely.linestrings(np.stack([a, b], axis=1))
+        same = np.all(a == b, axis=1)
+        if np.any(same):
+            geoms[same] = shapely.points(a[same])
+        res = self.tree.query(geoms, predicate="intersects")
+        return res[0].astype(int), res[1].astype(int)
 
     def neighbors(self, i: int) -> np.ndarray:
         """Disks whose boxes overlap circle ``i``'s box (``i`` excluded)."""
@@ -316,6 +329,28 @@ class Disks:
         return got
 
 
+def terrain_points(c: np.ndarray, r: float, terrain: Rectangle) -> np.ndarray:
+    """Where the circle ``(c, r)`` meets the terrain's four sides (0 to 8 points), then the
+    terrain's corners inside the circle (0 to 4), shape (m, 2); points may lie outside the
+    terrain (the caller keeps those inside)."""
+    pts = []
+    for axis, v in ((0, terrain.x_min), (0, terrain.x_max), (1, terrain.y_min),
+                    (1, terrain.y_max)):
+        h = abs(v - float(c[axis]))
+        if h < r:
+            half = math.sqrt((r - h) * (r + h))
+            for sgn in (-1.0, 1.0):
+                p = [0.0, 0.0]
+                p[axis] = v
+                p[1 - axis] = float(c[1 - axis]) + sgn * half
+                pts.append(p)
+    for x in (terrain.x_min, terrain.x_max):
+        for y in (terrain.y_min, terrain.y_max):
+            if math.hypot(x - c[0], y - c[1]) < r:
+                pts.append([x, y])
+    return np.array(pts, dtype=float).reshape(-1, 2)
+
+
 def segment_exposures(zones: Disks | None, weights: np.ndarray | None, a: np.ndarray,
                       b: np.ndarray, zone_set: ZoneSet | None = None) -> np.ndarray:
     """Exposure of segments ``a[j] -> b[j]`` to the weighted disks ``zones``, each zone with its
@@ -342,6 +377,11 @@ def segment_exposures(zones: Disks | None, weights: np.ndarray | None, a: np.nda
     out = np.zeros(len(a))
     z = zones
     if z is None or z.n == 0 or len(a) == 0:
+        return out
+    if len(a) > _SEG_CHUNK:       # bounded memory: (segment, zone) pairs of one block at a time
+        for s in range(0, len(a), _SEG_CHUNK):
+            out[s:s + _SEG_CHUNK] = segment_exposures(z, weights, a[s:s + _SEG_CHUNK],
+                                                      b[s:s + _SEG_CHUNK], zone_set)
         return out
     si, di = z.query_segments(a, b)
     if si.size == 0:

@@ -45,11 +45,14 @@ from ..errors import ValidationError
 from ..geometry import Path, Straight
 from ..problem import Problem
 from ..results import status_name
+from ..zones import as_zoneset
 from .bug import bug_path
+from .curvilinear_result import _polygon_message
 from .rectilinear import best_crossing, best_ray
 from .safest import safest_path
 
-__all__ = ["Strategy", "GEOMETRIC", "default_clearance", "plan_path"]
+__all__ = ["Strategy", "GEOMETRIC", "CURVILINEAR", "default_clearance", "plan_path",
+           "unsupported_zones"]
 
 
 class Strategy(Choice):
@@ -68,9 +71,55 @@ GEOMETRIC = (Strategy.STRAIGHT, Strategy.RECTILINEAR, Strategy.PAPER, Strategy.B
              Strategy.SAFEST)
 
 
+#: the strategies that follow circle boundaries (circle zones only)
+CURVILINEAR = (Strategy.PAPER, Strategy.BOUNDARY, Strategy.SAFEST)
+
+#: the largest default clearance, as a fraction of the zones' median radius
+CLEARANCE_RADIUS_FRACTION = 0.25
+
+
+def unsupported_zones(strategy: Strategy | str, zones: Any) -> str | None:
+    """Why ``strategy`` cannot plan around ``zones``, or None when it can.
+
+    The curvilinear strategies (paper, boundary, safest) follow circle boundaries: they refuse
+    polygon zones.  The message names the polygon zones and the strategies and tools that do
+    support them, so that ``riskopt validate`` and :func:`plan_path` say the same thing.
+
+    Parameters
+    ----------
+    strategy : Strategy or str
+    zones : ZoneSet or sequence of zones
+
+    Returns
+    -------
+    str or None
+
+    Examples
+    --------
+    >>> from riskopt.zones import ZoneSet, CircleZone, PolygonZone
+    >>> zs = ZoneSet([CircleZone([0, 0], 1.0), PolygonZone([[2, 0], [3, 0], [3, 1]])])
+    >>> print(unsupported_zones("safest", zs))   # doctest: +NORMALIZE_WHITESPACE
+    zones must contain only circle zones for the safest strategy (curvilinear strategies follow
+    circle boundaries): zones[1] is a polygon zone; polygon zones are supported by the exposure metrics, the straight
+    and rectilinear strategies (straight-line evaluation), the nlp strategy and smoothing
+    >>> unsupported_zones("nlp", zs) is None
+    True
+    """
+    st = Strategy.coerce(strategy, "strategy")
+    if st not in CURVILINEAR:
+        return None
+    why = _polygon_message(as_zoneset(zones), f"the {st.value} strategy")
+    return None if why is None else f"zones {why}"
+
+
 def default_clearance(problem: Problem) -> float:
-    """Clearance used to plan zero-risk paths that are then smoothed: 1 % of the problem's size
-    (terrain diagonal, else |ST|), at least 0.05 m.
+    """Clearance used to plan zero-risk paths that are then smoothed.
+
+    1 % of the problem's size (terrain diagonal, else |ST|), but no more than the larger of the
+    vehicle's half span (arm length + rotor radius) and a quarter
+    (:data:`CLEARANCE_RADIUS_FRACTION`) of the zones' median radius; at least 0.05 m.  The cap
+    keeps the clearance sensible at any scale: on a 10 km terrain 1 % is 141 m, which would merge
+    zones of tens of metres into one wall.
 
     Parameters
     ----------
@@ -92,7 +141,13 @@ def default_clearance(problem: Problem) -> float:
     else:
         s, g = problem.endpoints()
         size = float(np.hypot(*(g - s)))
-    return max(0.05, 0.01 * size)
+    c = 0.01 * size
+    radii = problem.zones.radii
+    if len(radii):
+        v = problem.resolved_vehicle
+        span = float(v.arm_length) + float(v.rotor_radius)
+        c = min(c, max(span, CLEARANCE_RADIUS_FRACTION * float(np.median(radii))))
+    return max(0.05, c)
 
 
 def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | None = None,
@@ -132,6 +187,16 @@ def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | 
     straight line is returned, with status ``"straight (no terrain or polygon zones)"``).
     """
     st = Strategy.coerce(strategy, "strategy")
+    if st in CURVILINEAR:
+        why = _polygon_message(problem.zones, f"the {st.value} strategy")
+        if why is not None:
+            raise ValidationError("zones", why)
+    if (st in CURVILINEAR or st is Strategy.STRAIGHT) and not (
+            problem.has_free_start or problem.has_free_goal):
+        s0, g0 = problem.endpoints()
+        if s0.tolist() == g0.tolist():
+            raise ValidationError("goal", f"must differ from start for the {st.value} strategy "
+                                  "(a zero-length flight has nothing to plan)", g0.tolist())
     c = default_clearance(problem) if clearance is None else nonnegative(clearance, "clearance")
     zones = problem.zones
     s, g = problem.endpoints()

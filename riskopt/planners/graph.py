@@ -31,12 +31,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..geometry import Arc, Straight
 from ..zones import ZoneSet
 from .circles import TWO_PI, _blocked_gaps, arc_exposures, arc_inside, pair_tangents
-from .disks import Disks, segment_exposures
+from .disks import Disks, segment_exposures, terrain_points
+from .graph_path import _S, _T, GraphPath, GraphTooLargeError, reconstruct
 
-__all__ = ["TangentGraph", "GraphPath", "Disks", "pair_tangents", "arc_inside", "TWO_PI"]
+__all__ = ["TangentGraph", "GraphPath", "GraphTooLargeError", "MAX_SEGMENTS", "Disks", "pair_tangents", "arc_inside", "TWO_PI"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -64,20 +64,11 @@ class _Circle:
 
 
 _NONE = -3
-_S = -1
-_T = -2
-_KT = 32          # key slots per (circle, partner): tangent types 0-3, intersections 4-5,
-_NSAMP = 24       # boundary samples 8..31 (weighted mode)
-
-
-@dataclass
-class GraphPath:
-    """A path found on the tangent graph: pieces, their disks and turns, the search cost."""
-
-    pieces: list
-    arcs: list          # (disk index, sweep, length) of each arc piece
-    cost: float
-    stats: dict
+_KT = 48          # key slots per (circle, partner): tangent types 0-3, intersections 4-5,
+_NSAMP = 24       # boundary samples 8..31, terrain points 32..43 (weighted mode)
+MAX_SEGMENTS = 4_000_000
+"""Segments the weighted crossing graph may test before it gives up (:class:`GraphTooLargeError`):
+bounds its time and memory (about 10^6 segments a few seconds, memory in blocks)."""
 
 
 class TangentGraph:
@@ -98,11 +89,15 @@ class TangentGraph:
     upper : float
         An upper bound on the optimal cost (``inf`` if unknown): edges that cannot lie on a path
         of cost ``<= upper`` are never tested.
+    max_segments : int
+        Weighted mode: :meth:`run` raises :class:`GraphTooLargeError` after testing this many
+        segments (:data:`MAX_SEGMENTS`), which bounds its time and memory.
     """
 
     def __init__(self, disks: Disks, S: np.ndarray, T: np.ndarray, *, weight: float | None = None,
                  zones: Disks | None = None, zone_w: np.ndarray | None = None,
-                 zone_set: ZoneSet | None = None, upper: float = math.inf):
+                 zone_set: ZoneSet | None = None, upper: float = math.inf,
+                 max_segments: int = MAX_SEGMENTS):
         self.d = disks
         self.S = np.asarray(S, dtype=float)
         self.T = np.asarray(T, dtype=float)
@@ -113,6 +108,7 @@ class TangentGraph:
         self.P = n + 5
         self.SC, self.TC, self.SX, self.TX, self.SP = n, n + 1, n + 2, n + 3, n + 4
         self.upper = upper
+        self.max_segments = int(max_segments)
         self.circ: dict[int, _Circle] = {}
         self.built = np.zeros(n, dtype=bool)
         self.incoming: dict[int, list] = {}
@@ -140,6 +136,8 @@ class TangentGraph:
     def _seg_costs(self, a: np.ndarray, b: np.ndarray, near: np.ndarray | None) -> np.ndarray:
         length = np.hypot(*(b - a).T) if len(a) else np.zeros(0)
         self.stats["segments_tested"] += len(a)
+        if self.w is not None and self.stats["segments_tested"] > self.max_segments:
+            raise GraphTooLargeError(self.stats["segments_tested"], self.max_segments)
         if self.w is None:
             blk = self.d.blocked(a, b, near=near)
             return np.where(blk, math.inf, length)
@@ -239,6 +237,12 @@ class TangentGraph:
         ang = TWO_PI * np.arange(_NSAMP) / _NSAMP
         pos = d.c[i] + d.r[i] * np.stack([np.cos(ang), np.sin(ang)], axis=1)
         keys = self.key(i, self.SP, 8 + np.arange(_NSAMP))
+        if d.terrain is not None:
+            # where the circle meets the terrain's sides, and the corners inside it: a crossing
+            # along the terrain's edge enters and leaves the zone there
+            tp = terrain_points(d.c[i], float(d.r[i]), d.terrain)
+            pos = np.vstack([pos, tp])
+            keys = np.concatenate([keys, self.key(i, self.SP, 32 + np.arange(len(tp)))])
         ok = d.in_terrain(pos)
         return keys[ok], pos[ok]
 
@@ -516,7 +520,7 @@ class TangentGraph:
             closed.add(u)
             self.stats["nodes_expanded"] += 1
             if u == _T:
-                return self._reconstruct(parent, gu)
+                return reconstruct(self, parent, gu)
             if u == _S:
                 self._expand_start(relax)
                 continue
@@ -551,50 +555,3 @@ class TangentGraph:
                 relax(far, gu + c, u, ("link",) if circ.link[idx] else ("seg",),
                       fp if far != _T else None)
         return None
-
-    def _reconstruct(self, parent: dict, cost: float) -> GraphPath:
-        steps = []
-        v = _T
-        while v != _S:
-            u, info = parent[v]
-            steps.append((u, v, info))
-            v = u
-        steps.reverse()
-        d = self.d
-        pieces: list = []
-        arcs: list = []
-        pend = None  # (disk, start angle, sweep)
-
-        def flush():
-            nonlocal pend
-            if pend is not None:
-                i, a0, sw = pend
-                if abs(sw) * d.r[i] > 0:
-                    pieces.append(Arc(d.c[i], float(d.r[i]), a0, sw))
-                    arcs.append((i, sw, abs(sw) * float(d.r[i])))
-                pend = None
-
-        for u, v, info in steps:
-            if info[0] == "arc":
-                _, i, gidx, sgn = info
-                circ = self.circ[i]
-                sw = sgn * float(circ.gap[gidx])
-                if pend is not None and pend[0] == i and (pend[2] > 0) == (sw > 0):
-                    pend = (i, pend[1], pend[2] + sw)
-                else:
-                    flush()
-                    a_u = float(circ.ang[circ.index[u]])
-                    pend = (i, a_u, sw)
-            else:
-                flush()
-                if info[0] == "seg":
-                    a = np.array(self.pos[u])
-                    b = np.array(self.pos[v])
-                    if pieces:
-                        a = np.array(pieces[-1].end)
-                    if math.hypot(*(b - a)) > 0:
-                        pieces.append(Straight(a, b))
-        flush()
-        if not pieces:
-            pieces.append(Straight(self.S, self.T))
-        return GraphPath(pieces, arcs, cost, dict(self.stats))

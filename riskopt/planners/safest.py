@@ -32,7 +32,7 @@ from .curvilinear_result import (
     _Problem,
 )
 from .disks import Disks
-from .graph import TangentGraph
+from .graph import GraphTooLargeError, TangentGraph
 
 __all__ = ["safest_path", "safest_tradeoff", "DEFAULT_RISK_WEIGHT"]
 
@@ -70,7 +70,16 @@ def _weighted(pb: _Problem, disks: Disks, w: float, status: CurvilinearStatus, s
             <= ub * (1 + 1e-9) + 10 * disks.eps) if disks.n else np.zeros(0, dtype=bool)
     sub = disks.subset(keep)
     g = TangentGraph(sub, S, T, weight=w, zones=zd, zone_w=zw, zone_set=zs, upper=ub)
-    gp = g.run()
+    try:
+        gp = g.run()
+    except GraphTooLargeError as exc:
+        # degrade, saying so: the straight line, certified like any crossing-graph result
+        logger.warning("%s; returning the straight line S -> T (certified by its lower bound)",
+                       exc)
+        res = _finish(pb, [Straight(S, T)], [], status,
+                      {**stats, "risk_weight": w, "upper_bound": ub, "degraded": str(exc),
+                       **g.stats})
+        return _certify(res, pb, w)
     if gp is None:  # cannot happen: S -> T is an edge
         raise RuntimeError("internal error: the weighted graph lost the edge S -> T")
     arcs = [(int(sub.zone[i]), sw, ln) for i, sw, ln in gp.arcs]
@@ -163,6 +172,13 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
       a cell-wise bound for densities not concave along it such as a gaussian; 512 strips in
       ``x``; the zones holding S or T may be left out of ``m`` and counted by their ``F_j``).
       This is what certifies walls that close the terrain.
+
+    *Bounded work.*  The crossing graph tests at most
+    :data:`~riskopt.planners.graph.MAX_SEGMENTS` segments (time and memory bounded); past that
+    (thousands of overlapping zones) the result is the straight line ``S -> T``, with the same
+    certificate and ``stats["degraded"]`` saying why (also logged as a warning).
+    The crossing graph also has nodes where each circle meets the terrain's sides, and the
+    terrain's corners inside it, so that a crossing along the terrain's edge is found.
 
     It is tight when the optimum leaves a zone radially or is straight; on walls of 2-4
     overlapping disks closing the terrain (the tests) the relative gap was 0.4-5 %, with S or T
