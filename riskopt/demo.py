@@ -45,7 +45,8 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
              strategies: tuple[str, ...] = ("straight", "rectilinear", "paper", "boundary",
                                             "safest", "nlp"),
              sweep_points: int | None = None, model: str | None = None,
-             nodes: int | None = None, report: bool = True) -> dict[str, Any]:
+             sweep_model: str | None = None, nodes: int | None = None,
+             report: bool = True) -> dict[str, Any]:
     """Run the demo and return its summary (also written to ``out/summary.json``).
 
     The files are written all or nothing (a staging folder renamed into place): a failure
@@ -69,7 +70,12 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
     sweep_points : int, optional
         Weighted-sum points of the sweep (default 8, quick 3; 0 skips the sweep).
     model : {"quadrotor", "pointmass"}, optional
-        Model of the ``nlp`` strategy and the sweep (default quadrotor, quick pointmass).
+        Model of the ``nlp`` strategy (default quadrotor, quick pointmass).
+    sweep_model : {"quadrotor", "pointmass"}, optional
+        Model of the sweep.  Default ``pointmass``, labelled as such in the table, the front's
+        files and the report: an 8-point quadrotor sweep of the demo problem takes minutes on
+        two cores today (issue 14 tracks making it fast), and the demo is meant to finish in
+        well under a minute.  ``riskopt.sweep`` itself defaults to the quadrotor.
     nodes : int, optional
         NLP intervals of the ``nlp`` strategy and the sweep (default: the planner's, quick 30).
     report : bool
@@ -112,8 +118,10 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
         if progress:
             progress(done, total)
     front = None
+    sweep_model = sweep_model or "pointmass"
     if n_sweep:
-        front = sweep(prob, n=n_sweep, model=nlp_model, nodes=nlp_nodes, n_budgets=n_budgets)
+        front = sweep(prob, n=n_sweep, model=sweep_model,
+                      nodes=nlp_nodes if nlp_model == sweep_model else None, n_budgets=n_budgets)
         done += 1
         if progress:
             progress(done, total)
@@ -159,7 +167,7 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
             "vehicle": str(prob.vehicle),
             "per": prob.objective.per.value,
             "nlp_model": nlp_model,
-            "sweep_model": nlp_model if front is not None else None,
+            "sweep_model": sweep_model if front is not None else None,
             "strategies": [r.summary() for r in results.values()],
             "front": [{"model": _model_of(p), "time": p.time, "risk": p.risk,
                        "energy": p.energy, "knee": "<- knee" if p is knee else ""}
