@@ -87,10 +87,32 @@ def check_outputs(paths: Iterable[str | os.PathLike], *, overwrite: bool, field:
     for folder in sorted({p.parent for p in paths}):
         if folder.exists() and not folder.is_dir():
             raise ValidationError(field, "must be a folder, not a file", str(folder))
+        _check_writable(folder, field)
     existing = [str(p) for p in paths if p.exists()]
     if existing and not overwrite:
         raise ValidationError(field, "would overwrite existing files (pass --force or "
                               "force=True to replace them)", existing)
+
+
+def _check_writable(folder: Path, field: str) -> None:
+    """``folder`` (or, if it does not exist yet, its nearest existing ancestor) must be a
+    folder this process can create files in: tried with a hidden probe folder, removed at once
+    (``os.access`` says yes under ``/proc`` and ``/sys`` for root)."""
+    base = folder if str(folder) else Path(".")
+    while not base.exists():
+        if base.is_symlink() or base.parent == base:
+            break
+        base = base.parent
+    if base.exists() and not base.is_dir():
+        raise ValidationError(field, f"cannot be created: {base} is a file, not a folder",
+                              str(folder))
+    try:
+        probe = tempfile.mkdtemp(prefix=".riskopt-probe-", dir=base)
+    except OSError as exc:
+        raise ValidationError(field, f"is not writable ({exc.strerror or exc})",
+                              str(folder)) from None
+    with contextlib.suppress(OSError):
+        os.rmdir(probe)
 
 
 @contextlib.contextmanager
