@@ -1,7 +1,9 @@
 """The ``riskopt`` command line.
 
 Exit codes: 0 success (:data:`EXIT_OK`); 1 solved, but with a FALLBACK or worse status
-(:data:`EXIT_FALLBACK`); 2 bad input (:data:`EXIT_BAD_INPUT`).
+(:data:`EXIT_FALLBACK`); 2 bad input (:data:`EXIT_BAD_INPUT`); 128 + N stopped by signal N
+(130 for Ctrl-C / SIGINT, 143 SIGTERM, 129 SIGHUP), with a one-line message and no partial
+output (the staging folder of :func:`riskopt._io.staged` is removed).
 
 One module per command (:mod:`~riskopt.cli.validate`, :mod:`~riskopt.cli.exposure`,
 :mod:`~riskopt.cli.solve`, :mod:`~riskopt.cli.sweep`, :mod:`~riskopt.cli.demo`,
@@ -20,8 +22,12 @@ Examples
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
+import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 from .._version import __version__
@@ -87,7 +93,64 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return EXIT_BAD_INPUT
     try:
-        return COMMANDS[args.command].run(args)
+        with _signals_raise():
+            return COMMANDS[args.command].run(args)
     except RiskoptError as err:
         sys.stderr.write(f"riskopt {args.command}: error: {err}\n")
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write(f"riskopt {args.command}: interrupted (SIGINT), no files written\n")
+        return 128 + signal.SIGINT
+    except Signalled as sig:
+        sys.stderr.write(f"riskopt {args.command}: stopped by {sig.name}, no files written\n")
+        return 128 + sig.signum
+    except BrokenPipeError:
+        # the reader of stdout went away (``| head -1``): no traceback, and no second error
+        # when Python flushes stdout at exit
+        with contextlib.suppress(OSError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_FALLBACK
+
+
+class Signalled(BaseException):
+    """Raised by :func:`main` in the main thread on SIGTERM or SIGHUP, so that every ``with``
+    block (the staging folder of a write, a worker pool) unwinds as on Ctrl-C.
+
+    Attributes
+    ----------
+    signum : int
+        The signal number.
+    name : str
+        Its name, e.g. ``SIGTERM``.
+    """
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = int(signum)
+        self.name = signal.Signals(signum).name
+
+
+def _raise_signalled(signum: int, frame: object) -> None:
+    # a second signal while unwinding must not interrupt the clean-up
+    for s in _CATCH:
+        signal.signal(s, signal.SIG_IGN)
+    raise Signalled(signum)
+
+
+_CATCH = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
+
+
+@contextlib.contextmanager
+def _signals_raise():
+    """SIGTERM and SIGHUP raise :class:`Signalled` while the command runs (main thread only;
+    the previous handlers are restored after)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {s: signal.signal(s, _raise_signalled) for s in _CATCH}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
