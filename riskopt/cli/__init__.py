@@ -94,7 +94,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     try:
         with _signals_raise():
-            return COMMANDS[args.command].run(args)
+            code = COMMANDS[args.command].run(args)
+            sys.stdout.flush()      # a closed pipe shows here, not at interpreter exit
+            return code
     except RiskoptError as err:
         sys.stderr.write(f"riskopt {args.command}: error: {err}\n")
         return EXIT_BAD_INPUT
