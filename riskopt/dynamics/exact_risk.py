@@ -125,6 +125,10 @@ class RiskQuadratureOptions:
         taken as a real root.  Default 1e-6.
     newton_steps : int
         Newton iterations polishing each root.  Default 4.
+    warn_rtol, warn_atol : float
+        The stated guarantee: a quadrature that stops short of ``rtol``/``atol`` logs a warning
+        only when its error bound also exceeds ``max(warn_rtol * |total|, warn_atol)``
+        (defaults 1e-6 and 1e-9, far below the printed digits); otherwise a debug message.
     """
 
     rtol: float = 1e-12
@@ -133,6 +137,8 @@ class RiskQuadratureOptions:
     max_intervals: int = 2_000_000
     imag_tol: float = 1e-6
     newton_steps: int = 4
+    warn_rtol: float = 1e-6
+    warn_atol: float = 1e-9
 
 
 _DEFAULT = RiskQuadratureOptions()
@@ -472,8 +478,11 @@ def pieces_exposure(coef: Any, h: Any, zones: Any, metric: Metric | str = "linea
     f = _Integrand(coef, h, pr, zs, task, profs, params)
     owner, val, err, ok = _adaptive(f, owner, task_a, task_b, opts)
     if not ok:
-        logger.warning("exact risk: the quadrature did not reach its tolerance (error bound "
-                       "%.3g)", float(np.sum(err)))
+        bound = float(np.sum(err))
+        level = (logging.WARNING if bound > max(opts.warn_rtol * abs(float(np.sum(val))),
+                                                opts.warn_atol) else logging.DEBUG)
+        logger.log(level, "exact risk: the quadrature stopped short of its target tolerance "
+                   "(error bound %.3g)", bound)
     per_zone = np.bincount(task["zone"][owner], weights=val, minlength=k).astype(float)
     per_piece = np.bincount(task["piece"][owner], weights=val, minlength=m).astype(float)
     zone_err = np.bincount(task["zone"][owner], weights=err, minlength=k).astype(float)
