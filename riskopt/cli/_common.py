@@ -15,9 +15,12 @@ from pathlib import Path
 from typing import Any
 
 from .._io import check_outputs
-from ..errors import MissingDependencyError
+from ..errors import MissingDependencyError, ValidationError
 
 EXIT_OK, EXIT_FALLBACK, EXIT_BAD_INPUT = 0, 1, 2
+
+#: seconds ``--scheduler`` waits for the Dask scheduler to answer before giving up
+SCHEDULER_TIMEOUT = 5.0
 
 
 @dataclass(frozen=True)
@@ -121,7 +124,14 @@ def _executor(args: argparse.Namespace, *, pool: bool = True) -> Iterator[Any]:
             from dask.distributed import Client
         except ImportError as exc:
             raise MissingDependencyError("dask[distributed]", "--scheduler", "dask") from exc
-        with Client(args.scheduler) as client:
+        try:
+            client = Client(args.scheduler, timeout=f"{SCHEDULER_TIMEOUT}s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ValidationError("--scheduler", f"found no Dask scheduler answering within "
+                                  f"{SCHEDULER_TIMEOUT:g} s ({type(exc).__name__}: "
+                                  f"{str(exc).splitlines()[0] if str(exc) else 'no detail'})",
+                                  args.scheduler) from None
+        with client:
             yield client
     elif pool and args.workers:
         with ProcessPoolExecutor(max_workers=args.workers) as ex:
