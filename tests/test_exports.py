@@ -312,7 +312,7 @@ def test_writes_are_atomic(detour, tmp_path, monkeypatch):
 
     monkeypatch.setattr(os, "replace", boom)
     with pytest.raises(OSError, match="disk full"):
-        ex.export(path, target)
+        ex.export(path, target, overwrite=True)
     assert target.read_text() == "precious\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.csv"]
     monkeypatch.undo()

@@ -57,13 +57,15 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path as FsPath
 from typing import Any
 
 from .._io import atomic_write
 from .._validation import positive
 from ..dynamics import ModelKind, Trajectory, verify
-from ..errors import ExportError
+from ..errors import ExportError, RiskoptError, ValidationError
+from ..problem import Origin
 from ..zones import as_zoneset
 
 # isort: off
@@ -108,7 +110,7 @@ _LEGACY = (_cumulative_risk, _risk_units, _yaw_of, _eval_pieces)
 
 def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat | str | None = None,
            origin: Any = None, problem: Any = None, zones: Any = None, altitude: float | None = None,
-           per: str = "distance", overwrite: bool = True, max_deviation: float = 1.0,
+           per: str = "distance", overwrite: bool = False, max_deviation: float = 1.0,
            dt: float | None = None, takeoff: bool = True, land: bool = True,
            speed_tolerance: float = 0.5, cruise_speed: float | None = None,
            max_pieces: int = CRAZYFLIE_MAX_PIECES, tolerance: float = 0.05,
@@ -138,7 +140,8 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     per : {"distance", "time"}
         How the risk columns integrate.
     overwrite : bool
-        With ``False`` an existing file raises instead of being replaced.
+        Replace an existing file.  Default ``False``, as the command line (without
+        ``--force``): an existing file raises :class:`~riskopt.errors.ValidationError`.
     max_deviation : float, m
         Plan/WPL: the polyline through the waypoints stays within this distance of the input.
     dt : float, s, optional
@@ -172,7 +175,9 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
         point-mass trajectory given to a flyable format without ``lift=True`` or whose lift
         fails the quadrotor ``verify``.
     ValidationError, UnknownNameError
-        A bad option, an unknown format, or a missing origin for a geographic format.
+        A bad option (an origin that is not ``(lat, lon[, alt])`` or a mapping of them), an
+        unknown format, a missing origin for a geographic format, ``file`` a folder, or an
+        existing ``file`` without ``overwrite=True``.
 
     Notes
     -----
@@ -207,6 +212,14 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     ('Plan', [22, 16, 21])
     """
     target = FsPath(file)
+    if target.is_dir():
+        raise ValidationError("file", "is a folder: give the name of the file to write, e.g. "
+                              f"{target / ('flight' + (writer(format).suffix if format else '.csv'))}",
+                              str(target))
+    if not overwrite and target.exists():
+        raise ValidationError("file", "already exists (pass overwrite=True to replace it)",
+                              str(target))
+    origin = _as_origin(origin)
     inner, original = _unwrap(trajectory_or_path)
     obj = inner if isinstance(inner, Trajectory) else _as_path(inner)
     w = writer_for_file(target) if format is None else writer(format)
@@ -234,6 +247,25 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     path = atomic_write(target, out.text, overwrite=overwrite)
     return ExportReport(path, report_format(w), int(out.items), out.max_deviation,
                         notes + tuple(out.notes))
+
+
+def _as_origin(origin: Any) -> Any:
+    """``origin`` as an :class:`~riskopt.problem.Origin` (or None): a
+    :class:`~riskopt.errors.ValidationError` naming ``origin`` for anything else."""
+    if origin is None or isinstance(origin, Origin):
+        return origin
+    try:
+        if isinstance(origin, Mapping):
+            return Origin(**origin)
+        if isinstance(origin, (str, bytes)):
+            raise TypeError
+        return Origin(*[float(v) for v in origin])
+    except RiskoptError:
+        raise
+    except (TypeError, ValueError):
+        raise ValidationError("origin", "must be an Origin, (lat, lon[, alt]) in degrees and "
+                              "metres, or a mapping with lat, lon[, alt]",
+                              origin) from None
 
 
 def _lifted(traj: Trajectory, fmt: str, lift: bool) -> Trajectory:
