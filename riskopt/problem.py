@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field
@@ -514,6 +515,12 @@ def load_problem(path: str | Path, *, limits: FileLimits = DEFAULT_LIMITS) -> Pr
     ...
     riskopt.errors.ProblemFileError: .../bad.yaml: zones[0].radius must be > 0, got -2.0
     """
+    if isinstance(path, Mapping):
+        raise RiskoptTypeError("path must be a problem file's path; for a mapping use "
+                               "riskopt.problem.problem_from_dict(data)")
+    if not isinstance(path, (str, os.PathLike)):
+        raise RiskoptTypeError(f"path must be a problem file's path (str or path-like), got "
+                               f"{type(path).__name__}")
     path = Path(path)
     if not path.is_file():
         raise ProblemFileError(path, "does not exist or is not a file")

@@ -252,6 +252,18 @@ def _auto_budgets(results: list, n: int) -> list[float]:
     return sorted(out, reverse=True)
 
 
+def _count(value: Any, field: str, lo: int) -> int:
+    """An integer argument >= ``lo`` (a bool or a non-integral float is refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer, float)):
+        raise RiskoptTypeError(f"{field} must be an integer, got {value!r:.60} "
+                               f"({type(value).__name__})")
+    if not math.isfinite(value) or value != int(value):
+        raise ValidationError(field, "must be an integer", value)
+    if int(value) < lo:
+        raise ValidationError(field, f"must be >= {lo}", value)
+    return int(value)
+
+
 def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = None,
           risk_budgets: Sequence[float] | str | None = "auto", n_budgets: int | None = None,
           model: str = "quadrotor", nodes: int | None = None, per: Any = None,
@@ -337,8 +349,12 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     run the same sweep in parallel.
     """
     t_start = time.perf_counter()
+    n = _count(n, "n", 1)
+    if workers is not None:
+        workers = _count(workers, "workers", 1)
     if n_budgets is None:
         n_budgets = max(2, n // 4)
+    n_budgets = _count(n_budgets, "n_budgets", 0)
     weights = list(default_risk_weights(problem, n) if risk_weights is None else risk_weights)
     if not weights:
         raise ValidationError("risk_weights", "must not be empty", weights)
