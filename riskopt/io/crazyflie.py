@@ -25,6 +25,9 @@ __all__ = ["CrazyflieWriter", "read_crazyflie", "CRAZYFLIE_MAX_PIECES"]
 #: the Crazyflie firmware holds at most 31 polynomial pieces (4096 bytes, 132 bytes a piece)
 CRAZYFLIE_MAX_PIECES = 31
 
+#: rounds of joint placement (equidistributing the fit error) once the pieces reach max_pieces
+_KNOT_ROUNDS = 8
+
 
 def _poly_from_result(original: Any) -> Any:
     for attr in ("polynomial", "spline", "pieces", "representation"):
@@ -34,62 +37,71 @@ def _poly_from_result(original: Any) -> Any:
     return None
 
 
-def _fit_pieces(traj: Any, n_pieces: int, yaw: np.ndarray | None
+def _basis(s: float, der: int, nc: int = 8) -> np.ndarray:
+    """Row of the ``der``-th derivative of ``s**k`` (k < nc) at ``s``."""
+    row = np.zeros(nc)
+    for k in range(der, nc):
+        row[k] = math.factorial(k) / math.factorial(k - der) * s ** (k - der)
+    return row
+
+
+def _fit_pieces(traj: Any, edges: np.ndarray, yaw: np.ndarray | None
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Least-squares degree-7 pieces (C3 at joints, exact p and v at both ends).
 
-    Returns durations (n,) and coefficients (n, 8, 4) ascending in local time (x, y, z, yaw).
+    Each piece is fitted in its own normalised time ``s = tau / T`` in ``[0, 1]`` and about the
+    start position (so the normal equations stay well conditioned on long flights and far from
+    the origin: in local time, ``tau**7`` reaches ``1e7`` on a 10 s piece), then converted to
+    ascending powers of the local time ``tau``.
+
+    ``edges`` are the piece boundaries (n + 1 increasing times from ``traj.t[0]`` to
+    ``traj.t[-1]``).  Returns durations (n,) and coefficients (n, 8, 4) ascending in local time
+    (x, y, z, yaw).
     """
-    deg = 7
-    nc = deg + 1
+    nc = 8
     t0, t1 = float(traj.t[0]), float(traj.t[-1])
-    edges = np.linspace(t0, t1, n_pieces + 1)
+    n_pieces = len(edges) - 1
     dur = np.diff(edges)
     m_per = 24
     ts = np.concatenate([np.linspace(edges[i], edges[i + 1], m_per, endpoint=False)
                          for i in range(n_pieces)] + [edges[-1:]])
-    targets = traj.sample(ts)[:, 0:3]
-    if yaw is not None:
-        targets = np.column_stack([targets, np.interp(ts, traj.t, yaw)])
-    else:
-        targets = np.column_stack([targets, np.zeros(len(ts))])
+    s0, s1 = traj.sample(np.array([t0, t1]))
+    ref = np.concatenate([s0[0:3], [0.0 if yaw is None else float(yaw[0])]])
+    yaw_t = np.interp(ts, traj.t, yaw) if yaw is not None else np.zeros(len(ts))
+    targets = np.column_stack([traj.sample(ts)[:, 0:3], yaw_t]) - ref
     n_var = n_pieces * nc
     piece = np.minimum(np.searchsorted(edges, ts, side="right") - 1, n_pieces - 1)
-    tau = ts - edges[piece]
+    sn = (ts - edges[piece]) / dur[piece]
     a_mat = np.zeros((len(ts), n_var))
     for k in range(nc):
-        a_mat[np.arange(len(ts)), piece * nc + k] = tau ** k
+        a_mat[np.arange(len(ts)), piece * nc + k] = sn ** k
 
-    def basis(tau_: float, der: int) -> np.ndarray:
-        row = np.zeros(nc)
-        for k in range(der, nc):
-            row[k] = math.factorial(k) / math.factorial(k - der) * tau_ ** (k - der)
-        return row
-
+    # constraints in normalised time: d^r/dt^r = T^-r d^r/ds^r; a joint's rows are multiplied
+    # by T_{i+1}^r (well scaled whatever the durations)
     cons = []
     rhs_rows = []
-    s0, s1 = traj.sample(np.array([t0, t1]))
-    ends = {0: (s0[0:3], s0[3:6]), 1: (s1[0:3], s1[3:6])}
-    for end, (p, v) in ends.items():
+    yaw_end = (0.0, 0.0) if yaw is None else (float(yaw[0]), float(yaw[-1]))
+    for end, st in ((0, s0), (1, s1)):
         i = 0 if end == 0 else n_pieces - 1
-        tau_ = 0.0 if end == 0 else dur[-1]
-        for der, val in ((0, p), (1, v)):
+        for der, val in ((0, st[0:3]), (1, st[3:6])):
             row = np.zeros(n_var)
-            row[i * nc:(i + 1) * nc] = basis(tau_, der)
+            row[i * nc:(i + 1) * nc] = _basis(float(end), der)
             cons.append(row)
-            yv = 0.0 if yaw is None else (float(yaw[0] if end == 0 else yaw[-1]) if der == 0
-                                          else 0.0)
-            rhs_rows.append(np.concatenate([np.asarray(val, dtype=float), [yv]]))
+            if der == 0:
+                rhs_rows.append(np.concatenate([np.asarray(val, float), [yaw_end[end]]]) - ref)
+            else:
+                rhs_rows.append(np.concatenate([np.asarray(val, float) * dur[i], [0.0]]))
     for i in range(n_pieces - 1):
+        ratio = dur[i + 1] / dur[i]
         for der in range(4):
             row = np.zeros(n_var)
-            row[i * nc:(i + 1) * nc] = basis(dur[i], der)
-            row[(i + 1) * nc:(i + 2) * nc] = -basis(0.0, der)
+            row[i * nc:(i + 1) * nc] = _basis(1.0, der) * ratio ** der
+            row[(i + 1) * nc:(i + 2) * nc] = -_basis(0.0, der)
             cons.append(row)
             rhs_rows.append(np.zeros(4))
     c_mat = np.array(cons)
     d = np.array(rhs_rows)
-    # small snap regularisation keeps the system well posed on short pieces
+    # small snap regularisation (in normalised time) keeps the system well posed
     reg = np.zeros((n_var, n_var))
     for i in range(n_pieces):
         for k in range(4, nc):
@@ -97,13 +109,14 @@ def _fit_pieces(traj: Any, n_pieces: int, yaw: np.ndarray | None
                 ck = math.factorial(k) / math.factorial(k - 4)
                 cj = math.factorial(j) / math.factorial(j - 4)
                 p_ = k + j - 8 + 1
-                reg[i * nc + k, i * nc + j] = ck * cj * dur[i] ** p_ / p_
-    scale = 1e-10 * max(1.0, float(np.trace(a_mat.T @ a_mat))) / max(np.trace(reg), 1e-300)
-    h = a_mat.T @ a_mat + scale * reg
+                reg[i * nc + k, i * nc + j] = ck * cj / p_
+    h = a_mat.T @ a_mat + 1e-10 * np.trace(a_mat.T @ a_mat) / np.trace(reg) * reg
     kkt = np.block([[h, c_mat.T], [c_mat, np.zeros((len(c_mat), len(c_mat)))]])
     rhs = np.vstack([a_mat.T @ targets, d])
-    sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0][:n_var]
-    return dur, sol.reshape(n_pieces, nc, 4)
+    sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0][:n_var].reshape(n_pieces, nc, 4)
+    coef = sol / dur[:, None, None] ** np.arange(nc)[None, :, None]     # ascending powers of tau
+    coef[:, 0, :] += ref
+    return dur, coef
 
 
 def _eval_pieces(dur: np.ndarray, coef: np.ndarray, ts: np.ndarray, t0: float) -> np.ndarray:
@@ -112,6 +125,43 @@ def _eval_pieces(dur: np.ndarray, coef: np.ndarray, ts: np.ndarray, t0: float) -
     tau = ts - edges[i]
     powers = tau[:, None] ** np.arange(coef.shape[1])[None, :]
     return np.einsum("mk,mkd->md", powers, coef[i])
+
+
+def _fit_errors(dur: np.ndarray, coef: np.ndarray, check_t: np.ndarray, truth: np.ndarray
+                ) -> np.ndarray:
+    return np.linalg.norm(_eval_pieces(dur, coef, check_t, check_t[0])[:, 0:3] - truth, axis=1)
+
+
+def _fit(traj: Any, n: int, yaw: np.ndarray | None, check_t: np.ndarray, truth: np.ndarray,
+         tolerance: float, max_pieces: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """Pieces within ``tolerance``: ``n`` equal pieces, doubled up to ``max_pieces``; then, at
+    ``max_pieces``, the joints moved (up to ``_KNOT_ROUNDS`` times) so that every piece
+    carries about the same error (the error of a degree-7 piece of duration T scales as T^8).
+    Returns durations, coefficients and the largest deviation (m) of the best fit."""
+    t0, t1 = float(traj.t[0]), float(traj.t[-1])
+    while True:
+        edges = np.linspace(t0, t1, n + 1)
+        dur, coef = _fit_pieces(traj, edges, yaw)
+        e = _fit_errors(dur, coef, check_t, truth)
+        if e.max() <= tolerance or n >= max_pieces:
+            break
+        n = min(max_pieces, 2 * n)
+    best = (dur, coef, float(e.max()))
+    for _ in range(_KNOT_ROUNDS if best[2] > tolerance and n > 1 else 0):
+        piece = np.clip(np.searchsorted(edges, check_t, side="right") - 1, 0, n - 1)
+        per = np.zeros(n)
+        np.maximum.at(per, piece, e)
+        density = np.maximum(per, 1e-3 * tolerance) ** (1 / 8) / np.diff(edges)
+        cum = np.concatenate([[0.0], np.cumsum(density * np.diff(edges))])
+        edges = np.interp(np.linspace(0.0, cum[-1], n + 1), cum, edges)
+        edges[0], edges[-1] = t0, t1
+        dur, coef = _fit_pieces(traj, edges, yaw)
+        e = _fit_errors(dur, coef, check_t, truth)
+        if e.max() < best[2]:
+            best = (dur, coef, float(e.max()))
+        if best[2] <= tolerance:
+            break
+    return best
 
 
 def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
@@ -145,14 +195,9 @@ def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
                 notes.append("pieces copied from the smooth representation")
     if coef is None:
         n = min(max_pieces, max(1, math.ceil(traj.duration / 1.0)))
-        while True:
-            dur, coef = _fit_pieces(traj, n, yaw)
-            err = float(np.max(np.linalg.norm(
-                _eval_pieces(dur, coef, check_t, traj.t[0])[:, 0:3] - truth, axis=1)))
-            if err <= tolerance or n >= max_pieces:
-                break
-            n = min(max_pieces, 2 * n)
-        notes.append(f"fitted {n} degree-7 pieces (least squares, C3 at the joints)")
+        dur, coef, err = _fit(traj, n, yaw, check_t, truth, tolerance, max_pieces)
+        notes.append(f"fitted {len(dur)} degree-7 pieces (least squares in each piece's "
+                     "normalised time, C3 at the joints)")
     fit = _eval_pieces(dur, coef, check_t, traj.t[0])
     err = float(np.max(np.linalg.norm(fit[:, 0:3] - truth, axis=1)))
     if yaw is not None:
