@@ -17,7 +17,7 @@ from typing import Any
 from .. import io as rio
 from .. import strategies
 from .._io import staged
-from ..errors import ValidationError
+from ..errors import RiskoptError, ValidationError
 from ..plot import plot_controls, plot_risk, plot_terrain, save_figure
 from ..problem import Origin, load_problem
 from ..report import report
@@ -93,6 +93,11 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--origin", default=None, metavar="LAT,LON[,ALT]",
                    help="geo-reference of the local frame (degrees, metres AMSL) for "
                         + _and(_geo_formats()) + " (default: the problem's origin)")
+    p.add_argument("--max-pieces", type=_POSITIVE, default=None, metavar="N",
+                   help="crazyflie: most polynomial pieces of the fit (default "
+                        f"{rio.CRAZYFLIE_MAX_PIECES}, what the firmware holds)")
+    p.add_argument("--fit-tolerance", type=float, default=None, metavar="M",
+                   help="crazyflie: largest allowed fit error in metres (default 0.05)")
     p.add_argument("--plot", action="store_true",
                    help="write figures into --out: terrain with the path, risk and controls "
                         "over time (PNG)")
@@ -160,6 +165,7 @@ def _solve(args: argparse.Namespace) -> int:
                               f"{'s' if len(geo) > 1 else ''} {', '.join(geo)} (the problem "
                               "has no origin): pass --origin LAT,LON[,ALT] or add an 'origin' "
                               "to the problem file")
+    fit = _fit_options(args, formats)
     if args.strategy != "nlp":
         for flag, value in (("--nodes", args.nodes), ("--max-iter", args.max_iter)):
             if value is not None:
@@ -178,39 +184,73 @@ def _solve(args: argparse.Namespace) -> int:
     res = strategies.run_strategy(prob, args.strategy, model=args.model,
                                   cruise_speed=args.cruise_speed, nodes=args.nodes,
                                   plan_options=plan_options)
-    written = _write_outputs(res, prob, args.out, stem, formats, args.plot)
+    written, failed = _write_outputs(res, prob, args.out, stem, formats, args.plot, fit)
     if args.report is not None:
         report(prob, {args.strategy: res}, out=args.report, problem_file=args.problem)
         written.append({"file": str(args.report), "format": "html"})
-    bad = _bad_status(res.fallback_or_worse, res.verified)
+    bad = _bad_status(res.fallback_or_worse, res.verified) or bool(failed)
     summary = {"problem": prob.name, **res.summary(),
                "exit_code": EXIT_FALLBACK if bad else EXIT_OK,
                "files": [w["file"] for w in written],
-               "exports": [w for w in written if w["format"] not in ("png", "html")]}
+               "exports": [w for w in written if w["format"] not in ("png", "html")],
+               "failed_exports": failed}
     if args.json:
         _out(json.dumps(summary, indent=2))
     else:
         print_table([summary], SUMMARY_COLUMNS)
         for w in written:
             _out(f"wrote {w['file']}{_describe(w)}")
-        if bad:
+        for f in failed:
+            _out(f"export {f['format']} FAILED, {f['file']} not written: {f['error']}")
+        if failed:
+            _out(f"{len(failed)} export{'s' if len(failed) > 1 else ''} failed: exit code 1 "
+                 "(the solve and the other files are kept)")
+        elif bad:
             _out(f"status {res.status}{'' if res.verified else ', not verified'}: exit code 1 "
                  "(see 'riskopt solve --help')")
     return EXIT_FALLBACK if bad else EXIT_OK
 
 
+def _fit_options(args: argparse.Namespace, formats: list[str]) -> dict[str, Any]:
+    """export() keywords of --max-pieces / --fit-tolerance (crazyflie only), checked."""
+    fit: dict[str, Any] = {}
+    if args.max_pieces is not None:
+        fit["max_pieces"] = args.max_pieces
+    if args.fit_tolerance is not None:
+        if not args.fit_tolerance > 0 or args.fit_tolerance == float("inf"):
+            raise ValidationError("--fit-tolerance", "must be a finite number > 0 (metres)",
+                                  args.fit_tolerance)
+        fit["tolerance"] = args.fit_tolerance
+    if fit and "crazyflie" not in formats:
+        raise ValidationError("--max-pieces/--fit-tolerance", "apply to --export crazyflie "
+                              "only", ",".join(formats) or "no --export")
+    return fit
+
+
 def _write_outputs(res: Any, prob: Any, out: Path | None, stem: str, formats: list[str],
-                   plot: bool) -> list[dict[str, Any]]:
-    """Exports and figures, all or nothing; one entry (file, format, ExportReport fields) each."""
+                   plot: bool, fit: dict[str, Any] | None = None
+                   ) -> tuple[list[dict[str, Any]], list[dict[str, str]]]:
+    """Exports and figures, renamed into ``out`` together (an interruption leaves none); one
+    entry (file, format, ExportReport fields) each.  An export that fails (e.g. a Crazyflie
+    fit beyond its tolerance) does not cost the solve: the other files are still written and
+    the failure is returned (file, format, error) for the command to report."""
     if out is None or not (formats or plot):
-        return []
+        return [], []
     written: list[dict[str, Any]] = []
+    failed: list[dict[str, str]] = []
     target = res.trajectory if res.trajectory is not None else res.path
     with staged(out) as stage:
         for f in formats:
             obj = res.smoothing if (f == "crazyflie" and res.smoothing is not None) else target
             name = f"{stem}{_suffix(f)}"
-            rep = rio.export(obj, stage / name, format=f, problem=prob)
+            try:
+                rep = rio.export(obj, stage / name, format=f, problem=prob,
+                                 **(fit if f == "crazyflie" else {}))
+            except (RiskoptError, OSError) as exc:
+                hint = (" (on the command line: --max-pieces N, --fit-tolerance M)"
+                        if f == "crazyflie" and "max_pieces" in str(exc) else "")
+                failed.append({"file": str(out / name), "format": f, "error": f"{exc}{hint}"})
+                continue
             written.append({"file": str(out / name), "format": f, "items": rep.items,
                             "max_deviation": rep.max_deviation, "notes": list(rep.notes)})
         if plot:
@@ -223,7 +263,7 @@ def _write_outputs(res: Any, prob: Any, out: Path | None, stem: str, formats: li
                 name = f"{stem}-{k}.png"
                 save_figure(fig, stage / name)
                 written.append({"file": str(out / name), "format": "png"})
-    return written
+    return written, failed
 
 
 COMMAND = Command("solve", "plan one problem with one strategy, print its exact metrics, "
