@@ -127,9 +127,9 @@ def _eval_pieces(dur: np.ndarray, coef: np.ndarray, ts: np.ndarray, t0: float) -
     return np.einsum("mk,mkd->md", powers, coef[i])
 
 
-def _fit_errors(dur: np.ndarray, coef: np.ndarray, check_t: np.ndarray, truth: np.ndarray
-                ) -> np.ndarray:
-    return np.linalg.norm(_eval_pieces(dur, coef, check_t, check_t[0])[:, 0:3] - truth, axis=1)
+def _fit_errors(dur: np.ndarray, coef: np.ndarray, check_t: np.ndarray, truth: np.ndarray,
+                t0: float) -> np.ndarray:
+    return np.linalg.norm(_eval_pieces(dur, coef, check_t, t0)[:, 0:3] - truth, axis=1)
 
 
 def _fit(traj: Any, n: int, yaw: np.ndarray | None, check_t: np.ndarray, truth: np.ndarray,
@@ -142,7 +142,7 @@ def _fit(traj: Any, n: int, yaw: np.ndarray | None, check_t: np.ndarray, truth: 
     while True:
         edges = np.linspace(t0, t1, n + 1)
         dur, coef = _fit_pieces(traj, edges, yaw)
-        e = _fit_errors(dur, coef, check_t, truth)
+        e = _fit_errors(dur, coef, check_t, truth, t0)
         if e.max() <= tolerance or n >= max_pieces:
             break
         n = min(max_pieces, 2 * n)
@@ -156,7 +156,7 @@ def _fit(traj: Any, n: int, yaw: np.ndarray | None, check_t: np.ndarray, truth: 
         edges = np.interp(np.linspace(0.0, cum[-1], n + 1), cum, edges)
         edges[0], edges[-1] = t0, t1
         dur, coef = _fit_pieces(traj, edges, yaw)
-        e = _fit_errors(dur, coef, check_t, truth)
+        e = _fit_errors(dur, coef, check_t, truth, t0)
         if e.max() < best[2]:
             best = (dur, coef, float(e.max()))
         if best[2] <= tolerance:
@@ -172,7 +172,8 @@ def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
     if max_pieces > CRAZYFLIE_MAX_PIECES:
         notes.append(f"max_pieces={max_pieces} exceeds the firmware's {CRAZYFLIE_MAX_PIECES} "
                      "pieces (4096 bytes)")
-    check_t = np.linspace(traj.t[0], traj.t[-1], 2001)
+    # the deviation is measured on this grid (and stated): dense enough for every piece
+    check_t = np.linspace(traj.t[0], traj.t[-1], max(2001, 256 * max_pieces + 1))
     truth = traj.sample(check_t)[:, 0:3]
     yaw = _yaw_of(traj, "zxy")
     rep = _poly_from_result(original)
@@ -199,7 +200,13 @@ def _crazyflie(traj: Any, original: Any, *, max_pieces: int, tolerance: float
         notes.append(f"fitted {len(dur)} degree-7 pieces (least squares in each piece's "
                      "normalised time, C3 at the joints)")
     fit = _eval_pieces(dur, coef, check_t, traj.t[0])
-    err = float(np.max(np.linalg.norm(fit[:, 0:3] - truth, axis=1)))
+    dev = np.linalg.norm(fit[:, 0:3] - truth, axis=1)
+    # the stated deviation: the grid's largest, refined around the grid's worst points
+    last = len(check_t) - 1
+    near = np.concatenate([np.linspace(check_t[max(k - 1, 0)], check_t[min(k + 1, last)], 65)
+                           for k in np.argsort(dev)[-4:]])
+    err = max(float(dev.max()), float(np.max(_fit_errors(dur, coef, near, traj.sample(
+        near)[:, 0:3], traj.t[0]))))
     if yaw is not None:
         diff = fit[:, 3] - np.interp(check_t, traj.t, yaw)
         yaw_err = float(np.max(np.abs(np.angle(np.exp(1j * diff)))))   # modulo 2 pi

@@ -1,6 +1,9 @@
 """GeoJSON: the route as a LineString (longitude, latitude, altitude) with the metadata, and
 each zone as a Polygon (a circle as its circumscribed 64-gon, which contains the disk).
 
+The route's ``frame`` property names the coordinates' frame (WGS84); ``local_frame`` and
+``origin`` say where the metres of the metrics come from (ENU about the origin).
+
 Examples
 --------
 >>> import tempfile, pathlib, json
@@ -31,16 +34,24 @@ from ._registry import ExportRequest, Writer, Written, register_writer
 
 __all__ = ["GeoJsonWriter"]
 
+#: what the coordinates are (RFC 7946: WGS84 longitude, latitude, height)
+_FRAME = ("WGS84 (longitude, latitude in degrees; altitude in metres: the origin's altitude "
+          "plus the local up coordinate)")
+
 
 def _geojson_text(points: np.ndarray, origin: Any, zones: Any, meta: dict[str, Any]) -> str:
     def lonlat(pts: np.ndarray) -> list[list[float]]:
         lla = enu_to_geodetic(pts, origin)
         return [[round(float(b), 9), round(float(a), 9), round(float(c), 3)] for a, b, c in lla]
 
+    props = {"kind": "route", **{k: v for k, v in meta.items() if not isinstance(v, dict)},
+             **meta.get("metrics", {})}
+    # the coordinates are geographic, not the local frame the metadata describes
+    props["frame"] = _FRAME
+    props["local_frame"] = meta["frame"]
+    props["origin"] = [float(origin.lat), float(origin.lon), float(origin.alt)]
     feats = [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": lonlat(points)},
-              "properties": {"kind": "route", **{k: v for k, v in meta.items()
-                                                 if not isinstance(v, dict)},
-                             **meta.get("metrics", {})}}]
+              "properties": props}]
     for i, z in enumerate(zones if zones is not None else []):
         if isinstance(z, CircleZone):
             n = 64

@@ -1,5 +1,6 @@
 """MAVLink ``QGC WPL 110`` waypoint files (``.waypoints``): the home position, then the same
-mission items as the ``.plan``; and their reader.
+mission items as the ``.plan``, with the same parameters (an unset one, such as the yaw of a
+waypoint, is ``nan`` as the ``.plan``'s ``null``); and their reader.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ __all__ = ["WplWriter", "read_wpl"]
 
 
 def _num(v: Any) -> str:
+    """A field: an unset parameter (``None``, the ``.plan``'s ``null``) is ``nan`` -- for the
+    waypoint's yaw (param 4) "keep the heading mode", as the ``.plan`` says, not 0 (north)."""
     if v is None:
-        return "0"
+        return "nan"
     f = float(v)
     return str(int(f)) if f.is_integer() else repr(round(f, 9))
 
