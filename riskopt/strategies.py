@@ -28,13 +28,18 @@ from .exposure import path_exposure
 from .geometry import Path, Straight
 from .plan import plan
 from .planners.dispatch import GEOMETRIC, Strategy, default_clearance, plan_path
-from .problem import Problem
+from .problem import FreeSide, Problem, Side
 from .results import Status, status_name
 from .trajopt.smoothing import smooth
 from .zones import as_zoneset
 
 __all__ = ["Strategy", "StrategyResult", "plan_path", "fly", "run_strategy", "companion_risk",
-           "GEOMETRIC", "default_clearance"]
+           "GEOMETRIC", "default_clearance", "goal_distance", "goal_reached",
+           "GOAL_TOLERANCE"]
+
+#: a flight reaches the goal when its end point is within this distance of it, m (plus 0.1 %
+#: of the start-goal distance, for long flights)
+GOAL_TOLERANCE = 0.5
 
 log = logging.getLogger(__name__)
 
@@ -81,6 +86,14 @@ class StrategyResult:
     statuses : tuple of Status
         The planner's and the smoother's statuses as :class:`~riskopt.results.Status` members
         (``status`` is their names joined); empty for the straight line's plain ``"ok"``.
+    reaches_goal : bool
+        The flown end point (the path's, when nothing was flown) is within
+        :data:`GOAL_TOLERANCE` of the problem's goal (on the goal's side, for a free side).  A
+        flight that does not reach it says so in ``status`` and counts as
+        :attr:`fallback_or_worse` (exit code 1 on the command line): its risk and time are not
+        comparable with flights that do.
+    goal_miss : float
+        Distance from the end point to the goal, m (0 within the tolerance, NaN if unknown).
     """
 
     strategy: Strategy
@@ -101,11 +114,15 @@ class StrategyResult:
     detail: Any = field(default=None, compare=False, repr=False)
     smoothing: Any = field(default=None, compare=False, repr=False)
     statuses: tuple[Status, ...] = field(default=(), compare=False, repr=False)
+    reaches_goal: bool = True
+    goal_miss: float = math.nan
 
     @property
     def fallback_or_worse(self) -> bool:
-        """True when the planner or the smoother fell back to a seed or has no solution."""
-        return any(s.is_fallback or not s.has_solution for s in self.statuses)
+        """True when the planner or the smoother fell back to a seed or has no solution, or
+        the flight does not reach the goal (:attr:`reaches_goal`)."""
+        return (not self.reaches_goal
+                or any(s.is_fallback or not s.has_solution for s in self.statuses))
 
     @property
     def model(self) -> str:
@@ -123,8 +140,52 @@ class StrategyResult:
             v = float(getattr(self, k))
             out[k] = v if math.isfinite(v) else None
         out["verified"] = bool(self.verified)
+        out["reaches_goal"] = bool(self.reaches_goal)
+        out["goal_miss"] = float(self.goal_miss) if math.isfinite(self.goal_miss) else None
         out["fallback_or_worse"] = self.fallback_or_worse
         return out
+
+
+def goal_distance(problem: Problem, end: Any) -> float:
+    """Distance (m) from a flight's ground end point to the problem's goal: to the goal point,
+    or, for a free goal side (:class:`~riskopt.problem.FreeSide`), to that side of the terrain
+    (reaching any point of it counts).
+
+    Examples
+    --------
+    >>> from riskopt import Problem
+    >>> p = Problem("p", [], start=[0, 0], goal=[10, 0])
+    >>> goal_distance(p, [10, 3])
+    3.0
+    """
+    e = np.asarray(end, dtype=float)[:2]
+    goal = problem.goal
+    if isinstance(goal, FreeSide):
+        t = problem.terrain
+        x = t.x_min if goal.side is Side.X_MIN else t.x_max
+        return float(abs(e[0] - x))
+    return float(np.hypot(*(e - np.asarray(goal, dtype=float)[:2])))
+
+
+def goal_reached(problem: Problem, end: Any) -> tuple[bool, float]:
+    """``(reaches, miss)``: whether a ground end point is within :data:`GOAL_TOLERANCE` (plus
+    0.1 % of the start-goal distance) of the goal, and its :func:`goal_distance` (m).  ``end``
+    None (nothing to measure) gives ``(True, nan)``: not reported as a miss."""
+    if end is None:
+        return True, math.nan
+    miss = goal_distance(problem, end)
+    d = problem.straight_length
+    tol = GOAL_TOLERANCE + 1e-3 * (d if math.isfinite(d) else 0.0)
+    return bool(miss <= tol), miss
+
+
+def _end_point(traj: Any, path: Path | None) -> Any:
+    """The ground end point of the flight (of the path when nothing was flown), or None."""
+    if traj is not None:
+        return np.asarray(traj.sample(np.array([traj.t[-1]])))[0, :2]
+    if path is not None:
+        return np.asarray(path.end, dtype=float)[:2]
+    return None
 
 
 def fly(path: Any, problem: Problem, *, vehicle: Any = None, cruise_speed: float | None = None,
@@ -263,6 +324,11 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
     statuses = tuple(r.status for r in (detail, sm) if isinstance(getattr(r, "status", None),
                                                                    Status))
     elapsed = time.perf_counter() - t0
+    reaches, miss = goal_reached(problem, _end_point(traj, path))
+    if not reaches:
+        status = f"{status}; does NOT reach the goal (ends {miss:.3g} m from it)"
+        log.warning("%s on %s does not reach the goal: ends %.3g m from it", st.value,
+                    problem.name, miss)
     m = _metrics(problem, traj, path)
     ok = False
     if traj is not None and verify:
@@ -276,7 +342,8 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
         energy=m.get("energy", nan), battery_used=m.get("battery_used", nan),
         counter_risk=m.get("counter_risk", nan),
         min_boundary_distance=m.get("min_boundary_distance", nan), verified=ok,
-        planning_time=elapsed, detail=detail, smoothing=sm, statuses=statuses)
+        planning_time=elapsed, detail=detail, smoothing=sm, statuses=statuses,
+        reaches_goal=reaches, goal_miss=0.0 if reaches and math.isfinite(miss) else miss)
 
 
 def _corridor(raw: Any, clearance: float) -> float:

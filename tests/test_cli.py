@@ -175,7 +175,10 @@ def test_solve_checks_every_input_before_solving(tiny, tmp_path, monkeypatch, ca
     assert "--out must be a folder" in capsys.readouterr().err
 
 
-def test_solve_failing_export_leaves_no_partial_output(tiny, tmp_path, monkeypatch, capsys):
+def test_solve_failing_export_keeps_the_solve(tiny, tmp_path, monkeypatch, capsys):
+    """Issue 19: a failed export does not throw the solve away: the other formats are written,
+    the failed one is named, exit 1, and no staging folder is left (was: nothing written,
+    exit 2)."""
     import riskopt.exports
     from riskopt.errors import ExportError
 
@@ -189,15 +192,17 @@ def test_solve_failing_export_leaves_no_partial_output(tiny, tmp_path, monkeypat
     monkeypatch.setattr(riskopt.exports, "export", fail_on_plan)
     out = tmp_path / "out"
     assert main(["solve", str(tiny), "--strategy", "straight", "--export", "csv,json,plan",
-                 "--origin", "45,-75,70", "--out", str(out)]) == 2
-    assert "disk on fire" in capsys.readouterr().err
-    assert not out.exists()                   # the csv and json written first are gone too
-    out.mkdir()
+                 "--origin", "45,-75,70", "--out", str(out)]) == 1
+    text = capsys.readouterr().out
+    assert "export plan FAILED" in text and "disk on fire" in text
+    assert sorted(p.name for p in out.iterdir()) == ["tiny-straight.csv", "tiny-straight.json"]
     (out / "tiny-straight.csv").write_text("old\n")
     assert main(["solve", str(tiny), "--strategy", "straight", "--export", "csv,plan",
-                 "--origin", "45,-75,70", "--out", str(out), "--force"]) == 2
-    assert [p.name for p in out.iterdir()] == ["tiny-straight.csv"]
-    assert (out / "tiny-straight.csv").read_text() == "old\n"      # kept as it was
+                 "--origin", "45,-75,70", "--out", str(out), "--force", "--json"]) == 1
+    summary = json.loads(capsys.readouterr().out)
+    assert [f["format"] for f in summary["failed_exports"]] == ["plan"]
+    assert sorted(p.name for p in out.iterdir()) == ["tiny-straight.csv", "tiny-straight.json"]
+    assert (out / "tiny-straight.csv").read_text() != "old\n"      # --force replaced it
 
 
 def test_solve_fallback_exits_1(tiny, capsys):
@@ -268,7 +273,7 @@ def test_workers_and_scheduler_reach_the_executor(tiny, tmp_path, monkeypatch):
     assert seen["progress"].enabled is False                      # stderr is not a terminal
 
     class FakeClient:
-        def __init__(self, address):
+        def __init__(self, address, timeout=None):   # riskopt passes a connect timeout
             self.address = address
 
         def __enter__(self):

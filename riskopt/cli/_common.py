@@ -161,8 +161,9 @@ def _fmt(v: Any, digits: int = 4) -> str:
 
 
 def print_table(rows: list[dict[str, Any]], columns: list[tuple[str, str]]) -> None:
-    """Print rows as an aligned text table; ``columns`` are (key, header) pairs."""
-    cells = [[h for _, h in columns]] + [[_fmt(r.get(k)) for k, _ in columns] for r in rows]
+    """Print rows as an aligned text table; ``columns`` are (key, header) pairs (an empty
+    header shows the key: no column goes unnamed)."""
+    cells = [[h or k for k, h in columns]] + [[_fmt(r.get(k)) for k, _ in columns] for r in rows]
     widths = [max(len(row[i]) for row in cells) for i in range(len(columns))]
     for j, row in enumerate(cells):
         _out("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in
@@ -175,10 +176,12 @@ SUMMARY_COLUMNS = [("strategy", "strategy"), ("model", "model"), ("risk", "risk 
                    ("time", "time s"),
                    ("length", "length m"), ("energy", "energy J"),
                    ("battery_used", "battery %"), ("counter_risk", "companion risk"),
-                   ("verified", "verified"), ("status", "status")]
+                   ("verified", "verified"), ("reaches_goal", "reaches goal"),
+                   ("status", "status")]
 
 
 def _bad_status(fallback_or_worse: bool, verified: bool) -> bool:
-    """FALLBACK or worse (a status that fell back to its seed or has no solution), or not
+    """FALLBACK or worse (a status that fell back to its seed or has no solution, or a
+    flight that does not reach the goal: see ``StrategyResult.fallback_or_worse``), or not
     verified: the exit code 1 rule of solve, sweep and demo."""
     return bool(fallback_or_worse) or not verified

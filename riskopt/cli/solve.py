@@ -113,7 +113,9 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
         "      --export plan,wpl,crazyflie --origin 47.3769,8.5417,408 --plot\n\n"
         + _files_paragraph() + "\n\n"
         "exit codes: 0 solved; 1 solved with a FALLBACK or worse status (e.g. IPOPT stopped "
-        "at\n--max-iter before beating the best seed), or not verified; 2 bad input.")
+        "at\n--max-iter before beating the best seed), not verified, a flight that does not "
+        "reach\nthe goal, or an export that failed (the other files are written); 2 bad input;"
+        "\n130 interrupted (Ctrl-C), 143 SIGTERM, 129 SIGHUP (no files written).")
 
 
 def _parse_origin(text: str | None) -> Any:
@@ -208,6 +210,9 @@ def _solve(args: argparse.Namespace) -> int:
         elif bad:
             _out(f"status {res.status}{'' if res.verified else ', not verified'}: exit code 1 "
                  "(see 'riskopt solve --help')")
+        if not res.reaches_goal:
+            _out(f"this flight does NOT reach the goal (ends {_fmt(res.goal_miss, 3)} m from "
+                 "it): its risk and time are not comparable with flights that do")
     return EXIT_FALLBACK if bad else EXIT_OK
 
 

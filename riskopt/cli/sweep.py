@@ -10,12 +10,15 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .._io import staged
 from ..pareto import _model_of
 from ..plot import save_figure
 from ..problem import load_problem
 from ..report import report
 from ..results import status_name
+from ..strategies import goal_reached
 from ..sweep import sweep as _loaded  # noqa: F401  (loads the module riskopt.sweep)
 from ._common import (
     _MAX_ITER_HELP,
@@ -104,11 +107,13 @@ def _sweep(args: argparse.Namespace) -> int:
         outputs.append(args.report)
     knee = front.knee()
     rows = [{"model": _model_of(p), "time": p.time, "risk": p.risk, "energy": p.energy,
-             "status": status_name(p), "knee": "<- knee" if p is knee else ""}
+             "reaches_goal": _reaches_goal(prob, p), "status": status_name(p),
+             "knee": "<- knee" if p is knee else ""}
             for p in front.points]
     bad_front = [p for p in front.points if _bad_point(p)]
     bad_all = sum(1 for p in front.all if _bad_point(p))
-    code = EXIT_FALLBACK if not front.points or bad_front else EXIT_OK
+    missed = [r for r in rows if r["reaches_goal"] is False]
+    code = EXIT_FALLBACK if not front.points or bad_front or missed else EXIT_OK
     if args.json:
         _out(json.dumps({"problem": prob.name, "front": rows, "files": [str(o) for o in outputs],
                          "fallback_solves": bad_all, "exit_code": code, "stats": front.stats},
@@ -118,7 +123,8 @@ def _sweep(args: argparse.Namespace) -> int:
         _out(f"{prob.name}: {n} point{'' if n == 1 else 's'} on the front "
              f"({front.stats['solves']} solves, {front.stats['seconds']:.1f} s)")
         print_table(rows, [("model", "model"), ("time", "time s"), ("risk", "risk (exact)"),
-                           ("energy", "energy J"), ("status", "status"), ("knee", "")])
+                           ("energy", "energy J"), ("reaches_goal", "reaches goal"),
+                           ("status", "status"), ("knee", "knee")])
         if bad_all:
             _out(f"{bad_all} of {len(front.all)} solves ended FALLBACK or worse"
                  + (f", {len(bad_front)} of them on the front: exit code 1" if bad_front
@@ -126,9 +132,19 @@ def _sweep(args: argparse.Namespace) -> int:
                  + ".\nA FALLBACK sweep point returns its warm start or seed: IPOPT failed, "
                    "or its point was worse in the exact objective by more than the smoothed "
                    "risk's 0.1 % resolution.")
+        if missed:
+            _out(f"{len(missed)} point(s) of the front do NOT reach the goal: exit code 1")
         for o in outputs:
             _out(f"wrote {o}")
     return code
+
+
+def _reaches_goal(prob: Any, point: Any) -> bool | None:
+    """Whether a front point's trajectory ends at the goal (None: no trajectory to measure)."""
+    traj = getattr(point, "trajectory", None)
+    if traj is None:
+        return None
+    return goal_reached(prob, traj.sample(np.array([traj.t[-1]]))[0, :2])[0]
 
 
 def _bad_point(res: Any) -> bool:
