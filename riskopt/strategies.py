@@ -299,6 +299,9 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
     StrategyResult
     """
     st = Strategy.coerce(strategy, "strategy")
+    if problem.straight_length == 0:
+        raise ValidationError("goal", "equals start: there is no flight to plan (move the goal "
+                              "or the start)", problem.goal.tolist())
     t0 = time.perf_counter()
     c = default_clearance(problem) if clearance is None else nonnegative(clearance, "clearance")
     path = None
