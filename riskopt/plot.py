@@ -271,6 +271,10 @@ def plot_risk(trajectories: Any, zones: Any, *, per: str = "distance"):
 def plot_controls(trajectory: Any):
     """Speed, and rotor thrusts (quadrotor) or thrust acceleration (point mass), over time.
 
+    A quadrotor's four rotor thrusts nearly coincide (they differ by the small differential
+    that makes the torques), so they are drawn as the mean rotor thrust (collective thrust / 4)
+    with the rotor bounds, and, on a third axis, each rotor's departure from that mean.
+
     Parameters
     ----------
     trajectory : Trajectory or a result with one
@@ -278,23 +282,26 @@ def plot_controls(trajectory: Any):
     Returns
     -------
     matplotlib.figure.Figure
-        Two axes sharing time: the speed with the vehicle's limit (top), one line per input
-        with the thrust bounds of a quadrotor (bottom).
+        Axes sharing time: the speed with the vehicle's limit (top); for a quadrotor the mean
+        rotor thrust with the thrust bounds, then ``T0 - mean`` ... ``T3 - mean``; for a point
+        mass one line per input.
 
     Examples
     --------
     >>> from riskopt import Quadrotor, Trajectory
     >>> q = Quadrotor("crazyflie")
     >>> hover = Trajectory([0.0, 2.0], [q.hover_state()] * 2, [q.hover_input()], q)
-    >>> speed, thrust = plot_controls(hover).axes
-    >>> [ln.get_label() for ln in thrust.lines[:4]], thrust.get_ylabel()
-    (['T0', 'T1', 'T2', 'T3'], 'rotor thrust, N')
+    >>> speed, thrust, spread = plot_controls(hover).axes
+    >>> thrust.get_ylabel(), [ln.get_label() for ln in spread.lines]
+    ('rotor thrust, N', ['T0 - mean', 'T1 - mean', 'T2 - mean', 'T3 - mean'])
     >>> float(max(speed.lines[0].get_ydata()))                                # hovering
     0.0
     """
     tr = _trajectory(trajectory)
-    fig = _figure(7, 5)
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    quad = tr.model.nu == 4
+    fig = _figure(7, 6.5 if quad else 5)
+    axes = fig.subplots(3 if quad else 2, 1, sharex=True)
+    ax1, ax2 = axes[0], axes[1]
     tt = np.linspace(tr.t[0], tr.t[-1], max(400, 10 * tr.n))
     state = tr.sample(tt)
     ax1.plot(tt, np.linalg.norm(state[:, 3:6], axis=1), color="k")
@@ -304,17 +311,28 @@ def plot_controls(trajectory: Any):
         ax1.legend(fontsize="small")
     ax1.set_ylabel("speed, m/s")
     u = tr.input_at(tt)
-    for i, nm in enumerate(tr.model.input_names):
-        ax2.plot(tt, u[:, i], label=nm, drawstyle="steps-post")
-    lo, hi = tr.model.input_bounds()
-    if tr.model.nu == 4:
-        ax2.axhline(float(hi[0]), color="r", ls="--", lw=1)
+    if quad:
+        mean = u.mean(axis=1)
+        ax2.plot(tt, mean, color="k", drawstyle="steps-post",
+                 label="mean rotor thrust (collective / 4)")
+        lo, hi = tr.model.input_bounds()
+        ax2.axhline(float(hi[0]), color="r", ls="--", lw=1, label="rotor bounds")
         ax2.axhline(float(lo[0]), color="r", ls="--", lw=1)
         ax2.set_ylabel("rotor thrust, N")
+        ax2.legend(fontsize="small")
+        ax3 = axes[2]
+        for i, nm in enumerate(tr.model.input_names):
+            ax3.plot(tt, u[:, i] - mean, label=f"{nm} - mean", drawstyle="steps-post",
+                     ls=("-", "--", "-.", ":")[i % 4])
+        ax3.set_ylabel("rotor - mean, N")
+        ax3.legend(fontsize="small", ncol=4)
+        ax3.set_xlabel("time, s")
     else:
+        for i, nm in enumerate(tr.model.input_names):
+            ax2.plot(tt, u[:, i], label=nm, drawstyle="steps-post")
         ax2.set_ylabel("thrust acceleration, m/s²")
-    ax2.set_xlabel("time, s")
-    ax2.legend(fontsize="small", ncol=4)
+        ax2.legend(fontsize="small", ncol=4)
+        ax2.set_xlabel("time, s")
     return fig
 
 
@@ -322,14 +340,18 @@ def plot_fig11(first: Any, second: Any, zones: Any, *, labels: tuple[str, str] =
         "rectilinear", "curvilinear"), per: str = "distance"):
     """The paper's Fig. 11 panels for two strategies side by side.
 
-    Rows: risk exposure (rate), cumulative risk, battery (%) over time; one column per strategy.
+    Rows: risk exposure (rate), cumulative risk, battery used (%) over time; one column per
+    strategy.  "Battery used" is the state of charge at take-off minus the state of charge, as
+    the tables' ``battery_used``: SwarmLab's battery model starts a pack with
+    ``initial_charge_used`` already drawn (0.034 Ah of 1.2 Ah: 97.2 % at take-off), which the
+    figure's note gives.
 
     Parameters
     ----------
     first, second : Trajectory or a result with one (a strategy's, a plan's, a smoothing's)
     zones : ZoneSet
     labels : (str, str), keyword-only
-        Column titles (each followed by the flight time, risk and battery used).
+        Column titles (each followed by the flight time, risk and battery used, %).
     per : {"distance", "time"}, keyword-only
 
     Returns
@@ -356,17 +378,22 @@ def plot_fig11(first: Any, second: Any, zones: Any, *, labels: tuple[str, str] =
     zs = as_zoneset(zones)
     fig = _figure(10, 7)
     axes = fig.subplots(3, 2, sharex="col")
+    starts: list[str] = []
     for col, (obj, label) in enumerate(((first, labels[0]), (second, labels[1]))):
         tr = _trajectory(obj)
         tt, rate, cum = _risk_series(tr, zs, per)
         bat = tr.battery()
+        used = bat.percent[0] - bat.percent          # as the tables' battery_used
+        starts.append(f"{label} {bat.percent[0]:.1f} %")
         axes[0, col].plot(tt, rate, color="tab:red")
         axes[1, col].plot(tt, cum, color="tab:purple")
-        axes[2, col].plot(bat.t, bat.percent, color="tab:green")
+        axes[2, col].plot(bat.t, used, color="tab:green")
         axes[0, col].set_title(f"{label}: {tr.duration:.1f} s, risk {cum[-1]:.4g}, "
-                               f"battery {bat.final_percent:.2f} %", fontsize="small")
+                               f"battery used {used[-1]:.2f} %", fontsize="small")
         axes[2, col].set_xlabel("time, s")
     axes[0, 0].set_ylabel("risk exposure (rate)")
     axes[1, 0].set_ylabel("cumulative risk")
-    axes[2, 0].set_ylabel("battery, %")
+    axes[2, 0].set_ylabel("battery used, %")
+    fig.supxlabel("battery used since take-off (SwarmLab's battery model; state of charge at "
+                  "take-off: " + ", ".join(starts) + ")", fontsize="x-small", x=0.01, ha="left")
     return fig

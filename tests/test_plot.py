@@ -78,22 +78,39 @@ def test_risk_controls_fig11(traj, tmp_path):
     rate1, rate2, cum1, cum2, bat1, bat2 = fig.axes
     assert rate1.get_title().startswith("one: 20.0 s") and rate2.get_title().startswith("two:")
     assert cum1.lines[0].get_ydata()[-1] == pytest.approx(exact, rel=1e-3)
-    battery = bat1.lines[0].get_ydata()
+    # battery *used*, as the tables' battery_used (issue 19: the title gave the remaining charge
+    # and the curve started at SwarmLab's 97.2 % take-off state of charge)
+    used = bat1.lines[0].get_ydata()
     bat = traj.battery()
-    np.testing.assert_array_equal(battery, bat.percent)
-    assert np.all(np.diff(battery) <= 1e-12) and battery[-1] < battery[0] <= 100.0
-    assert f"battery {bat.final_percent:.2f} %" in rate1.get_title()
+    np.testing.assert_allclose(used, bat.percent[0] - bat.percent, atol=1e-12)
+    assert used[0] == 0.0 and np.all(np.diff(used) >= -1e-12) and used[-1] > 0
+    assert f"battery used {bat.percent[0] - bat.final_percent:.2f} %" in rate1.get_title()
+    assert bat1.get_ylabel() == "battery used, %"
+    note = " ".join(t.get_text() for t in fig.texts)
+    assert f"state of charge at take-off: one {bat.percent[0]:.1f} %" in note
+    assert bat.percent[0] == pytest.approx(100 * (1 - 0.034 / 1.2), rel=1e-9)  # SwarmLab Q0
     _png_ok(fig, tmp_path, "fig11")
 
     q = Quadrotor("crazyflie")
     hover = Trajectory([0.0, 1.0], [q.hover_state()] * 2, [q.hover_input()], q)
-    speed_ax, thrust_ax = plot.plot_controls(hover).axes
+    # issue 19: four rotor curves drawn on top of each other -> the mean rotor thrust with the
+    # bounds, and each rotor's departure from the mean on its own axis
+    speed_ax, thrust_ax, spread_ax = plot.plot_controls(hover).axes
     assert thrust_ax.get_ylabel() == "rotor thrust, N"
-    assert [ln.get_label() for ln in thrust_ax.lines[:4]] == ["T0", "T1", "T2", "T3"]
     np.testing.assert_allclose(thrust_ax.lines[0].get_ydata(), q.hover_input()[0])
-    assert len(thrust_ax.lines) == 6                       # four rotors and the two bounds
+    assert len(thrust_ax.lines) == 3                       # the mean and the two bounds
+    assert [ln.get_label() for ln in spread_ax.lines] == [f"T{i} - mean" for i in range(4)]
+    np.testing.assert_allclose(spread_ax.lines[0].get_ydata(), 0.0, atol=1e-12)   # hovering
     np.testing.assert_allclose(speed_ax.lines[0].get_ydata(), 0.0, atol=1e-12)
     _png_ok(speed_ax.figure, tmp_path, "controls_quad")
+    u = np.tile(q.hover_input(), (1, 1))
+    u[0, 0] *= 1.02                                        # rotor 0 pushes 2 % harder
+    tilt = Trajectory([0.0, 1.0], [q.hover_state()] * 2, u, q)
+    _speed, thrust_ax, spread_ax = plot.plot_controls(tilt).axes
+    np.testing.assert_allclose(thrust_ax.lines[0].get_ydata(), u[0].mean())
+    d0 = spread_ax.lines[0].get_ydata()
+    assert d0[0] == pytest.approx(u[0, 0] - u[0].mean()) and d0[0] > 0
+    assert len({tuple(ln.get_ydata()[:1]) for ln in spread_ax.lines}) == 2   # T0 apart
 
 
 @dataclass(frozen=True)
