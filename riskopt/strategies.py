@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ._validation import nonnegative, positive
+from .dynamics.vehicles import vehicle as make_vehicle
 from .errors import ValidationError
 from .exposure import path_exposure
 from .geometry import Path, Straight
@@ -94,6 +95,11 @@ class StrategyResult:
         comparable with flights that do.
     goal_miss : float
         Distance from the end point to the goal, m (0 within the tolerance, NaN if unknown).
+    cruise_speed : float
+        Speed bound a geometric path was smoothed at, m/s (the ``cruise_speed`` asked for, else
+        the vehicle's ``max_speed``); NaN for the NLP.  A bound above the vehicle's
+        ``max_speed`` is not reachable: the flight stays within the vehicle's limits (a
+        warning says so).
     """
 
     strategy: Strategy
@@ -116,6 +122,7 @@ class StrategyResult:
     statuses: tuple[Status, ...] = field(default=(), compare=False, repr=False)
     reaches_goal: bool = True
     goal_miss: float = math.nan
+    cruise_speed: float = math.nan
 
     @property
     def fallback_or_worse(self) -> bool:
@@ -136,7 +143,7 @@ class StrategyResult:
         """The scalar metrics as a JSON-safe mapping (with ``model``, see :attr:`model`)."""
         out = {"strategy": self.strategy.value, "model": self.model, "status": self.status}
         for k in ("risk", "path_risk", "segment", "time", "length", "energy", "battery_used",
-                  "counter_risk", "min_boundary_distance", "planning_time"):
+                  "counter_risk", "min_boundary_distance", "planning_time", "cruise_speed"):
             v = float(getattr(self, k))
             out[k] = v if math.isfinite(v) else None
         out["verified"] = bool(self.verified)
@@ -318,6 +325,13 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
         traj = detail.trajectory
         status = status_name(detail)
     else:
+        veh = make_vehicle(problem.vehicle if vehicle is None else vehicle)
+        cruise = veh.max_speed if cruise_speed is None else positive(cruise_speed,
+                                                                     "cruise_speed")
+        if cruise > veh.max_speed:
+            log.warning("cruise speed %.3g m/s is above the vehicle's max speed (%s: %.3g m/s):"
+                        " the flight stays within the vehicle's limits", cruise, veh.name,
+                        veh.max_speed)
         path, detail, status = plan_path(problem, st, clearance=c, turn=turn)
         if fly_path:
             sm = fly(path if detail is None else detail, problem, vehicle=vehicle,
@@ -346,7 +360,8 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
         counter_risk=m.get("counter_risk", nan),
         min_boundary_distance=m.get("min_boundary_distance", nan), verified=ok,
         planning_time=elapsed, detail=detail, smoothing=sm, statuses=statuses,
-        reaches_goal=reaches, goal_miss=0.0 if reaches and math.isfinite(miss) else miss)
+        reaches_goal=reaches, goal_miss=0.0 if reaches and math.isfinite(miss) else miss,
+        cruise_speed=math.nan if st is Strategy.NLP else cruise)
 
 
 def _corridor(raw: Any, clearance: float) -> float:

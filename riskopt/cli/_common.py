@@ -173,7 +173,7 @@ def print_table(rows: list[dict[str, Any]], columns: list[tuple[str, str]]) -> N
 
 
 SUMMARY_COLUMNS = [("strategy", "strategy"), ("model", "model"), ("risk", "risk (exact)"),
-                   ("time", "time s"),
+                   ("time", "time s"), ("cruise_speed", "cruise m/s"),
                    ("length", "length m"), ("energy", "energy J"),
                    ("battery_used", "battery %"), ("counter_risk", "companion risk"),
                    ("verified", "verified"), ("reaches_goal", "reaches goal"),

@@ -17,6 +17,7 @@ from typing import Any
 from .. import io as rio
 from .. import strategies
 from .._io import staged
+from ..dynamics.vehicles import vehicle as make_vehicle
 from ..errors import RiskoptError, ValidationError
 from ..plot import plot_controls, plot_risk, plot_terrain, save_figure
 from ..problem import Origin, load_problem
@@ -200,6 +201,8 @@ def _solve(args: argparse.Namespace) -> int:
         _out(json.dumps(summary, indent=2))
     else:
         print_table([summary], SUMMARY_COLUMNS)
+        if args.strategy != "nlp":
+            _out(_speed_note(res, prob, args.cruise_speed))
         for w in written:
             _out(f"wrote {w['file']}{_describe(w)}")
         for f in failed:
@@ -214,6 +217,19 @@ def _solve(args: argparse.Namespace) -> int:
             _out(f"this flight does NOT reach the goal (ends {_fmt(res.goal_miss, 3)} m from "
                  "it): its risk and time are not comparable with flights that do")
     return EXIT_FALLBACK if bad else EXIT_OK
+
+
+def _speed_note(res: Any, prob: Any, asked: float | None) -> str:
+    """The speed a geometric path was flown at, and whether --cruise-speed was reachable."""
+    vmax = make_vehicle(prob.vehicle).max_speed
+    if asked is None:
+        return f"flown at cruise speed {_fmt(res.cruise_speed)} m/s (the vehicle's max speed)"
+    if asked > vmax:
+        peak = getattr(res.trajectory, "max_speed", None)
+        return (f"--cruise-speed {_fmt(asked)} m/s is above the vehicle's max speed "
+                f"{_fmt(vmax)} m/s: capped by the vehicle's limits (peak speed flown "
+                f"{_fmt(peak)} m/s)")
+    return f"flown at cruise speed {_fmt(asked)} m/s (--cruise-speed)"
 
 
 def _fit_options(args: argparse.Namespace, formats: list[str]) -> dict[str, Any]:
