@@ -72,7 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "Kranakis, CCECE 2021, and the trade-offs the paper leaves open).",
         epilog="Run 'riskopt COMMAND --help' for the options and examples of a command (also "
                "'python -m riskopt COMMAND'). Exit codes: 0 ok, 1 solved with a FALLBACK or "
-               "worse status, 2 bad input.")
+               "worse status (or a flight that misses the goal, or a failed export), 2 bad input, "
+               "128+N stopped by signal N (130 Ctrl-C; no files written).")
     parser.add_argument("--version", action="version", version=f"riskopt {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
