@@ -75,8 +75,13 @@ def _demo(args: argparse.Namespace) -> int:
             _out(f"not written: {f} ({why})")
         for f in summary["files"]:
             _out(f"wrote {f}")
+        missed = [r["strategy"] for r in summary["strategies"] if r.get("reaches_goal") is False]
+        if missed:
+            _out(f"does NOT reach the goal (not comparable with the flights that do): "
+                 f"{', '.join(missed)}")
         if bad:
-            _out(f"FALLBACK or worse, or not verified: {', '.join(bad)} (exit code 1)")
+            _out(f"FALLBACK or worse, not verified, or missing the goal: {', '.join(bad)} "
+                 "(exit code 1)")
         _out(f"done in {summary['seconds']:.1f} s")
     return code
 
