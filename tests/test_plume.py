@@ -88,8 +88,12 @@ def test_solve_command_on_the_plume(strategy, tmp_path, capsys):
     argv = ["solve", str(PLUME), "--strategy", strategy, "--out", str(tmp_path / "out")]
     if strategy == "nlp":
         argv += ["--model", "pointmass", "--nodes", "30"]
-    assert main(argv) == 0
+    # the best ray ends where it leaves the terrain, not at the goal: said, and exit code 1
+    misses = strategy == "rectilinear"
+    assert main(argv) == (1 if misses else 0)
     table = capsys.readouterr().out.splitlines()
-    assert table[0].split()[:3] == ["strategy", "risk", "(exact)"]
+    head = table[0].split()
+    assert head[:4] == ["strategy", "model", "risk", "(exact)"]
     row = table[2].split()
-    assert row[0] == strategy and float(row[1]) >= 0.0 and "yes" in row
+    assert row[0] == strategy and float(row[2]) >= 0.0 and "yes" in row
+    assert ("NO" in row) == misses
