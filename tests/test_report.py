@@ -2,8 +2,9 @@
 
 The page is loaded from disk (file://) in Debian's chromium, driven by playwright: no console
 errors, the map, the front and the profiles drawn, a real mouse click on a front point swaps
-the trajectory shown, and a screenshot is saved (under pytest's tmp dir and as
-examples/report/report.png, for reviewers).  Chromium and playwright are required: CI installs
+the trajectory shown, and a screenshot is saved under pytest's tmp dir (and, with
+RISKOPT_UPDATE_SCREENSHOT=1, as the committed examples/report/report.png for reviewers, so a
+plain test run leaves the checkout clean).  Chromium and playwright are required: CI installs
 both (.ci/run), so a missing one fails with a message instead of skipping.
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -126,8 +128,10 @@ def test_page_in_a_browser(browser, hop, solved, tmp_path):
     page.mouse.move(5, 5)                                  # no hover label in the picture
     page.wait_for_timeout(300)
     page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SCREENSHOT), full_page=True)
+    assert (tmp_path / "report.png").stat().st_size > 10_000
+    if os.environ.get("RISKOPT_UPDATE_SCREENSHOT") == "1":
+        SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(SCREENSHOT), full_page=True)
     assert errors == []
     page.close()
 
