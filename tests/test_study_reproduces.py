@@ -130,7 +130,8 @@ def test_quick_study_reproduces():
     "examples/study/full/runs.csv is stale: its risk column predates the exact risk along the "
     "curve (1 zone, fixed, companion: nlp-w0.1 risk 4036.41 committed, 4035.79 now, 1.5e-4 "
     "relative; other configurations' NLP rows moved more, e.g. 14 zones fixed nlp-w1 72.47 s, "
-    "exposure 5.068 -> 78.66 s, 0). Regenerate with `OMP_NUM_THREADS=1 riskopt study --seeds 5 "
+    "exposure 5.068 -> 78.66 s, 0), and its rectilinear rows predate the honest status of a "
+    "flight that ends short of the goal ('does NOT reach the goal'). Regenerate with `OMP_NUM_THREADS=1 riskopt study --seeds 5 "
     "--workers 2 --out examples/study/full --force` (25 min on 2 idle cores), keep its "
     "hand-written README.md, and remove this mark"))
 def test_full_study_reproduces():
