@@ -128,8 +128,12 @@ class StrategyResult:
     def fallback_or_worse(self) -> bool:
         """True when the planner or the smoother fell back to a seed or has no solution, or
         the flight does not reach the goal (:attr:`reaches_goal`)."""
-        return (not self.reaches_goal
-                or any(s.is_fallback or not s.has_solution for s in self.statuses))
+        return not self.reaches_goal or self.solver_fallback_or_worse
+
+    @property
+    def solver_fallback_or_worse(self) -> bool:
+        """True when the planner or the smoother fell back to a seed or has no solution."""
+        return any(s.is_fallback or not s.has_solution for s in self.statuses)
 
     @property
     def model(self) -> str:
@@ -150,6 +154,7 @@ class StrategyResult:
         out["reaches_goal"] = bool(self.reaches_goal)
         out["goal_miss"] = float(self.goal_miss) if math.isfinite(self.goal_miss) else None
         out["fallback_or_worse"] = self.fallback_or_worse
+        out["solver_fallback_or_worse"] = self.solver_fallback_or_worse
         return out
 
 

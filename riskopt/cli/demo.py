@@ -38,7 +38,7 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
     _add_force_json(p)
     p.epilog = (
         "examples:\n"
-        "  riskopt demo                         # about 30 s; files in ./riskopt-demo\n"
+        "  riskopt demo                         # about 40 s; files in ./riskopt-demo\n"
         "  riskopt demo --quick --out /tmp/demo\n"
         "  riskopt demo --problem problems/paper-fig8-detour.yaml --out detour-demo --json\n\n"
         "Flies every strategy (straight, rectilinear, Algorithm 2, boundary following, "
@@ -48,15 +48,19 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
         "(Algorithm 2 against boundary following),\npareto.png, nlp-controls.png, front.csv, "
         "report.html and the NLP's trajectory in every\nexport format (geo-referenced at an "
         "illustrative origin when the\nproblem has none).\n\n"
-        "exit codes: 0 every strategy verified; 1 one ended FALLBACK or worse, or failed "
+        "exit codes: 0 every strategy verified (a flight that ends short of the goal, like the "
+        "best ray,\nis named but does not change it); 1 one ended FALLBACK or worse, or failed "
         "verification;\n2 bad input (e.g. demo files already in --out without --force).")
 
 
 def _demo(args: argparse.Namespace) -> int:
     summary = run_demo(args.out, problem=args.problem, quick=args.quick, force=args.force,
                        progress=Progress("demo"), report=args.report)
+    # the demo compares strategies: one that ends short of the goal by its definition (the best
+    # ray leaves at the terrain side) is named below, but only a solver that fell back or a flight
+    # that fails verify makes the demo's exit code 1
     bad = [r["strategy"] for r in summary["strategies"]
-           if _bad_status(r["fallback_or_worse"], bool(r["verified"]))]
+           if _bad_status(r["solver_fallback_or_worse"], bool(r["verified"]))]
     code = EXIT_FALLBACK if bad else EXIT_OK
     if args.json:
         _out(json.dumps({**summary, "exit_code": code}, indent=2, default=str))
@@ -80,7 +84,7 @@ def _demo(args: argparse.Namespace) -> int:
             _out(f"does NOT reach the goal (not comparable with the flights that do): "
                  f"{', '.join(missed)}")
         if bad:
-            _out(f"FALLBACK or worse, not verified, or missing the goal: {', '.join(bad)} "
+            _out(f"FALLBACK or worse, or not verified: {', '.join(bad)} "
                  "(exit code 1)")
         _out(f"done in {summary['seconds']:.1f} s")
     return code
