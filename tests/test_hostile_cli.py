@@ -9,7 +9,6 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
@@ -53,13 +52,13 @@ def _unwritable(tmp_path: Path) -> list[Path]:
 ])
 def test_unwritable_out_is_refused_before_solving(cmd, tiny, tmp_path):
     for out in _unwritable(tmp_path):
-        t0 = time.perf_counter()
+        # a bounded subprocess (no wall-time assertion): refused before any solve, so no table
         proc = _riskopt(*[c.format(tiny=tiny) for c in cmd], "--out", out, timeout=60)
         assert proc.returncode == 2, proc.stderr
         assert "--out" in proc.stderr or "out " in proc.stderr
         assert "writable" in proc.stderr or "is a file" in proc.stderr
         _clean(proc)
-        assert time.perf_counter() - t0 < 30       # refused before any solve
+        assert "risk (exact)" not in proc.stdout
 
 
 def test_unwritable_report_is_refused(tiny, tmp_path):
@@ -110,10 +109,8 @@ def test_signal_while_writing_leaves_nothing(sig, code, words, tiny, tmp_path):
 
 def test_unreachable_scheduler_fails_fast(tiny, tmp_path):
     pytest.importorskip("dask.distributed")
-    t0 = time.perf_counter()
-    proc = _riskopt("sweep", tiny, "--n", "2", "--out", tmp_path / "f",
-                    "--scheduler", "tcp://127.0.0.1:1", timeout=60)
-    assert time.perf_counter() - t0 < 25
+    proc = _riskopt("sweep", tiny, "--n", "2", "--out", tmp_path / "f",   # fails fast: the
+                    "--scheduler", "tcp://127.0.0.1:1", timeout=25)         # bound is the timeout
     assert proc.returncode == 2 and "--scheduler" in proc.stderr
     _clean(proc)
     assert not (tmp_path / "f").exists()
