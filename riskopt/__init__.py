@@ -40,9 +40,13 @@ _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 #: ``import riskopt`` stays light; ``riskopt.plan`` and ``riskopt.sweep`` are the functions.
 _LAZY_SUBMODULES = frozenset({
     "cli", "commands", "demo", "dynamics", "errors", "exports", "exposure", "geo", "geometry",
-    "io", "pareto", "planners", "plot", "problem", "profiles", "results", "scenarios",
+    "io", "pareto", "planners", "plot", "problem", "profiles", "replan", "results", "scenarios",
     "strategies", "study", "trajectory", "trajopt", "zones",
 })
+
+#: public names loaded from their subpackage on first use (``riskopt.Replanner``)
+_LAZY_NAMES = {"Replanner": "replan", "ReplanOptions": "replan", "ReplanStatus": "replan",
+               "ReplanStep": "replan"}
 
 
 def __getattr__(name: str):
@@ -50,11 +54,15 @@ def __getattr__(name: str):
         module = _importlib.import_module(f"{__name__}.{name}")
         globals()[name] = module
         return module
+    if name in _LAZY_NAMES:
+        value = getattr(_importlib.import_module(f"{__name__}.{_LAZY_NAMES[name]}"), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | _LAZY_SUBMODULES)
+    return sorted(set(globals()) | _LAZY_SUBMODULES | set(_LAZY_NAMES))
 
 
 __all__ = [
@@ -78,6 +86,8 @@ __all__ = [
     # smoothing, the NLP, sweeps
     "smooth", "SmoothOptions", "SmoothResult", "SmoothStatus", "PiecewisePolynomial",
     "plan", "Planner", "PlannerOptions", "PlanResult", "PlanStatus", "sweep", "ParetoFront",
+    # replanning in flight (loaded on first use)
+    "Replanner", "ReplanOptions", "ReplanStatus", "ReplanStep",
     # exports and the flight report
     "export", "ExportFormat", "ExportReport", "report",
 ]

@@ -1,0 +1,238 @@
+r"""The short-horizon NLP of each replan (built once per replanner, zones as parameters).
+
+Point mass of the problem's vehicle (:class:`~riskopt.dynamics.PointMass`: ``p' = v``,
+``v' = f - g ẑ - c_d v``), ``N`` intervals of a fixed length ``h = horizon / N`` starting at
+the replan time.  Decision variables, stage by stage: the states ``x_k = [p_k, v_k]`` and the
+thrust accelerations ``f_k`` at the nodes ``k = 0 .. N``; the input is *linear* between nodes
+(a :class:`~riskopt.dynamics.Trajectory` with ``interpolation="linear"``), so the commanded
+attitude of the tracking controller (the thrust direction, lifted by flatness) is continuous.
+
+- **Dynamics**: one classical RK4 step per interval with the linear input
+  (``f_k``, ``(f_k + f_{k+1}) / 2``, ``f_{k+1}``); the dynamics are linear, so the step errs
+  by ``O((c_d h)^5)``.
+- **Initial values**: ``x_0`` and ``f_0`` are fixed by bounds (the measured state, and the
+  previous plan's thrust at that time, so the command does not jump).
+- **Limits** at the nodes ``k >= 1``: speed, thrust magnitude and tilt cone of
+  :meth:`~riskopt.dynamics.PointMass.path_constraints` backed off by ``backoff``; the terrain
+  box and the altitude band as bounds on ``p``.
+- **Cost**:
+  ``sum_k q_k (|p_k - p^r_k|² + w_v |v_k - v^r_k|²) + w_j sum_k h |(f_{k+1} - f_k) / h|²
+  + w_z sum_i sum_s max(0, r_i + c - |p_s - c_i|)²`` with ``q_k = w_p`` and ``q_N`` times
+  the terminal weight (the cost-to-go: the reference at the horizon's end lies on the guidance
+  path, the shortest zero-risk path to the goal, so being there is what remains of the plan),
+  ``p^r, v^r`` the guidance path's reference (:mod:`.guidance`), and the last term the
+  squared depth inside each zone inflated by the clearance ``c``, sampled at the nodes and
+  the Hermite midpoints of the intervals.  Zones are parameters ``(c_x, c_y, r, w)`` of
+  ``zone_slots`` slots (unused slots have ``w = 0``): a zone that appears, grows or moves
+  changes numbers, not the NLP.
+
+Examples
+--------
+>>> from riskopt.dynamics import vehicle
+>>> from riskopt.replan.options import ReplanOptions
+>>> nlp = HorizonNLP(vehicle("rpg-quad"), ReplanOptions(nodes=5, horizon=1.0), box=None)
+>>> nlp.n_var, nlp.n_con
+(54, 45)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics import Vehicle
+from .options import ReplanOptions, ReplanSolver
+
+__all__ = ["HorizonNLP", "HorizonSolution"]
+
+NX, NU = 6, 3
+
+
+@dataclass(frozen=True)
+class HorizonSolution:
+    """One solve of :class:`HorizonNLP`.
+
+    Attributes
+    ----------
+    x : ndarray, shape (N + 1, 6)
+    u : ndarray, shape (N + 1, 3)
+    cost : float
+    violation : float
+        Largest constraint violation (dynamics and limits), in the constraints' units.
+    converged : bool
+        The solver reported success.
+    iterations : int
+    solve_time : float
+        Wall time of the solver call, s.
+    message : str
+        The solver's return status.
+    lam_g : ndarray
+        Constraint multipliers (for the next warm start).
+    """
+
+    x: np.ndarray
+    u: np.ndarray
+    cost: float
+    violation: float
+    converged: bool
+    iterations: int
+    solve_time: float
+    message: str
+    lam_g: np.ndarray
+
+
+class HorizonNLP:
+    """The parametric short-horizon NLP (module docstring), built once.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    options : ReplanOptions
+    box : (ndarray (3,), ndarray (3,)) or None
+        Position bounds (terrain x, y and altitude band z), m; None for unbounded.
+    """
+
+    def __init__(self, vehicle: Vehicle, options: ReplanOptions, box) -> None:
+        import casadi as ca
+
+        t0 = time.perf_counter()
+        self.vehicle = vehicle
+        self.options = options
+        N, K = options.nodes, options.zone_slots
+        self.N, self.K = N, K
+        h = options.interval
+        self.h = h
+        g, cd = vehicle.gravity, vehicle.drag_coefficient
+        gvec = ca.DM([0.0, 0.0, g])
+
+        def f(x, u):
+            return ca.vertcat(x[3:6], u - gvec - cd * x[3:6])
+
+        xs = ca.SX.sym("x", NX)
+        ua = ca.SX.sym("ua", NU)
+        ub = ca.SX.sym("ub", NU)
+        um = 0.5 * (ua + ub)
+        k1 = f(xs, ua)
+        k2 = f(xs + 0.5 * h * k1, um)
+        k3 = f(xs + 0.5 * h * k2, um)
+        k4 = f(xs + h * k3, ub)
+        step = ca.Function("step", [xs, ua, ub], [xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+
+        w = ca.SX.sym("w", (N + 1) * (NX + NU))
+        stage = ca.reshape(w, NX + NU, N + 1)
+        X, U = stage[:NX, :], stage[NX:, :]
+        pref = ca.SX.sym("pref", 3, N + 1)
+        vref = ca.SX.sym("vref", 3, N + 1)
+        zp = ca.SX.sym("zones", 4, K)
+        par = ca.vertcat(ca.vec(pref), ca.vec(vref), ca.vec(zp))
+        self.n_par = par.numel()
+
+        opts = options
+        back = 1.0 - opts.backoff
+        vmax2 = (vehicle.max_speed * back) ** 2
+        fmin2 = (vehicle.thrust_accel_min / back) ** 2
+        fmax2 = (vehicle.thrust_accel_max * back) ** 2
+        tilt = min(vehicle.max_tilt * back, math.pi / 2 - 1e-6)
+        tan2 = math.tan(tilt) ** 2
+        clear = opts.clearance
+
+        def keepout(px, py):
+            d = ca.sqrt((px - zp[0, :]) ** 2 + (py - zp[1, :]) ** 2 + 1e-6)
+            depth = ca.fmax(zp[2, :] + clear - d, 0)
+            return ca.dot(zp[3, :], depth ** 2)
+
+        cost = 0
+        g_list, lbg, ubg = [], [], []
+        for k in range(N + 1):
+            q = opts.position_weight * (opts.terminal_weight if k == N else 1.0)
+            dp = X[0:3, k] - pref[:, k]
+            dv = X[3:6, k] - vref[:, k]
+            cost += q * (ca.sumsqr(dp) + opts.velocity_weight * ca.sumsqr(dv))
+            if k >= 1:
+                cost += opts.keepout_weight * keepout(X[0, k], X[1, k])
+            if k < N:
+                du = (U[:, k + 1] - U[:, k]) / h
+                cost += opts.jerk_weight * h * ca.sumsqr(du)
+                # Hermite midpoint of the position curve
+                pm = 0.5 * (X[0:3, k] + X[0:3, k + 1]) + h / 8 * (X[3:6, k] - X[3:6, k + 1])
+                cost += opts.keepout_weight * keepout(pm[0], pm[1])
+                g_list.append(X[:, k + 1] - step(X[:, k], U[:, k], U[:, k + 1]))
+                lbg += [0.0] * NX
+                ubg += [0.0] * NX
+            if k >= 1:
+                v, u = X[3:6, k], U[:, k]
+                g_list += [ca.sumsqr(v), ca.sumsqr(u), tan2 * u[2] ** 2 - u[0] ** 2 - u[1] ** 2]
+                lbg += [-ca.inf, fmin2, 0.0]
+                ubg += [vmax2, fmax2, ca.inf]
+        gg = ca.vertcat(*g_list)
+        self.n_var, self.n_con = w.numel(), gg.numel()
+        self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+        nlp = {"x": w, "p": par, "f": cost, "g": gg}
+        if opts.solver is ReplanSolver.IPOPT:
+            sopts = {"expand": True, "print_time": False, "error_on_fail": False,
+                     "ipopt": {"print_level": 0, "sb": "yes", "max_iter": opts.max_iter,
+                               "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 3,
+                               "mu_strategy": "adaptive", "warm_start_init_point": "yes",
+                               "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
+                               "mu_init": 1e-3,
+                               "max_wall_time": opts.nlp_share * opts.budget}}
+            self._solver = ca.nlpsol("replan", "ipopt", nlp, sopts)
+        else:
+            sopts = {"expand": True, "print_time": False, "error_on_fail": False,
+                     "qpsol": "qrqp", "max_iter": opts.max_iter, "print_header": False,
+                     "print_iteration": False, "print_status": False,
+                     "qpsol_options": {"print_iter": False, "print_header": False,
+                                       "print_info": False, "error_on_fail": False},
+                     "hessian_approximation": "exact", "tol_pr": 1e-6, "tol_du": 1e-4}
+            self._solver = ca.nlpsol("replan", "sqpmethod", nlp, sopts)
+        self._gfun = ca.Function("g", [w, par], [gg])
+        lo = np.full((N + 1, NX + NU), -np.inf)
+        hi = np.full((N + 1, NX + NU), np.inf)
+        vm = vehicle.max_speed
+        lo[:, 3:6], hi[:, 3:6] = -vm, vm
+        flo, fhi = _input_box(vehicle)
+        lo[:, 6:9], hi[:, 6:9] = flo, fhi
+        if box is not None:
+            lo[:, 0:3], hi[:, 0:3] = box[0], box[1]
+        self._lbx, self._ubx = lo, hi
+        self.build_time = time.perf_counter() - t0
+
+    def parameters(self, pref: np.ndarray, vref: np.ndarray, zones: np.ndarray) -> np.ndarray:
+        """The parameter vector from the references (N + 1, 3) each and the zone slots (K, 4)."""
+        return np.concatenate([pref.ravel(), vref.ravel(), zones.ravel()])
+
+    def solve(self, x0: np.ndarray, u0: np.ndarray, guess_x: np.ndarray, guess_u: np.ndarray,
+              params: np.ndarray, *, lam_g: np.ndarray | None = None) -> HorizonSolution:
+        """Solve from the fixed ``x0`` (6,), ``u0`` (3,), warm started at the guesses
+        ((N + 1, 6), (N + 1, 3)) and the multipliers ``lam_g``; IPOPT stops after
+        ``nlp_share * budget`` s."""
+        lbx, ubx = self._lbx.copy(), self._ubx.copy()
+        lbx[0, :NX] = ubx[0, :NX] = x0
+        lbx[0, NX:] = ubx[0, NX:] = u0
+        w0 = np.clip(np.hstack([guess_x, guess_u]), self._lbx, self._ubx)
+        w0[0] = lbx[0]
+        args = {"x0": w0.ravel(), "p": params, "lbx": lbx.ravel(), "ubx": ubx.ravel(),
+                "lbg": self._lbg, "ubg": self._ubg}
+        if lam_g is not None and lam_g.shape == self._lbg.shape:
+            args["lam_g0"] = lam_g
+        t0 = time.perf_counter()
+        out = self._solver(**args)
+        elapsed = time.perf_counter() - t0
+        st = self._solver.stats()
+        wv = np.array(out["x"]).ravel()
+        g = np.array(self._gfun(wv, params)).ravel()
+        viol = float(max(np.max(self._lbg - g, initial=0.0), np.max(g - self._ubg, initial=0.0)))
+        stage = wv.reshape(self.N + 1, NX + NU)
+        return HorizonSolution(stage[:, :NX].copy(), stage[:, NX:].copy(), float(out["f"]), viol,
+                               bool(st.get("success", False)), int(st.get("iter_count", 0)),
+                               elapsed, str(st.get("return_status", "")),
+                               np.array(out["lam_g"]).ravel())
+
+
+def _input_box(vehicle: Vehicle) -> tuple[np.ndarray, np.ndarray]:
+    fmin, fmax, th = vehicle.thrust_accel_min, vehicle.thrust_accel_max, vehicle.max_tilt
+    s = fmax * math.sin(min(th, math.pi / 2))
+    return np.array([-s, -s, fmin * math.cos(min(th, math.pi / 2))]), np.array([s, s, fmax])
