@@ -16,13 +16,13 @@ from .errors import (ExportError, GeometryError, InfeasibleProblemError, MetricE
                      MissingDependencyError, ProblemFileError, RiskoptError, RiskoptTypeError,
                      UnknownNameError, ValidationError)
 from .geometry import Arc, Path, Rectangle, Straight
-from .zones import CircleZone, PolygonZone, Profile, ZoneSet
+from .zones import CircleZone, PolygonZone, Profile, Restriction, ZoneSet
 from .exposure import (ExposureReport, Metric, Per, chord_length, linear_integral, path_exposure,
                        quadratic_integral, segment_area)
 from .dynamics import (Battery, FeasibilityReport, FlatState, Interpolation, PointMass,
                        Quadrotor, Trajectory, Vehicle, Violation, flat_state, flat_trajectory,
                        make_model, preset_names, simulate, vehicle, verify)
-from .problem import FreeSide, Objective, Origin, Problem, load_problem
+from .problem import AltitudeBand, FreeSide, Objective, Origin, Problem, load_problem
 from .planners import (CurvilinearResult, CurvilinearStatus, RectilinearResult,
                        RectilinearStatus, best_crossing, best_offset, best_ray, bug_path,
                        safest_path, safest_tradeoff)
@@ -72,7 +72,7 @@ __all__ = [
     "MetricError", "ProblemFileError", "InfeasibleProblemError", "MissingDependencyError",
     "ExportError",
     # geometry, zones, exposure
-    "Straight", "Arc", "Path", "Rectangle", "CircleZone", "PolygonZone", "Profile", "ZoneSet",
+    "Straight", "Arc", "Path", "Rectangle", "CircleZone", "PolygonZone", "Profile", "Restriction", "ZoneSet",
     "Metric", "Per", "ExposureReport", "segment_area", "linear_integral", "chord_length",
     "quadratic_integral", "path_exposure",
     # vehicles, models, trajectories
@@ -80,7 +80,7 @@ __all__ = [
     "FlatState", "flat_state", "flat_trajectory", "Trajectory", "Interpolation", "verify",
     "simulate", "FeasibilityReport", "Violation",
     # problems and planners
-    "Problem", "FreeSide", "Objective", "Origin", "load_problem",
+    "Problem", "FreeSide", "Objective", "Origin", "AltitudeBand", "load_problem",
     "best_offset", "best_crossing", "best_ray", "RectilinearResult", "RectilinearStatus",
     "bug_path", "safest_path", "safest_tradeoff", "CurvilinearResult", "CurvilinearStatus",
     # smoothing, the NLP, sweeps

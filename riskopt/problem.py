@@ -39,7 +39,7 @@ import tomli_w
 import yaml
 
 from ._io import atomic_write
-from ._validation import Choice, as_float, as_point, nonnegative, positive
+from ._validation import as_float, as_point
 from .dynamics.vehicles import Vehicle
 from .dynamics.vehicles import vehicle as make_vehicle
 from .errors import (
@@ -50,102 +50,24 @@ from .errors import (
     bounded_repr,
     suggest,
 )
-from .exposure import Per
 from .geometry import Rectangle
 from .problem_files import DEFAULT_LIMITS, FileLimits, read_problem_file
 from .problem_files import PROBLEM_SUFFIXES as PROBLEM_SUFFIXES  # re-exported (cli.validate)
-from .zones import CircleZone, PolygonZone, ZoneSet, as_zoneset
+from .problem_parts import (
+    AltitudeBand,
+    FreeSide,
+    Objective,
+    Origin,
+    Side,
+    as_band,
+    as_departure,
+)
+from .zones import CircleZone, ZoneSet, as_zoneset, zone_from_dict  # noqa: F401 (doctests)
 
-__all__ = ["Side", "FreeSide", "Objective", "Origin", "Problem", "load_problem", "problem_from_dict"]
+__all__ = ["Side", "FreeSide", "Objective", "Origin", "AltitudeBand", "Problem", "load_problem",
+           "problem_from_dict"]
 
 _SLUG = re.compile(r"^[a-z0-9]+(?:[-_][a-z0-9]+)*$")
-
-
-class Side(Choice):
-    """A side of the terrain for free entry or exit."""
-
-    X_MIN = "x_min"
-    X_MAX = "x_max"
-
-
-@dataclass(frozen=True)
-class FreeSide:
-    """Free entry (start) or exit (goal) anywhere on a side of the terrain (the paper's traversal).
-
-    Examples
-    --------
-    >>> FreeSide("x_max").side
-    <Side.X_MAX: 'x_max'>
-    """
-
-    side: Side
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "side", Side.coerce(self.side, "side"))
-
-    def to_dict(self) -> dict[str, str]:
-        return {"x": self.side.value}
-
-
-@dataclass(frozen=True)
-class Objective:
-    """Weights of ``w_risk R + w_time T + w_energy E`` and whether R is per distance or time.
-
-    Examples
-    --------
-    >>> Objective(risk=2.0).time
-    1.0
-    """
-
-    risk: float = 1.0
-    time: float = 1.0
-    energy: float = 0.0
-    per: Per = Per.DISTANCE
-
-    def __post_init__(self) -> None:
-        for name in ("risk", "time", "energy"):
-            object.__setattr__(self, name, nonnegative(getattr(self, name), name))
-        object.__setattr__(self, "per", Per.coerce(self.per, "per"))
-        if self.risk == self.time == self.energy == 0:
-            raise ValidationError("objective", "must have at least one positive weight",
-                                  self.to_dict())
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"risk": self.risk, "time": self.time, "energy": self.energy,
-                "per": self.per.value}
-
-
-@dataclass(frozen=True)
-class Origin:
-    """Geographic position (WGS84 degrees, metres) of the local frame's origin.
-
-    The local frame is East-North-Up: ``x`` east, ``y`` north, in metres.
-
-    Examples
-    --------
-    >>> Origin(lat=95, lon=0)
-    Traceback (most recent call last):
-    ...
-    riskopt.errors.ValidationError: lat must be in [-90, 90], got 95.0
-    """
-
-    lat: float
-    lon: float
-    alt: float = 0.0
-
-    def __post_init__(self) -> None:
-        lat = as_float(self.lat, "lat")
-        lon = as_float(self.lon, "lon")
-        if not -90 <= lat <= 90:
-            raise ValidationError("lat", "must be in [-90, 90]", lat)
-        if not -180 <= lon <= 180:
-            raise ValidationError("lon", "must be in [-180, 180]", lon)
-        object.__setattr__(self, "lat", lat)
-        object.__setattr__(self, "lon", lon)
-        object.__setattr__(self, "alt", as_float(self.alt, "alt"))
-
-    def to_dict(self) -> dict[str, float]:
-        return {"lat": self.lat, "lon": self.lon, "alt": self.alt}
 
 
 def _endpoint(value: Any, name: str) -> np.ndarray | FreeSide:
@@ -181,8 +103,13 @@ class Problem:
     description : str
     units : str
         Only ``"m"``.
-    altitude : float, metres, > 0
-        Flight altitude for 3-D vehicle models; zones are vertical cylinders.
+    altitude : float, metres, > 0, or mapping ``{min, max[, start]}`` or AltitudeBand
+        A number: the flight altitude for 3-D vehicle models (today's meaning).  A band: the
+        heights the flight may use, departing and arriving at ``start`` (default ``min``); it
+        is kept in :attr:`band`, and ``altitude`` becomes that start altitude.
+    departure : str or datetime, optional
+        Departure time, with a time zone (ISO 8601, e.g. ``"2026-06-20T18:00Z"``): zone
+        schedules given as dates resolve against it.
     vehicle : str or mapping
         A preset name (``"rpg-quad"``, ``"crazyflie"``, ``"swarmlab-quad"``) or parameters, as
         written to problem files; resolved and validated once, into :attr:`resolved_vehicle`.
@@ -211,6 +138,7 @@ class Problem:
     vehicle: Any = "rpg-quad"
     objective: Objective = field(default_factory=Objective)
     origin: Origin | None = None
+    departure: Any = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not _SLUG.match(self.name):
@@ -239,7 +167,10 @@ class Problem:
                                    + bounded_repr(self.description))
         if self.units != "m":
             raise ValidationError("units", "must be 'm' (metres)", self.units)
-        object.__setattr__(self, "altitude", positive(self.altitude, "altitude"))
+        band = as_band(self.altitude)
+        object.__setattr__(self, "_band", band)
+        object.__setattr__(self, "altitude", band.start)
+        object.__setattr__(self, "departure", as_departure(self.departure))
         if not isinstance(self.vehicle, (str, Mapping)):
             raise RiskoptTypeError(f"vehicle must be a preset name or a mapping, "
                                    f"got {bounded_repr(self.vehicle)}")
@@ -254,6 +185,11 @@ class Problem:
             object.__setattr__(self, "objective", _build(Objective, self.objective, "objective"))
         if isinstance(self.origin, Mapping):
             object.__setattr__(self, "origin", _build(Origin, self.origin, "origin"))
+
+    @property
+    def band(self) -> AltitudeBand:
+        """The flight's altitude band (``min == max == altitude`` for a level flight)."""
+        return self._band
 
     @property
     def resolved_vehicle(self) -> Vehicle:
@@ -303,6 +239,7 @@ class Problem:
     def replace(self, **changes: Any) -> Problem:
         """A copy with some fields changed (validated again)."""
         data = {f: getattr(self, f) for f in self.__dataclass_fields__}
+        data["altitude"] = self._band
         data.update(changes)
         return Problem(**data)
 
@@ -320,11 +257,13 @@ class Problem:
         for name in ("start", "goal"):
             val = getattr(self, name)
             out[name] = val.to_dict() if isinstance(val, FreeSide) else [_num(v) for v in val]
-        out["altitude"] = _num(self.altitude)
+        out["altitude"] = _clean(self._band.to_dict())
         out["vehicle"] = _clean(self.vehicle)
         out["objective"] = _clean(self.objective.to_dict())
         if self.origin is not None:
             out["origin"] = _clean(self.origin.to_dict())
+        if self.departure is not None:
+            out["departure"] = self.departure.isoformat().replace("+00:00", "Z")
         return out
 
     def save(self, path: str | Path, *, overwrite: bool = True) -> Path:
@@ -404,7 +343,7 @@ def _build(cls: type, data: Any, where: str) -> Any:
 # ----------------------------------------------------------------------------- files
 
 TOP_KEYS = ("name", "description", "units", "terrain", "zones", "start", "goal", "altitude",
-            "vehicle", "objective", "origin")
+            "vehicle", "objective", "origin", "departure")
 REQUIRED = ("name", "zones", "start", "goal")
 
 
@@ -416,25 +355,6 @@ def _check_keys(data: Mapping[str, Any], valid: tuple[str, ...], where: str) -> 
             field_name = f"{where}.{key}" if where else str(key)
             raise ValidationError(field_name, "is not a valid key; valid keys: "
                                   + ", ".join(valid), hint=suggest(str(key), valid))
-
-
-def _zone(data: Any, where: str) -> CircleZone | PolygonZone:
-    if not isinstance(data, Mapping):
-        raise ValidationError(where, "must be a mapping with 'center' and 'radius', or "
-                              "'polygon'", data)
-    if "polygon" in data:
-        _check_keys(data, ("polygon", "weight", "profile"), where)
-        ctor: Any = PolygonZone
-    else:
-        _check_keys(data, ("center", "radius", "weight", "profile", "sigma"), where)
-        for req in ("center", "radius"):
-            if req not in data:
-                raise ValidationError(f"{where}.{req}", "is required for a circle zone")
-        ctor = CircleZone
-    try:
-        return ctor(**data)
-    except (ValidationError, RiskoptTypeError) as err:
-        raise err.prefixed(where) from None
 
 
 def problem_from_dict(data: Mapping[str, Any]) -> Problem:
@@ -461,7 +381,7 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
         zones_raw = []
     if not isinstance(zones_raw, (list, tuple)):
         raise ValidationError("zones", "must be a list of zones", zones_raw)
-    zones = [_zone(z, f"zones[{i}]") for i, z in enumerate(zones_raw)]
+    zones = [zone_from_dict(z, f"zones[{i}]") for i, z in enumerate(zones_raw)]
     terrain = None
     if data.get("terrain") is not None:
         t = data["terrain"]
@@ -481,7 +401,7 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
             raise err.prefixed("terrain") from None
     kwargs: dict[str, Any] = {"name": data["name"], "zones": zones, "start": data["start"],
                               "goal": data["goal"], "terrain": terrain}
-    for key in ("description", "units", "altitude", "vehicle"):
+    for key in ("description", "units", "altitude", "vehicle", "departure"):
         if key in data:
             kwargs[key] = data[key]
     if "objective" in data:

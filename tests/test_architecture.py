@@ -42,11 +42,11 @@ def test_layer_contract_catches_a_wrong_way_import(tmp_path):
     shutil.copytree(PACKAGE, tmp_path / "riskopt",
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
-    target = tmp_path / "riskopt" / "zones.py"
-    target.write_text(target.read_text() + "\n\ndef _wrong():\n    from . import sweep  # up\n")
+    target = tmp_path / "riskopt" / "zones" / "circle.py"
+    target.write_text(target.read_text() + "\n\ndef _wrong():\n    from .. import sweep  # up\n")
     out = _lint_imports(tmp_path, tmp_path)
     assert out.returncode != 0
-    assert "BROKEN" in out.stdout and "riskopt.zones -> riskopt.sweep" in out.stdout
+    assert "BROKEN" in out.stdout and "riskopt.zones.circle -> riskopt.sweep" in out.stdout
 
 
 def _modules():

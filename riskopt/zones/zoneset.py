@@ -1,260 +1,34 @@
-"""Risky zones: circular zones with a risk profile, polygon zones, and :class:`ZoneSet`.
-
-A circular zone (the paper's model) has a source point ``center`` ``p``, a sensitivity distance
-``radius`` ``r > 0`` and a weight ``w > 0``.  Its risk *density* at distance ``d = |x - p|`` is
-
-==============  =======================  =====================================================
-profile         density for ``d < r``    meaning
-==============  =======================  =====================================================
-``linear``      ``w (r - d)``            the paper's ``V(r, x) = r - x`` (default)
-``uniform``     ``w``                    time (or distance) spent in the zone; chord length
-``quadratic``   ``w (r² - d²) / r``      smooth at the centre, same peak ``w r`` as ``linear``
-``gaussian``    ``w exp(-d²/(2σ²))``     a plume of width ``sigma`` (default ``r/3``), truncated
-==============  =======================  =====================================================
-
-and 0 for ``d >= r`` (the boundary itself carries no risk).  Each profile is an object of
-:mod:`riskopt.profiles` (density, integrals, the planners' kernels) found in its registry.  A polygon zone has the ``uniform``
-profile: density ``w`` in the open polygon.
-
-:class:`ZoneSet` stores the zones as arrays (``centers (k, 2)``, ``radii (k,)``, ``weights (k,)``)
-for vectorized queries, plus a shapely STRtree of the zones' bounding boxes to find quickly which
-zones a piece of path can touch.
-"""
+""":class:`ZoneSet`: zones as arrays for vectorized queries, plus the one spatial index."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
 
 import numpy as np
 
-from . import profiles as _profiles
-from ._validation import Choice, as_point, as_points, nonnegative, positive
-from .errors import GeometryError, RiskoptTypeError, ValidationError
+from .. import profiles as _profiles
+from .._validation import as_points, nonnegative
+from ..errors import RiskoptTypeError, ValidationError
+from ._attrs import Profile
+from .circle import CircleZone
+from .polygon import PolygonZone
 
-__all__ = ["Profile", "CircleZone", "PolygonZone", "Zone", "ZoneSet", "as_zoneset"]
+__all__ = ["Zone", "ZoneSet", "as_zoneset"]
 
-
-class Profile(Choice):
-    """Risk density profile of a zone (accepts the string names)."""
-
-    LINEAR = "linear"
-    UNIFORM = "uniform"
-    QUADRATIC = "quadratic"
-    GAUSSIAN = "gaussian"
-
-
+Zone = CircleZone | PolygonZone
 _ORDER = tuple(Profile)        # ZoneSet keeps each circle's place in it; groups come in this order
 _PARAM_FIELDS = {"sigma": "sigmas"}          # profile parameter -> ZoneSet array
 
 
-@dataclass(frozen=True, eq=False)
-class CircleZone:
-    """A circular risky zone.
 
-    Parameters
-    ----------
-    center : array_like, shape (2,), metres
-        The source point ``p``.
-    radius : float, metres, > 0
-        The sensitivity distance ``r``.
-    weight : float, > 0, default 1
-        Multiplies the density.
-    profile : Profile or str, default ``"linear"``
-        ``"linear"``, ``"uniform"``, ``"quadratic"`` or ``"gaussian"`` (see the module
-        docstring).
-    sigma : float, metres, > 0, optional
-        Width of a ``gaussian`` zone's plume (None: ``radius / 3``); only for that profile.
-
-    Examples
-    --------
-    >>> z = CircleZone([0, 0], 2.0)
-    >>> z.density([[0, 0], [1, 0], [2, 0]]).tolist()
-    [2.0, 1.0, 0.0]
-    >>> g = CircleZone([0, 0], 3.0, profile="gaussian")          # sigma = 1
-    >>> g.density([[0, 0], [1, 0], [3, 0]]).round(6).tolist()
-    [1.0, 0.606531, 0.0]
-    >>> CircleZone([0, 0], -2.0)
-    Traceback (most recent call last):
-    ...
-    riskopt.errors.ValidationError: radius must be > 0, got -2.0
-    """
-
-    center: np.ndarray
-    radius: float
-    weight: float = 1.0
-    profile: Profile = Profile.LINEAR
-    sigma: float | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "center", as_point(self.center, "center"))
-        object.__setattr__(self, "radius", positive(self.radius, "radius"))
-        object.__setattr__(self, "weight", positive(self.weight, "weight"))
-        object.__setattr__(self, "profile", Profile.coerce(self.profile, "profile"))
-        if self.sigma is not None:
-            object.__setattr__(self, "sigma", positive(self.sigma, "sigma"))
-            if self.profile is not Profile.GAUSSIAN:
-                raise ValidationError("sigma", "applies to the 'gaussian' profile only (this "
-                                      f"zone is '{self.profile.value}')", self.sigma)
-
-    @property
-    def risk_profile(self) -> _profiles.RiskProfile:
-        """The :mod:`riskopt.profiles` object of this zone's profile."""
-        return _profiles.get(self.profile.value)
-
-    @property
-    def profile_params(self) -> dict[str, Any]:
-        """This zone's keyword arguments of the profile's methods (e.g. ``sigma``)."""
-        return {name: getattr(self, name) for name in self.risk_profile.params}
-
-    def density(self, points: Any) -> np.ndarray:
-        """Risk density at ``points`` (shape (n, 2) -> (n,); (2,) -> scalar)."""
-        p = np.asarray(points, dtype=float)
-        d = np.hypot(p[..., 0] - self.center[0], p[..., 1] - self.center[1])
-        out = np.asarray(self.risk_profile.density(d, self.radius, self.weight,
-                                                   **self.profile_params))
-        return out[()] if out.ndim == 0 else out
-
-    def contains(self, points: Any) -> np.ndarray:
-        """Whether points lie in the open disk."""
-        p = np.asarray(points, dtype=float)
-        return np.hypot(p[..., 0] - self.center[0], p[..., 1] - self.center[1]) < self.radius
-
-    def bounds(self) -> tuple[float, float, float, float]:
-        """(x_min, y_min, x_max, y_max)."""
-        cx, cy = self.center
-        return (cx - self.radius, cy - self.radius, cx + self.radius, cy + self.radius)
-
-    def inflated(self, clearance: float) -> CircleZone:
-        """The same zone with ``radius + clearance`` (a gaussian plume keeps its width, so
-        only its truncation moves out)."""
-        gauss = self.profile is Profile.GAUSSIAN and self.sigma is None
-        sigma = self.radius / 3.0 if gauss else self.sigma
-        return CircleZone(self.center, self.radius + clearance, self.weight, self.profile, sigma)
-
-    def to_dict(self) -> dict[str, Any]:
-        """A plain mapping, as in problem files (``sigma`` only when set)."""
-        out = {"center": [float(v) for v in self.center], "radius": self.radius,
-               "weight": self.weight, "profile": self.profile.value}
-        if self.sigma is not None:
-            out["sigma"] = self.sigma
-        return out
-
-    def __eq__(self, other: object) -> bool:
-        return (isinstance(other, CircleZone) and np.array_equal(self.center, other.center)
-                and (self.radius, self.weight, self.profile, self.sigma)
-                == (other.radius, other.weight, other.profile, other.sigma))
-
-    def __hash__(self) -> int:
-        return hash((tuple(self.center), self.radius, self.weight, self.profile, self.sigma))
-
-    def __repr__(self) -> str:
-        sigma = "" if self.sigma is None else f", sigma={self.sigma!r}"
-        return (f"CircleZone(center={self.center.tolist()}, radius={self.radius!r}, "
-                f"weight={self.weight!r}, profile='{self.profile.value}'{sigma})")
-
-
-@dataclass(frozen=True, eq=False)
-class PolygonZone:
-    """A polygonal risky zone with uniform density ``weight`` inside.
-
-    Parameters
-    ----------
-    polygon : shapely.Polygon or array_like, shape (n, 2)
-        A valid simple polygon (a ring of at least 3 points; closing the ring is optional).
-    weight : float, > 0, default 1
-    profile : Profile or str, default ``"uniform"``
-        Only ``"uniform"`` is supported for polygons.
-
-    Examples
-    --------
-    >>> z = PolygonZone([[0, 0], [2, 0], [2, 2], [0, 2]], weight=0.5)
-    >>> z.density([[1, 1], [3, 3]]).tolist()
-    [0.5, 0.0]
-    >>> PolygonZone([[0, 0], [2, 2], [2, 0], [0, 2]])
-    Traceback (most recent call last):
-    ...
-    riskopt.errors.GeometryError: polygon must be a valid simple polygon (Self-intersection[1 1]), ...
-    """
-
-    polygon: Any
-    weight: float = 1.0
-    profile: Profile = Profile.UNIFORM
-
-    def __post_init__(self) -> None:
-        import shapely
-        from shapely.validation import explain_validity
-
-        poly = self.polygon
-        if not isinstance(poly, shapely.Polygon):
-            ring = as_points(poly, "polygon", min_count=3)
-            if np.array_equal(ring[0], ring[-1]):
-                ring = ring[:-1]
-            if len(ring) < 3:
-                raise GeometryError("polygon", "must have at least 3 distinct vertices",
-                                    ring.tolist())
-            poly = shapely.Polygon(ring)
-            shown = ring.tolist()
-        else:
-            shown = [list(c) for c in poly.exterior.coords]
-        if poly.is_empty or not poly.is_valid or poly.area <= 0:
-            why = explain_validity(poly) if not poly.is_empty else "empty"
-            if why == "Valid Geometry":
-                why = "zero area"
-            raise GeometryError("polygon", f"must be a valid simple polygon ({why})", shown)
-        poly = shapely.orient_polygons(poly) if hasattr(shapely, "orient_polygons") else poly
-        shapely.prepare(poly)
-        object.__setattr__(self, "polygon", poly)
-        object.__setattr__(self, "weight", positive(self.weight, "weight"))
-        prof = Profile.coerce(self.profile, "profile")
-        if prof is not Profile.UNIFORM:
-            raise ValidationError("profile", "must be 'uniform' for a polygon zone "
-                                  "(depth profiles are defined for circles only)", prof.value)
-        object.__setattr__(self, "profile", prof)
-
-    @property
-    def vertices(self) -> np.ndarray:
-        """Exterior ring without the closing point, shape (n, 2)."""
-        return np.asarray(self.polygon.exterior.coords)[:-1]
-
-    def density(self, points: Any) -> np.ndarray:
-        """Risk density at ``points`` (shape (n, 2) -> (n,))."""
-        out = self.weight * self.contains(points).astype(float)
-        return out[()] if out.ndim == 0 else out
-
-    def contains(self, points: Any) -> np.ndarray:
-        """Whether points lie in the open polygon (the boundary is outside)."""
-        import shapely
-
-        p = np.asarray(points, dtype=float)
-        inside = shapely.contains_xy(self.polygon, p[..., 0], p[..., 1])
-        on_edge = shapely.intersects_xy(self.polygon.exterior, p[..., 0], p[..., 1])
-        return np.asarray(inside & ~on_edge)
-
-    def bounds(self) -> tuple[float, float, float, float]:
-        """(x_min, y_min, x_max, y_max)."""
-        return tuple(float(v) for v in self.polygon.bounds)  # type: ignore[return-value]
-
-    def to_dict(self) -> dict[str, Any]:
-        """A plain mapping, as in problem files."""
-        return {"polygon": self.vertices.tolist(), "weight": self.weight,
-                "profile": self.profile.value}
-
-    def __eq__(self, other: object) -> bool:
-        return (isinstance(other, PolygonZone) and self.weight == other.weight
-                and np.array_equal(self.vertices, other.vertices))
-
-    def __hash__(self) -> int:
-        return hash((self.vertices.tobytes(), self.weight))
-
-    def __repr__(self) -> str:
-        return f"PolygonZone({len(self.vertices)} vertices, weight={self.weight!r})"
-
-
-Zone = CircleZone | PolygonZone
+def _nan_none(value: Any) -> Any:
+    """None entries of a per-zone list as NaN (the unbounded default)."""
+    if isinstance(value, (list, tuple)):
+        return [np.nan if v is None else v for v in value]
+    return value
 
 
 def _per_zone(value: Any, k: int, field: str) -> np.ndarray:
@@ -290,6 +64,13 @@ class ZoneSet:
         Index in the whole set of each circle zone.
     polygon_ids : ndarray of int, shape (kp,)
         Index in the whole set of each polygon zone.
+    floors, ceilings : ndarray, shape (k,), metres
+        Each zone's band (``-inf`` / ``inf`` when unbounded), in zone order.
+    hard : ndarray of bool, shape (k,)
+        Which zones are obstacles.
+    velocities : ndarray, shape (kc, 2), m/s
+    growths : ndarray, shape (kc,), m/s
+        Drift and radius growth of each circle zone.
 
     Examples
     --------
@@ -323,13 +104,22 @@ class ZoneSet:
         self.sigmas = np.array([z.radius / 3.0 if z.sigma is None else z.sigma for z in cz],
                                dtype=float)
         self._order = np.array([_ORDER.index(z.profile) for z in cz], dtype=int)
+        self.velocities = np.array([z.velocity for z in cz], dtype=float).reshape(-1, 2)
+        self.growths = np.array([z.growth for z in cz], dtype=float)
+        self.floors = np.array([z.floor for z in items], dtype=float)
+        self.ceilings = np.array([z.ceiling for z in items], dtype=float)
+        self.hard = np.array([z.hard for z in items], dtype=bool)
+        self._any_active = any(z.active is not None for z in items)
         for arr in (self.circle_ids, self.polygon_ids, self.centers, self.radii, self.weights,
-                    self.sigmas, self._order):
+                    self.sigmas, self._order, self.velocities, self.growths, self.floors,
+                    self.ceilings, self.hard):
             arr.setflags(write=False)
 
     @classmethod
     def from_circles(cls, centers: Any, radii: Any, weights: Any = None,
-                     profile: Profile | str = "linear", sigmas: Any = None) -> ZoneSet:
+                     profile: Profile | str = "linear", sigmas: Any = None, *,
+                     floors: Any = None, ceilings: Any = None, velocities: Any = None,
+                     growths: Any = None, hard: Any = False) -> ZoneSet:
         """Build a set of circle zones from arrays (fast path, validated in bulk).
 
         Parameters
@@ -341,6 +131,11 @@ class ZoneSet:
         sigmas : array_like, shape (k,) or scalar, metres, > 0, optional
             Plume widths of the ``gaussian`` zones (NaN or None: ``radius / 3``); ignored for
             the other profiles.
+        floors, ceilings : array_like, shape (k,) or scalar, metres, keyword-only, optional
+            Bands (None or NaN: unbounded).
+        velocities : array_like, shape (k, 2) or (2,), m/s, keyword-only, optional
+        growths : array_like, shape (k,) or scalar, m/s, keyword-only, optional
+        hard : bool or array_like of bool, shape (k,), keyword-only, default False
 
         Examples
         --------
@@ -350,6 +145,12 @@ class ZoneSet:
         riskopt.errors.ValidationError: zones[0].radius must be > 0, got -1.0
         >>> ZoneSet.from_circles([[0, 0]], [3.0], profile="gaussian").sigmas.tolist()
         [1.0]
+        >>> ZoneSet.from_circles([[0, 0], [9, 0]], 2.0, ceilings=[60, None]).ceilings.tolist()
+        [60.0, inf]
+        >>> ZoneSet.from_circles([[0, 0]], 2.0, floors=50, ceilings=40)
+        Traceback (most recent call last):
+        ...
+        riskopt.errors.ValidationError: zones[0].ceiling must be above floor (50 m), got 40.0
         """
         c = as_points(centers, "centers")
         k = len(c)
@@ -369,9 +170,33 @@ class ZoneSet:
         else:
             profs = [Profile.coerce(p, f"zones[{i}].profile") for i, p in enumerate(profile)]
         given = np.where([p is Profile.GAUSSIAN for p in profs], given, np.nan)  # others: none
+        fl = _per_zone(np.nan if floors is None else _nan_none(floors), k, "floors")
+        ce = _per_zone(np.nan if ceilings is None else _nan_none(ceilings), k, "ceilings")
+        fl = np.where(np.isnan(fl), -math.inf, fl)
+        ce = np.where(np.isnan(ce), math.inf, ce)
+        bad = np.flatnonzero(~(ce > fl))
+        if bad.size:
+            i = int(bad[0])
+            raise ValidationError(f"zones[{i}].ceiling", f"must be above floor ({fl[i]:g} m)",
+                                  float(ce[i]))
+        vel = np.zeros((k, 2)) if velocities is None else np.asarray(velocities, dtype=float)
+        try:
+            vel = np.broadcast_to(vel, (k, 2)).copy()
+        except ValueError:
+            raise ValidationError("velocities", f"must have shape (2,) or ({k}, 2)",
+                                  f"shape {vel.shape}") from None
+        gr = _per_zone(0.0 if growths is None else growths, k, "growths").copy()
+        for name, arr in (("velocity", vel), ("growth", gr)):
+            bad = np.flatnonzero(~np.isfinite(arr).reshape(k, -1).all(axis=1))
+            if bad.size:
+                raise ValidationError(f"zones[{int(bad[0])}].{name}", "must be finite",
+                                      arr[int(bad[0])].tolist())
+        hd = np.broadcast_to(np.asarray(hard), (k,))
+        if hd.dtype != bool:
+            raise RiskoptTypeError(f"hard must be true/false or {k} of them, got {hard!r}")
         out = cls.__new__(cls)
         out._zones = None  # built lazily
-        out._lazy = (c, r.copy(), w.copy(), profs, given)
+        out._lazy = (c, r.copy(), w.copy(), profs, given, fl, ce, vel, gr, hd.copy())
         out.circle_ids = np.arange(k)
         out.polygon_ids = np.zeros(0, dtype=int)
         out.centers = c
@@ -379,8 +204,12 @@ class ZoneSet:
         out.weights = w.copy()
         out.sigmas = np.where(np.isnan(given), r / 3.0, given)
         out._order = np.array([_ORDER.index(p) for p in profs], dtype=int)
+        out.velocities, out.growths = vel, gr
+        out.floors, out.ceilings, out.hard = fl, ce, hd.copy()
+        out._any_active = False
         for arr in (out.circle_ids, out.polygon_ids, out.radii, out.weights, out.sigmas,
-                    out._order):
+                    out._order, out.velocities, out.growths, out.floors, out.ceilings,
+                    out.hard):
             arr.setflags(write=False)
         return out
 
@@ -388,9 +217,11 @@ class ZoneSet:
     def zones(self) -> tuple[Zone, ...]:
         """The zone objects, in order."""
         if self._zones is None:
-            c, r, w, profs, sig = self._lazy
+            c, r, w, profs, sig, fl, ce, vel, gr, hd = self._lazy
             self._zones = tuple(CircleZone(c[i], r[i], w[i], profs[i],
-                                           None if np.isnan(sig[i]) else float(sig[i]))
+                                           None if np.isnan(sig[i]) else float(sig[i]),
+                                           floor=fl[i], ceiling=ce[i], velocity=vel[i],
+                                           growth=gr[i], hard=bool(hd[i]))
                                 for i in range(len(c)))
         return self._zones
 
@@ -539,13 +370,81 @@ class ZoneSet:
         c = nonnegative(clearance, "clearance")
         if c == 0:
             return self
-        zs: list[Zone] = []
+        return ZoneSet([z.inflated(c) for z in self.zones])
+
+    # ------------------------------------------------------------ bands, time, hardness
+    @property
+    def is_static(self) -> bool:
+        """True when no zone moves, grows or has activity windows."""
+        return (not self._any_active and not self.velocities.any()
+                and not self.growths.any())
+
+    @property
+    def has_bands(self) -> bool:
+        """True when some zone has a finite floor or ceiling."""
+        return bool(np.isfinite(self.floors).any() or np.isfinite(self.ceilings).any())
+
+    @property
+    def any_hard(self) -> bool:
+        """True when some zone is hard (an obstacle)."""
+        return bool(self.hard.any())
+
+    @property
+    def hard_ids(self) -> np.ndarray:
+        """Indices of the hard zones."""
+        return np.flatnonzero(self.hard)
+
+    @property
+    def soft_ids(self) -> np.ndarray:
+        """Indices of the soft (risk-weighted) zones."""
+        return np.flatnonzero(~self.hard)
+
+    def in_band(self, low: float, high: float) -> np.ndarray:
+        """Indices of the zones whose band overlaps the altitude band ``(low, high)`` (m).
+
+        Examples
+        --------
+        >>> zs = ZoneSet.from_circles([[0, 0], [9, 0]], 2.0, ceilings=[60, None])
+        >>> zs.in_band(80, 120).tolist(), zs.in_band(20, 120).tolist()
+        ([1], [0, 1])
+        """
+        return np.flatnonzero((self.floors < high) & (self.ceilings > low))
+
+    def at(self, t: float) -> ZoneSet:
+        """The static zones as they are at time ``t`` (s): moved, grown, inactive ones dropped.
+
+        The result's zones are in the same order minus the dropped ones; their original indices
+        are ``self.active_ids(t)``.
+        """
+        if self.is_static:
+            return self
+        return ZoneSet([z2 for z in self.zones if (z2 := z.at(t)) is not None])
+
+    def active_ids(self, t: float) -> np.ndarray:
+        """Indices of the zones that exist (active, not vanished) at time ``t`` (s)."""
+        if self.is_static:
+            return np.arange(len(self))
+        return np.array([i for i, z in enumerate(self.zones) if z.at(t) is not None],
+                        dtype=int)
+
+    def density_at(self, points: Any, t: Any = 0.0) -> np.ndarray:
+        """Total density at 3-D points (n, 3) — or planar (n, 2), ignoring the bands — at times
+        ``t`` (scalar or (n,)), accounting for bands, motion and windows (a direct sum over the
+        zones, for checks; planners use the specialised kernels).
+
+        Examples
+        --------
+        >>> zs = ZoneSet.from_circles([[0, 0]], 2.0, ceilings=60)
+        >>> zs.density_at([[0, 0, 30], [0, 0, 90]]).tolist()
+        [2.0, 0.0]
+        """
+        p = np.asarray(points, dtype=float)
+        single = p.ndim == 1
+        p = p.reshape(-1, p.shape[-1])
+        out = np.zeros(len(p))
         for z in self.zones:
-            if isinstance(z, CircleZone):
-                zs.append(z.inflated(c))
-            else:
-                zs.append(PolygonZone(z.polygon.buffer(c, join_style="mitre"), z.weight))
-        return ZoneSet(zs)
+            out += z.density_at(p, t)
+        return out[0] if single else out
 
     def subset(self, indices: Sequence[int]) -> ZoneSet:
         """The zones at ``indices`` (in that order)."""
