@@ -497,3 +497,25 @@ def test_exports_of_a_trajectory_name_its_model(cruise, tmp_path):
     assert ex.read_json(ex.export(quad, tmp_path / "q.json").path)["model"] == "quadrotor"
     path_csv = ex.export(Straight([0, 0], [3, 4]), tmp_path / "p.csv").path.read_text()
     assert path_csv.startswith("s,x,y,z")                                     # a path: no model
+
+
+def test_csv_cumulative_risk_is_the_exact_risk_of_a_curved_trajectory(tmp_path):
+    """The column integrates the trajectory's own Hermite pieces (not a polyline): its last
+    value is the exact risk, checked against a 2e5-step midpoint rule written here."""
+    m = PointMass({"preset": "rpg-quad", "drag_coefficient": 0.0})
+    t = np.linspace(0.0, 10.0, 11)
+    w, rad = 0.25, 40.0
+    x = np.zeros((11, 6))
+    x[:, 0], x[:, 1], x[:, 2] = rad * np.cos(w * t), rad * np.sin(w * t), 30.0
+    x[:, 3], x[:, 4] = -rad * w * np.sin(w * t), rad * w * np.cos(w * t)
+    arc = Trajectory(t, x, np.tile([0.0, 0.0, 9.81], (10, 1)), m)
+    zone = ZoneSet([CircleZone([0.0, 40.0], 25.0, profile="quadratic")])
+    cols = ex.read_csv(ex.export(arc, tmp_path / "d.csv", zones=zone).path)
+    tt = np.linspace(0.0, 10.0, 200_001)
+    pos = arc.sample(tt)[:, 0:2]                 # the flown positions; ds from their steps
+    ds = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    quad = float(np.sum(zone.density(0.5 * (pos[:-1] + pos[1:])) * ds))
+    assert quad > 1.0
+    assert cols["cumulative_risk"][-1] == pytest.approx(quad, rel=1e-7)
+    exact = arc.exposure(zone, "profile").total
+    assert cols["cumulative_risk"][-1] == pytest.approx(exact, rel=1e-12)

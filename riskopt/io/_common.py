@@ -103,30 +103,18 @@ def read_csv(file: str | FsPath) -> dict[str, np.ndarray]:
 
 
 def _cumulative_risk(traj: Any, times: np.ndarray, zones: Any, per: str) -> np.ndarray:
-    """Exposure accumulated up to each time: exact exposure of the dense polyline, cumulated.
-
-    Each zone's own profile (metric ``"profile"``, as the NLP's exact risk), so that its
-    derivative is the ``risk_rate`` column (``zones.density`` times the ground speed, or the
-    density itself per time)."""
-    try:
-        dense_t, dense_p = traj.dense_positions(0.01)
-    except AttributeError:  # pragma: no cover - older Trajectory
-        dense_t = np.linspace(traj.t[0], traj.t[-1], 20 * len(traj.t))
-        dense_p = traj.sample(dense_t)[:, 0:3]
-    xy = dense_p[:, 0:2]
-    if per == "time":
-        seg = np.linalg.norm(np.diff(xy, axis=0), axis=1)
-        dt = np.diff(dense_t)
-        still = seg <= 1e-12
-        speed = np.where(still, 1.0, seg / dt)
-        rep = path_exposure(xy, zones, metric="profile", per="time", speed=speed)
-        pieces = rep.per_piece.copy()
-        mid = 0.5 * (xy[:-1] + xy[1:])
-        pieces[still] = zones.density(mid[still]) * dt[still] if np.any(still) else 0.0
-    else:
-        pieces = path_exposure(xy, zones, metric="profile").per_piece
-    cum = np.concatenate([[0.0], np.cumsum(pieces)])
-    return np.interp(times, dense_t, cum)
+    """Exposure accumulated up to each time: the exact risk of the trajectory's own pieces
+    (:meth:`~riskopt.Trajectory.cumulative_exposure`, each zone's own profile as the NLP's exact
+    risk), so its last value is ``PlanResult.risk`` and its derivative the ``risk_rate`` column
+    (``zones.density`` times the ground speed, or the density itself per time)."""
+    times = np.asarray(times, dtype=float)
+    t0, tf = float(traj.t[0]), float(traj.t[-1])
+    tq = np.clip(times, t0, tf)
+    order = np.argsort(tq, kind="stable")
+    cum, _ = traj.cumulative_exposure(zones, tq[order], "profile", per)
+    out = np.empty(len(tq))
+    out[order] = cum
+    return out
 
 
 def _cumulative_energy(traj: Any, times: np.ndarray) -> np.ndarray:
