@@ -19,9 +19,10 @@ from .geometry import Arc, Path, Rectangle, Straight
 from .zones import CircleZone, PolygonZone, Profile, Restriction, ZoneSet
 from .exposure import (ExposureReport, Metric, Per, chord_length, linear_integral, path_exposure,
                        quadratic_integral, segment_area)
-from .dynamics import (Battery, FeasibilityReport, FlatState, Interpolation, PointMass,
-                       Quadrotor, Trajectory, Vehicle, Violation, flat_state, flat_trajectory,
-                       make_model, preset_names, simulate, vehicle, verify)
+from .dynamics import (Battery, FeasibilityReport, FlatState, HardZoneCheck, Interpolation,
+                       PointMass, Quadrotor, Trajectory, Vehicle, Violation, flat_state,
+                       flat_trajectory, hard_zone_check, make_model, path_hard_zone_check,
+                       preset_names, simulate, vehicle, verify)
 from .problem import AltitudeBand, FreeSide, Objective, Origin, Problem, load_problem
 from .planners import (CurvilinearResult, CurvilinearStatus, RectilinearResult,
                        RectilinearStatus, best_crossing, best_offset, best_ray, bug_path,
@@ -78,7 +79,8 @@ __all__ = [
     # vehicles, models, trajectories
     "Vehicle", "vehicle", "preset_names", "Quadrotor", "PointMass", "make_model", "Battery",
     "FlatState", "flat_state", "flat_trajectory", "Trajectory", "Interpolation", "verify",
-    "simulate", "FeasibilityReport", "Violation",
+    "simulate", "FeasibilityReport", "Violation", "hard_zone_check", "path_hard_zone_check",
+    "HardZoneCheck",
     # problems and planners
     "Problem", "FreeSide", "Objective", "Origin", "AltitudeBand", "load_problem",
     "best_offset", "best_crossing", "best_ray", "RectilinearResult", "RectilinearStatus",

@@ -10,7 +10,8 @@ the closed-loop check :func:`track` (:mod:`~riskopt.dynamics.tracking`).
 
 Modules, bottom up (each imports only those before it): ``energy``, ``vehicles``, ``model``,
 ``quadrotor``, ``pointmass``, ``models``, ``curves``, ``power``, ``groundtrack``,
-``polypieces`` and ``exact_risk`` (the risk along the flown curve), ``_trajectory`` (the class), ``simulate``, ``verify``, ``trajectory`` (the trajectory API:
+``polypieces`` and ``exact_risk`` (the risk along the flown curve), ``_trajectory`` (the class), ``simulate``, ``hardzones`` (does a curve touch a hard zone,
+with margin: exact, on the continuous curve), ``verify``, ``trajectory`` (the trajectory API:
 the class, :func:`simulate` and :func:`verify`), ``flatness``, ``tracking``.
 
 Importing this package does not import CasADi: the models build their CasADi functions on
@@ -38,6 +39,13 @@ from .energy import (
     swarmlab_motor_power,
 )
 from .flatness import FlatState, flat_state, flat_trajectory
+from .hardzones import (
+    HardZoneCheck,
+    HardZoneHit,
+    hard_zone_check,
+    path_hard_zone_check,
+    pieces_hard_zone_check,
+)
 from .models import Constraint, Model, ModelKind, PointMass, Quadrotor, make_model, model_from_dict
 from .power import PowerModel, battery_along
 from .simulate import simulate
@@ -51,6 +59,8 @@ __all__ = [
     "Constraint",
     "FeasibilityReport",
     "FlatState",
+    "HardZoneCheck",
+    "HardZoneHit",
     "Interpolation",
     "Model",
     "ModelKind",
@@ -66,10 +76,13 @@ __all__ = [
     "battery_discharge",
     "flat_state",
     "flat_trajectory",
+    "hard_zone_check",
     "hover_power",
     "ideal_rotor_power",
     "make_model",
     "model_from_dict",
+    "path_hard_zone_check",
+    "pieces_hard_zone_check",
     "point_mass_power",
     "preset_names",
     "quadrotor_power",

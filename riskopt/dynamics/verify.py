@@ -19,6 +19,7 @@ from .._validation import nonnegative, positive
 from ..errors import RiskoptTypeError, ValidationError
 from ._trajectory import Trajectory, _ro
 from .curves import thrust_tilt, tilt
+from .hardzones import HardZoneCheck, hard_zone_check
 from .model import ModelKind
 from .simulate import _integrate
 
@@ -37,7 +38,8 @@ class Violation:
         What: ``"thrust[2].max"``, ``"body_rate_z"``, ``"tilt"``, ``"speed"``,
         ``"thrust_accel.min"``, ``"quaternion_norm"``, ``"terrain.x_max"``,
         ``"altitude.min"``, ``"dynamics.position"`` (stored and re-simulated states differ),
-        ``"integration"``.
+        ``"integration"``, ``"hard_zone zones[3] 'ID'"`` (a hard zone entered: ``value`` is
+        the depth into the zone plus margin, ``bound`` 0, ``time`` the first entry).
     time : float
         When the violation is worst, s.
     value : float
@@ -114,6 +116,10 @@ class FeasibilityReport:
     open_loop_drift_time : float
         When the open-loop drift is largest (or the integration failed), s; ``nan`` when not
         computed.
+    hard_zones : HardZoneCheck or None
+        The exact check of the continuous trajectory against the hard zones plus margin
+        (:func:`~riskopt.dynamics.hardzones.hard_zone_check`) when ``zones`` were given; a
+        violation is also a ``hard_zone ...`` entry of ``violations`` (so ``ok`` is False).
 
     Examples
     --------
@@ -135,14 +141,20 @@ from the plan's own state), largest position defect 2e-10 m (tolerance 0.001). O
     reset: bool
     open_loop_drift: float = math.nan
     open_loop_drift_time: float = math.nan
+    hard_zones: HardZoneCheck | None = None
 
     def __bool__(self) -> bool:
         return self.ok
 
     def __str__(self) -> str:
         verdict = "feasible" if self.ok else "NOT feasible"
-        bad = [v for v in self.violations if not v.limit.startswith(("dynamics.", "integration"))]
+        bad = [v for v in self.violations
+               if not v.limit.startswith(("dynamics.", "integration", "hard_zone"))]
         limits = f"{len(bad)} vehicle limits violated" if bad else "no vehicle limit violated"
+        if self.hard_zones is not None:
+            n = len(self.hard_zones.hits)
+            limits += (f"; {n} hard zone{'s' if n != 1 else ''} entered" if n else
+                       f"; {self.hard_zones}")
         if self.reset:
             how = ("dynamics checked per interval (each re-integrated from the plan's own "
                    "state), largest position defect")
@@ -187,7 +199,8 @@ class _Checker:
 def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6,
            quaternion_tol: float = 1e-6, terrain: Any = None, altitude: Any = None,
            reset: bool | None = None, rtol: float = 1e-10, atol: float = 1e-10,
-           substeps: int = 4) -> FeasibilityReport:
+           substeps: int = 4, zones: Any = None, margin: float = 0.0,
+           time_offset: float = 0.0) -> FeasibilityReport:
     """Check a trajectory independently: is it flyable as planned?
 
     **What ``ok`` means** (three modes, chosen by ``reset``):
@@ -244,6 +257,12 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
         Integrator tolerances.
     substeps : int, keyword-only
         Interior samples per interval for the state and terrain checks.
+    zones : ZoneSet or sequence of zones, optional, keyword-only
+        Check the whole continuous position curve (the legs, not only the nodes) against every
+        *hard* zone plus ``margin`` (m), exactly, with bands, motion and active windows
+        (``time_offset`` s added to the trajectory's times gives seconds from departure):
+        :func:`~riskopt.dynamics.hardzones.hard_zone_check`.  The first entry of each
+        violated zone is a ``hard_zone`` violation (zone, time, depth).
 
     Returns
     -------
@@ -273,6 +292,15 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
     (True, 0.0005, 0.0005, 1.0)
     >>> verify(Trajectory(hov.t, x, hov.u, m), tol=1e-4, reset=False).ok
     False
+
+    Hard zones: the hover sits inside a no-fly zone's floor-to-ceiling band, not above it:
+
+    >>> from riskopt.zones import CircleZone
+    >>> print(verify(hov, zones=[CircleZone([0, 0], 1.0, hard=True, name="TFR")],
+    ...              reset=True).violations[0])
+    hard_zone zones[0] 'TFR' violated at t = 0 s: 1 m > 0 m (by 1 m; 1 sample)
+    >>> verify(hov, zones=[CircleZone([0, 0], 1.0, hard=True, floor=5)], reset=True).ok
+    True
     """
     if not isinstance(trajectory, Trajectory):
         raise RiskoptTypeError(f"trajectory must be a Trajectory, got "
@@ -372,6 +400,13 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
             check.lower("altitude.min", gt, gp[:, 2], lo, "m")
             check.upper("altitude.max", gt, gp[:, 2], hi, "m")
 
+    hz = None
+    if zones is not None:
+        hz = hard_zone_check(tr, zones, margin=margin, time_offset=time_offset)
+        for hit in hz.hits:
+            check.found.append(Violation(f"hard_zone {hit.label}", hit.time, hit.depth, 0.0,
+                                         hit.depth, "m", 1))
+
     if reset is None:
         drift, drift_t = _open_loop_drift(tr, rtol, atol)
     elif not per_interval:
@@ -381,7 +416,7 @@ def verify(trajectory: Trajectory, *, tol: float = 1e-3, limit_tol: float = 1e-6
 
     violations = tuple(check.found)
     report = FeasibilityReport(not violations, max_pos, violations, state_errors,
-                               _ro(nodes), tol, per_interval, drift, drift_t)
+                               _ro(nodes), tol, per_interval, drift, drift_t, hz)
     logger.debug("verify: %s", report)
     return report
 

@@ -1,0 +1,140 @@
+"""Hard (no-fly) zones: the exact check of the continuous curve against an independent dense
+sampling oracle, and (below) planners, smoothing, verify, exporters and the command line."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+from riskopt.dynamics import PointMass, Trajectory, verify
+from riskopt.dynamics.hardzones import hard_zone_check, path_hard_zone_check
+from riskopt.zones import CircleZone, PolygonZone, ZoneSet
+
+# ----------------------------------------------------------------------------- the oracle
+
+
+def _oracle(tr: Trajectory, zones: ZoneSet, margin: float, n: int = 400_001):
+    """Dense sampling of the flown curve (Trajectory.sample, the curve itself): per hard zone,
+    (first time within zone + margin, deepest penetration), honouring bands, motion, windows."""
+    tt = np.linspace(tr.t[0], tr.t[-1], n)
+    p = tr.sample(tt)[:, 0:3]
+    out = {}
+    for j, z in enumerate(zones):
+        if not z.hard:
+            continue
+        if isinstance(z, CircleZone):
+            c = z.center[None, :] + tt[:, None] * z.velocity[None, :]
+            r = z.radius + z.growth * tt
+            alive = r > 0
+            depth = r + margin - np.hypot(p[:, 0] - c[:, 0], p[:, 1] - c[:, 1])
+            depth = np.where(alive, depth, -np.inf)
+        else:
+            pts = shapely.points(p[:, 0], p[:, 1])
+            dist = shapely.distance(z.polygon.exterior, pts)
+            inside = shapely.contains(z.polygon, pts)
+            depth = margin + np.where(inside, dist, -dist)
+        band = (p[:, 2] > z.floor - margin) & (p[:, 2] < z.ceiling + margin)
+        act = np.ones(n, dtype=bool)
+        if z.active is not None:
+            act = np.zeros(n, dtype=bool)
+            for t0, t1 in z.active:
+                act |= (tt >= t0) & (tt < t1)
+        depth = np.where(band & act, depth, -np.inf)
+        if depth.max() > 0:
+            out[j] = (float(tt[np.argmax(depth > 0)]), float(depth.max()))
+        else:
+            out[j] = (None, float(depth.max()))
+    return out, float(tt[1] - tt[0])
+
+
+def _random_trajectory(rng, n_nodes=6, span=40.0, z=(20.0, 60.0)):
+    m = PointMass()
+    t = np.cumsum(np.r_[0.0, rng.uniform(2.0, 6.0, n_nodes - 1)])
+    pos = np.column_stack([np.linspace(0, span, n_nodes) + rng.normal(0, 3, n_nodes),
+                           rng.normal(0, 6, n_nodes), rng.uniform(*z, n_nodes)])
+    vel = rng.normal(0, 3, (n_nodes, 3))
+    x = np.column_stack([pos, vel])
+    return Trajectory(t, x, np.tile([0, 0, 9.81], (n_nodes - 1, 1)), m)
+
+
+def _random_zones(rng):
+    zs = []
+    for _ in range(4):
+        kw = {}
+        if rng.random() < 0.4:
+            kw["floor"], kw["ceiling"] = sorted(rng.uniform(10, 70, 2))
+        if rng.random() < 0.3:
+            a = rng.uniform(0, 15)
+            kw["active"] = [[a, a + rng.uniform(3, 12)]]
+        if rng.random() < 0.3:
+            kw["velocity"] = tuple(rng.normal(0, 1.0, 2))
+            kw["growth"] = float(rng.normal(0, 0.2))
+        zs.append(CircleZone(rng.uniform([0, -10], [40, 10]), rng.uniform(2, 7), hard=True,
+                             **kw))
+    cx, cy = rng.uniform([0, -10], [40, 10])
+    ang = np.sort(rng.uniform(0, 2 * np.pi, 5))
+    rad = rng.uniform(2, 7, 5)
+    ring = np.column_stack([cx + rad * np.cos(ang), cy + rad * np.sin(ang)])
+    pkw = {}
+    if rng.random() < 0.5:
+        pkw["ceiling"] = float(rng.uniform(25, 60))
+    zs.append(PolygonZone(ring, hard=True, **pkw))
+    zs.append(CircleZone([20, 0], 30.0))          # soft: never a violation
+    return ZoneSet(zs)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_exact_check_matches_dense_oracle(seed):
+    rng = np.random.default_rng(seed)
+    tr = _random_trajectory(rng)
+    zs = _random_zones(rng)
+    margin = float(rng.choice([0.0, 0.5, 1.5]))
+    chk = hard_zone_check(tr, zs, margin=margin)
+    oracle, dt = _oracle(tr, zs, margin)
+    speed = float(np.max(np.linalg.norm(tr.sample(np.linspace(tr.t[0], tr.t[-1], 2001))[:, 3:6],
+                                        axis=1)))
+    got = {h.zone: h for h in chk.hits}
+    assert len(zs) - 1 not in got                      # the soft zone is never a hit
+    for j, (t_in, depth) in oracle.items():
+        if abs(depth) < 2e-3 * max(1.0, speed):        # a grazing pass: either answer is fine
+            continue
+        if t_in is None:
+            assert j not in got, (j, got[j])
+        else:
+            assert j in got, (j, t_in, depth)
+            assert abs(got[j].time - t_in) <= 2 * dt + 1e-9
+            assert got[j].depth == pytest.approx(depth, rel=0.05, abs=0.05)
+    assert chk.ok == (not got)
+
+
+def test_leg_between_outside_waypoints_is_caught():
+    """Both nodes are outside the zone; the cubic leg between them cuts it."""
+    m = PointMass()
+    x = [[0, -6, 30, 4, 6, 0], [20, -6, 30, 4, -6, 0]]          # bows up to y = -1.5
+    tr = Trajectory([0.0, 5.0], x, [[0, 0, 9.81]], m)
+    zone = CircleZone([10, 0], 2.0, hard=True, identifier="R-1")
+    assert np.all(np.hypot(*(tr.positions[:, 0:2] - zone.center).T) > 2.0 + 1.0)
+    chk = hard_zone_check(tr, [zone], margin=0.2)
+    assert not chk.ok and chk.first.zone == 0 and "R-1" in chk.first.label
+    rep = verify(tr, zones=[zone], margin=0.2, reset=True)
+    assert not rep.ok and any(v.limit.startswith("hard_zone") for v in rep.violations)
+    assert rep.hard_zones is not None and not rep.hard_zones.ok
+    # the same leg as the straight chord between the waypoints would have missed it
+    assert path_hard_zone_check(tr.positions, [zone], margin=0.2).ok
+
+
+def test_bands_and_windows():
+    m = PointMass()
+    x = [[0, 0, 50, 2, 0, 0], [20, 0, 50, 2, 0, 0]]
+    tr = Trajectory([0.0, 10.0], x, [[0, 0, 9.81]], m)
+    below = CircleZone([10, 0], 2.0, hard=True, ceiling=40)
+    assert hard_zone_check(tr, [below]).ok
+    assert not hard_zone_check(tr, [below], margin=11).ok          # margin is vertical too
+    later = CircleZone([10, 0], 2.0, hard=True, active=[[6.5, 100]])  # there at t in [4, 6]
+    assert hard_zone_check(tr, [later]).ok
+    sooner = CircleZone([10, 0], 2.0, hard=True, active=[[5.5, 100]])
+    chk = hard_zone_check(tr, [sooner])
+    assert not chk.ok and chk.first.time == pytest.approx(5.5)
+    # departure later than the trajectory's t = 0: the windows shift
+    assert not hard_zone_check(tr, [later], time_offset=2.0).ok
