@@ -53,6 +53,7 @@ import numpy as np
 
 from .._validation import nonnegative
 from ..errors import RiskoptTypeError, ValidationError
+from ..geometry import Arc, Path, Straight
 from ..zones import CircleZone, ZoneSet, as_zoneset
 from .polypieces import bernstein_boxes, hermite_pieces, horner_rows, multiply, real_roots01
 
@@ -455,8 +456,6 @@ def path_hard_zone_check(path: Any, zones: Any, *, margin: float = 0.0,
 
 def _path_polyline(path: Any, tol_arc: float) -> tuple[np.ndarray, np.ndarray]:
     """Segments (n, 2, d) and their extra margins (n,) of a path."""
-    from ..geometry import Arc, Path, Straight
-
     if isinstance(path, (Straight, Arc)):
         path = Path([path])
     if isinstance(path, Path):
