@@ -40,14 +40,15 @@ _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 #: submodules reachable as attributes (``riskopt.plot.plot_pareto``), imported on first use so
 #: ``import riskopt`` stays light; ``riskopt.plan`` and ``riskopt.sweep`` are the functions.
 _LAZY_SUBMODULES = frozenset({
-    "cli", "commands", "demo", "dynamics", "errors", "exports", "exposure", "geo", "geometry",
+    "airspace", "cli", "commands", "demo", "dynamics", "errors", "exports", "exposure", "geo", "geometry",
     "io", "pareto", "planners", "plot", "problem", "profiles", "replan", "results", "scenarios",
     "strategies", "study", "trajectory", "trajopt", "zones",
 })
 
 #: public names loaded from their subpackage on first use (``riskopt.Replanner``)
 _LAZY_NAMES = {"Replanner": "replan", "ReplanOptions": "replan", "ReplanStatus": "replan",
-               "ReplanStep": "replan"}
+               "ReplanStep": "replan", "load_zones": "airspace", "RestrictionPolicy": "airspace",
+               "ImportReport": "airspace"}
 
 
 def __getattr__(name: str):
@@ -90,6 +91,8 @@ __all__ = [
     "plan", "Planner", "PlannerOptions", "PlanResult", "PlanStatus", "sweep", "ParetoFront",
     # replanning in flight (loaded on first use)
     "Replanner", "ReplanOptions", "ReplanStatus", "ReplanStep",
+    # published airspace (loaded on first use)
+    "load_zones", "RestrictionPolicy", "ImportReport",
     # exports and the flight report
     "export", "ExportFormat", "ExportReport", "report",
 ]

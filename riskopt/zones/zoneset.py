@@ -71,6 +71,9 @@ class ZoneSet:
     velocities : ndarray, shape (kc, 2), m/s
     growths : ndarray, shape (kc,), m/s
         Drift and radius growth of each circle zone.
+    import_report : ImportReport or None
+        What :func:`riskopt.load_zones` read and dropped, for a set it returned (None
+        otherwise; derived sets such as ``at(t)`` or ``subset`` do not carry it).
 
     Examples
     --------
@@ -82,6 +85,9 @@ class ZoneSet:
     >>> len(ZoneSet([]))
     0
     """
+
+    #: set by :func:`riskopt.load_zones` on the set it returns (an ImportReport)
+    import_report: Any = None
 
     def __init__(self, zones: Iterable[Zone] = ()):
         if isinstance(zones, ZoneSet):
