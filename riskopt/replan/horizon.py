@@ -26,6 +26,15 @@ attitude of the tracking controller (the thrust direction, lifted by flatness) i
   ``zone_slots`` slots (unused slots have ``w = 0``): a zone that appears, grows or moves
   changes numbers, not the NLP.
 
+**Solver**: IPOPT (MUMPS), warm started at the previous plan shifted in time with its
+multipliers (``warm_start_init_point``, barrier from ``1e-3``), stopped after
+``nlp_share * budget`` s (``max_wall_time``).  Measured against it on the replanning example's
+solves (``examples/benchmarks/bench_replan.py``): CasADi's SQP method with ``qrqp`` (about 40
+times slower, it often stalls) and FATROP on the same NLP written stage by stage (the input as
+a state, its rate as the control): about a third of IPOPT's time per iteration, but without a
+primal-dual warm start in CasADi's interface it needs about 3.5 times the iterations, for the
+same median.
+
 Examples
 --------
 >>> from riskopt.dynamics import vehicle
@@ -44,7 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import Vehicle
-from .options import ReplanOptions, ReplanSolver
+from .options import ReplanOptions
 
 __all__ = ["HorizonNLP", "HorizonSolution"]
 
@@ -171,23 +180,15 @@ class HorizonNLP:
         self.n_var, self.n_con = w.numel(), gg.numel()
         self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
         nlp = {"x": w, "p": par, "f": cost, "g": gg}
-        if opts.solver is ReplanSolver.IPOPT:
-            sopts = {"expand": True, "print_time": False, "error_on_fail": False,
-                     "ipopt": {"print_level": 0, "sb": "yes", "max_iter": opts.max_iter,
-                               "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 3,
-                               "mu_strategy": "adaptive", "warm_start_init_point": "yes",
-                               "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
-                               "mu_init": 1e-3,
-                               "max_wall_time": opts.nlp_share * opts.budget}}
-            self._solver = ca.nlpsol("replan", "ipopt", nlp, sopts)
-        else:
-            sopts = {"expand": True, "print_time": False, "error_on_fail": False,
-                     "qpsol": "qrqp", "max_iter": opts.max_iter, "print_header": False,
-                     "print_iteration": False, "print_status": False,
-                     "qpsol_options": {"print_iter": False, "print_header": False,
-                                       "print_info": False, "error_on_fail": False},
-                     "hessian_approximation": "exact", "tol_pr": 1e-6, "tol_du": 1e-4}
-            self._solver = ca.nlpsol("replan", "sqpmethod", nlp, sopts)
+        self._deadline = _Deadline(ca, self._solver_io_sizes(ca, w, par, gg))
+        sopts = {"expand": True, "print_time": False, "error_on_fail": False,
+                 "iteration_callback": self._deadline,
+                 "ipopt": {"print_level": 0, "sb": "yes", "max_iter": opts.max_iter,
+                           "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 3,
+                           "mu_strategy": "adaptive", "warm_start_init_point": "yes",
+                           "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
+                           "mu_init": 1e-3, "max_wall_time": opts.budget}}
+        self._solver = ca.nlpsol("replan", "ipopt", nlp, sopts)
         self._gfun = ca.Function("g", [w, par], [gg])
         lo = np.full((N + 1, NX + NU), -np.inf)
         hi = np.full((N + 1, NX + NU), np.inf)
@@ -200,15 +201,24 @@ class HorizonNLP:
         self._lbx, self._ubx = lo, hi
         self.build_time = time.perf_counter() - t0
 
+    @staticmethod
+    def _solver_io_sizes(ca, w, par, gg) -> list:
+        """Sparsities of the nlpsol outputs the iteration callback receives."""
+        n, m, k = w.numel(), gg.numel(), par.numel()
+        return [ca.Sparsity.dense(n, 1), ca.Sparsity.dense(1, 1), ca.Sparsity.dense(m, 1),
+                ca.Sparsity.dense(n, 1), ca.Sparsity.dense(m, 1), ca.Sparsity.dense(k, 1)]
+
     def parameters(self, pref: np.ndarray, vref: np.ndarray, zones: np.ndarray) -> np.ndarray:
         """The parameter vector from the references (N + 1, 3) each and the zone slots (K, 4)."""
         return np.concatenate([pref.ravel(), vref.ravel(), zones.ravel()])
 
     def solve(self, x0: np.ndarray, u0: np.ndarray, guess_x: np.ndarray, guess_u: np.ndarray,
-              params: np.ndarray, *, lam_g: np.ndarray | None = None) -> HorizonSolution:
+              params: np.ndarray, *, lam_g: np.ndarray | None = None,
+              deadline: float = math.inf) -> HorizonSolution:
         """Solve from the fixed ``x0`` (6,), ``u0`` (3,), warm started at the guesses
-        ((N + 1, 6), (N + 1, 3)) and the multipliers ``lam_g``; IPOPT stops after
-        ``nlp_share * budget`` s."""
+        ((N + 1, 6), (N + 1, 3)) and the multipliers ``lam_g``; IPOPT stops at the first
+        iteration that ends after ``deadline`` (a ``time.perf_counter()`` value), and in any
+        case after ``budget`` s."""
         lbx, ubx = self._lbx.copy(), self._ubx.copy()
         lbx[0, :NX] = ubx[0, :NX] = x0
         lbx[0, NX:] = ubx[0, NX:] = u0
@@ -218,6 +228,7 @@ class HorizonNLP:
                 "lbg": self._lbg, "ubg": self._ubg}
         if lam_g is not None and lam_g.shape == self._lbg.shape:
             args["lam_g0"] = lam_g
+        self._deadline.at = deadline
         t0 = time.perf_counter()
         out = self._solver(**args)
         elapsed = time.perf_counter() - t0
@@ -230,6 +241,35 @@ class HorizonNLP:
                                bool(st.get("success", False)), int(st.get("iter_count", 0)),
                                elapsed, str(st.get("return_status", "")),
                                np.array(out["lam_g"]).ravel())
+
+
+def _Deadline(ca, sparsities: list):
+    """A CasADi iteration callback that asks IPOPT to stop once ``perf_counter()`` passes its
+    ``at`` attribute (IPOPT's own ``max_wall_time`` is fixed when the solver is built; the
+    time left for the NLP is not)."""
+
+    class Deadline(ca.Callback):
+        def __init__(self) -> None:
+            ca.Callback.__init__(self)
+            self.at = math.inf
+            self.construct("replan_deadline", {})
+
+        def get_n_in(self) -> int:
+            return len(sparsities)
+
+        def get_n_out(self) -> int:
+            return 1
+
+        def get_sparsity_in(self, i: int):
+            return sparsities[i]
+
+        def get_sparsity_out(self, i: int):
+            return ca.Sparsity.dense(1, 1)
+
+        def eval(self, args):
+            return [1 if time.perf_counter() > self.at else 0]
+
+    return Deadline()
 
 
 def _input_box(vehicle: Vehicle) -> tuple[np.ndarray, np.ndarray]:

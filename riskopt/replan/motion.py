@@ -104,17 +104,14 @@ def braking(model: PointMass, t: float, x0: np.ndarray, *, nodes: int, interval:
 
 
 def resample(traj: Trajectory, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """States and inputs of a plan at ``times`` (the warm start of the next replan): inside the
-    plan, its motion; after its end, its last state coasted to a stop at its position (held)
-    and its last input."""
-    xs = np.empty((len(times), traj.model.nx))
-    us = np.empty((len(times), traj.model.nu))
+    """States and inputs of a plan at ``times`` (the warm start of the next replan), vectorized:
+    inside the plan its nodes' cubic Hermite positions (and linear velocities) and its
+    inputs; after its end, its last state coasting at its last velocity, its last input."""
     end = float(traj.t[-1])
-    for k, tk in enumerate(times):
-        if tk <= end:
-            xs[k], us[k] = state_at(traj, float(min(max(tk, traj.t[0]), end)))
-        else:
-            xs[k] = traj.x[-1]
-            xs[k, 0:3] = traj.x[-1, 0:3] + traj.x[-1, 3:6] * (tk - end)
-            us[k] = traj.u[-1]
+    tq = np.clip(times, traj.t[0], end)
+    xs = traj.sample(tq)
+    us = traj.input_at(tq)
+    late = times > end
+    if np.any(late):
+        xs[late, 0:3] = traj.x[-1, 0:3] + np.outer(times[late] - end, traj.x[-1, 3:6])
     return xs, us

@@ -18,18 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import Choice, nonnegative, positive
+from .._validation import nonnegative, positive
 from ..errors import RiskoptTypeError, ValidationError
 
-__all__ = ["ReplanOptions", "ReplanSolver"]
-
-
-class ReplanSolver(Choice):
-    """The NLP solver of each replan: IPOPT (interior point, MUMPS) or CasADi's SQP method
-    with the ``qrqp`` active-set QP solver (cheap warm-started iterations)."""
-
-    IPOPT = "ipopt"
-    SQP = "sqp"
+__all__ = ["ReplanOptions"]
 
 
 def _integer(value: Any, name: str, minimum: int) -> int:
@@ -52,14 +44,13 @@ class ReplanOptions:
         Replanning period of the closed loop (:func:`~riskopt.replan.fly`), s.  Default 0.1
         (10 Hz).
     budget : float
-        Wall-time budget of one :meth:`~riskopt.replan.Replanner.step`, s: the NLP stops at
-        what is left of it (IPOPT's ``max_wall_time``); a step that has not converged by then
-        returns the best feasible trajectory it has (see the statuses).  Default 0.08.
+        Wall-time budget of one :meth:`~riskopt.replan.Replanner.step`, s: a step that has
+        not converged by ``nlp_share * budget`` after its start stops IPOPT (at the end of that
+        iteration) and returns the best feasible trajectory it has (see the statuses).
+        Default 0.08.
     nlp_share : float
-        Share of ``budget`` the NLP may use (IPOPT's ``max_wall_time``; the rest is for the
-        guidance path, the warm start and the checks).  Default 0.75.
-    solver : ReplanSolver or {"ipopt", "sqp"}
-        Default ``"ipopt"``.
+        Share of ``budget``, counted from the start of the step, by which the NLP must stop
+        (the rest is for building the plan and the checks).  Default 0.75.
     max_iter : int
         Iteration limit of one NLP solve.  Default 60.
     cruise_fraction : float
@@ -69,8 +60,12 @@ class ReplanOptions:
         Reference acceleration and braking of the speed profile along the guidance path, as a
         fraction of the vehicle's largest horizontal thrust acceleration.  Default 0.25.
     clearance : float
-        Clearance of the guidance path from the zones and the NLP's keep-out margin, m.  It
-        must cover the tracking error of the flight.  Default 1.
+        The NLP's keep-out margin around every zone, m: it must cover the tracking error of
+        the flight.  Default 1.
+    guidance_margin : float
+        The guidance path keeps ``clearance + guidance_margin`` from the zones, so its
+        reference runs outside the keep-out margin (the penalty stays inactive and the NLP
+        converges in a few iterations), m.  Default 0.5.
     zone_slots : int
         Zones the NLP holds (parameters; the nearest ones to the drone when there are more).
         Default 8.
@@ -97,11 +92,11 @@ class ReplanOptions:
     period: float = 0.1
     budget: float = 0.08
     nlp_share: float = 0.75
-    solver: ReplanSolver = ReplanSolver.IPOPT
     max_iter: int = 60
     cruise_fraction: float = 0.6
     accel_fraction: float = 0.25
     clearance: float = 1.0
+    guidance_margin: float = 0.5
     zone_slots: int = 8
     position_weight: float = 1.0
     velocity_weight: float = 0.1
@@ -116,13 +111,12 @@ class ReplanOptions:
         for name in ("horizon", "period", "budget", "nlp_share", "cruise_fraction", "accel_fraction",
                      "goal_tolerance"):
             set_(self, name, positive(getattr(self, name), name))
-        for name in ("clearance", "position_weight", "velocity_weight", "terminal_weight",
+        for name in ("clearance", "guidance_margin", "position_weight", "velocity_weight", "terminal_weight",
                      "jerk_weight", "keepout_weight", "backoff"):
             set_(self, name, nonnegative(getattr(self, name), name))
         set_(self, "nodes", _integer(self.nodes, "nodes", 2))
         set_(self, "max_iter", _integer(self.max_iter, "max_iter", 1))
         set_(self, "zone_slots", _integer(self.zone_slots, "zone_slots", 1))
-        set_(self, "solver", ReplanSolver.coerce(self.solver, "solver"))
         if self.nlp_share > 1:
             raise ValidationError("nlp_share", "must be <= 1 (a share of budget)",
                                   self.nlp_share)

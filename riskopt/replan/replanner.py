@@ -8,8 +8,9 @@ the zones known now:
    more than ``4 clearance`` from it; otherwise the drone is projected onto it;
 2. its speed profile gives the short-horizon NLP's reference, and its end the cost-to-go;
 3. the **short-horizon NLP** (:mod:`.horizon`) is warm started from the previous plan shifted in
-   time (from the reference itself when the guidance was planned again: the old plan may cross
-   the new zone) and the previous multipliers, and solved within the time budget;
+   time and the previous multipliers (from the reference itself when the guidance was planned
+   again and the shifted plan enters a zone: it may go round the wrong way), and solved
+   within the time budget;
 4. the answer is **never None**: a converged NLP (``locally-optimal``) or one stopped early at
    a feasible point (``suboptimal``); else the previous plan shifted in time (``fallback``),
    or, when there is none or it enters a zone deeper than braking would, braking to a hover
@@ -50,7 +51,7 @@ from ..problem import Problem
 from ..zones import ZoneSet, as_zoneset
 from .guidance import Guidance
 from .horizon import HorizonNLP
-from .motion import braking, resample, shifted, state_at
+from .motion import braking, resample, shifted
 from .options import ReplanOptions, coerce_options
 from .result import ReplanStatus, ReplanStep
 
@@ -202,7 +203,8 @@ class Replanner:
                 changed = True
         if self.guidance is None or changed:
             tg = _time.perf_counter()
-            self.guidance = Guidance.plan(self.zones, x0[:2], self.goal, clearance=opts.clearance,
+            self.guidance = Guidance.plan(self.zones, x0[:2], self.goal,
+                                          clearance=opts.clearance + opts.guidance_margin,
                                           terrain=self.problem.terrain)
             g_time = _time.perf_counter() - tg
             s, replanned = 0.0, True
@@ -215,15 +217,17 @@ class Replanner:
         # 2. the thrust at t: the previous plan's (continuity), else from the attitude
         prev = self._plan
         if prev is not None and prev.t[0] <= t <= prev.t[-1]:
-            u0 = state_at(prev, t)[1]
+            u0 = prev.input_at(t)
         elif b3 is not None and b3[2] > 0.1:
             u0 = b3 * (self.model.vehicle.gravity / b3[2])
         else:
             u0 = self.model.hover_input()
         lo, hi = nlp._lbx[0, 6:9], nlp._ubx[0, 6:9]
         u0 = np.clip(u0, lo, hi)
-        # 3. warm start
-        if prev is not None and not replanned:
+        # 3. warm start: the previous plan shifted in time, unless the guidance was planned
+        # again and the shifted plan enters a zone (it may go round the wrong way)
+        warm = prev is not None and (not replanned or self._clear(prev, t))
+        if warm:
             gx, gu = resample(prev, times)
             lam = self._lam
         else:
@@ -236,7 +240,8 @@ class Replanner:
         sol = None
         message = ""
         try:
-            sol = nlp.solve(x0, u0, gx, gu, params, lam_g=lam)
+            sol = nlp.solve(x0, u0, gx, gu, params, lam_g=lam,
+                            deadline=t0 + opts.nlp_share * opts.budget)
         except Exception as exc:
             message = f"NLP raised {type(exc).__name__}: {exc}"
             logger.warning("replan at t = %g s: %s", t, message)
@@ -277,14 +282,24 @@ class Replanner:
             out[j] = (*zs.centers[i], zs.radii[i], 0.0 if guide.crossed[i] else 1.0)
         return out
 
+    def _clear(self, prev: Trajectory, t: float) -> bool:
+        """Whether the previous plan, from ``t`` on, keeps out of the current zones (inflated
+        by the clearance), at 20 samples per interval."""
+        if prev.t[-1] - t < 0.1 or t < prev.t[0]:
+            return False
+        tq = np.linspace(t, prev.t[-1], 20 * (prev.n - 1) + 1)
+        return self._depth_at(prev.sample(tq)[:, :2]) <= 0.0
+
     def _depth(self, traj: Trajectory) -> float:
         """Largest depth inside a zone (inflated by the clearance) of a plan's positions at
         20 samples per interval, m (0 outside every zone)."""
+        tq = np.linspace(traj.t[0], traj.t[-1], 20 * (traj.n - 1) + 1)
+        return self._depth_at(traj.sample(tq)[:, :2])
+
+    def _depth_at(self, p: np.ndarray) -> float:
         zs = self.zones
         if len(zs.radii) == 0:
             return 0.0
-        tq = np.linspace(traj.t[0], traj.t[-1], 20 * (traj.n - 1) + 1)
-        p = traj.sample(tq)[:, :2]
         d = np.hypot(*(p[:, None, :] - zs.centers[None]).transpose(2, 0, 1))
         return float(max(0.0, np.max(zs.radii + self.options.clearance - d)))
 
