@@ -23,12 +23,14 @@ from typing import Any
 import numpy as np
 
 from ._validation import nonnegative, positive
+from .dynamics.hardzones import HardZoneCheck, hard_zone_check, path_hard_zone_check
 from .dynamics.vehicles import vehicle as make_vehicle
 from .errors import ValidationError
 from .exposure import path_exposure
 from .geometry import Path, Straight
 from .plan import plan
 from .planners.dispatch import GEOMETRIC, Strategy, default_clearance, plan_path
+from .planners.hard import HardStatus, HardZoneResult, blocking_ids, hard_margin, plan_view_zones
 from .problem import FreeSide, Problem, Side
 from .results import Status, status_name
 from .trajopt.smoothing import smooth
@@ -100,6 +102,12 @@ class StrategyResult:
         the vehicle's ``max_speed``); NaN for the NLP.  A bound above the vehicle's
         ``max_speed`` is not reachable: the flight stays within the vehicle's limits (a
         warning says so).
+    hard_zones : HardZoneCheck or None
+        The exact check of the flown trajectory (of the path, when nothing was flown) against
+        the hard zones plus the margin, with bands, motion and windows
+        (:mod:`riskopt.dynamics.hardzones`); None without hard zones.  A flight that touches
+        one has the status ``infeasible`` among :attr:`statuses` (never a success: exit code 1
+        on the command line) and says which zones in ``status``.
     """
 
     strategy: Strategy
@@ -123,6 +131,12 @@ class StrategyResult:
     reaches_goal: bool = True
     goal_miss: float = math.nan
     cruise_speed: float = math.nan
+    hard_zones: HardZoneCheck | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def hard_zones_clear(self) -> bool:
+        """True unless the flight (or path) touches a hard zone."""
+        return self.hard_zones is None or self.hard_zones.ok
 
     @property
     def fallback_or_worse(self) -> bool:
@@ -153,6 +167,9 @@ class StrategyResult:
         out["verified"] = bool(self.verified)
         out["reaches_goal"] = bool(self.reaches_goal)
         out["goal_miss"] = float(self.goal_miss) if math.isfinite(self.goal_miss) else None
+        out["hard_zones_clear"] = self.hard_zones_clear
+        if not self.hard_zones_clear:
+            out["hard_zones_hit"] = [h.label for h in self.hard_zones.hits]
         out["fallback_or_worse"] = self.fallback_or_worse
         out["solver_fallback_or_worse"] = self.solver_fallback_or_worse
         return out
@@ -201,7 +218,7 @@ def _end_point(traj: Any, path: Path | None) -> Any:
 
 
 def fly(path: Any, problem: Problem, *, vehicle: Any = None, cruise_speed: float | None = None,
-        corridor: float | None = None) -> Any:
+        corridor: float | None = None, margin: float | None = None) -> Any:
     """Smooth a path into a flown trajectory at ``cruise_speed`` (m/s) within ``corridor`` (m).
 
     Parameters
@@ -215,6 +232,11 @@ def fly(path: Any, problem: Problem, *, vehicle: Any = None, cruise_speed: float
     cruise_speed : float, m/s, optional, keyword-only
     corridor : float, m, optional, keyword-only
         Default: the result's clearance, else :func:`riskopt.smooth`'s default.
+    margin : float, m, optional, keyword-only
+        Kept from the hard zones that block the flight's band (default
+        :func:`~riskopt.planners.hard.hard_margin`): the corridor keeps out of every one the
+        path keeps out of (``smooth(keep_out=...)``; one the path crosses, e.g. a windowed zone
+        its times may clear, cannot be carved out).
 
     Returns
     -------
@@ -229,6 +251,13 @@ def fly(path: Any, problem: Problem, *, vehicle: Any = None, cruise_speed: float
         kw["v_max"] = positive(cruise_speed, "cruise_speed")
     if corridor is not None:
         kw["corridor"] = positive(corridor, "corridor")
+    if problem.zones.any_hard:
+        m = hard_margin(problem) if margin is None else nonnegative(margin, "margin")
+        block = blocking_ids(problem.zones, problem.band.min, problem.band.max, m)
+        view = plan_view_zones(problem.zones, block)
+        crossed = set(path_hard_zone_check(geo, view, margin=m).zones) if block.size else set()
+        kw["keep_out"] = [z for i, z in enumerate(view.zones) if z.hard and i not in crossed]
+        kw["keep_out_margin"] = m
     return smooth(geo, veh, **kw)
 
 
@@ -257,6 +286,8 @@ def companion_risk(trajectory: Any, zones: Any, *, period: float = 0.5, threshol
 def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]:
     per = problem.objective.per.value
     zones = problem.zones
+    if zones.any_hard:          # risk counts only the soft zones: hard ones are obstacles
+        zones = zones.subset(zones.soft_ids)
     out: dict[str, float] = {}
     if path is not None:
         out["path_risk"] = path_exposure(path, zones, metric="profile").total
@@ -346,6 +377,11 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
     statuses = tuple(r.status for r in (detail, sm) if isinstance(getattr(r, "status", None),
                                                                    Status))
     elapsed = time.perf_counter() - t0
+    hz = None
+    margin = hard_margin(problem)
+    if problem.zones.any_hard:
+        hz, status, statuses = _hard_verdict(problem, traj, path, detail, status, statuses,
+                                             margin)
     reaches, miss = goal_reached(problem, _end_point(traj, path))
     if not reaches:
         status = f"{status}; does NOT reach the goal (ends {miss:.3g} m from it)"
@@ -354,7 +390,8 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
     m = _metrics(problem, traj, path)
     ok = False
     if traj is not None and verify:
-        ok = bool(traj.verify(reset=True).ok)
+        kw = {"zones": problem.zones, "margin": margin} if problem.zones.any_hard else {}
+        ok = bool(traj.verify(reset=True, **kw).ok)
     nan = math.nan
     return StrategyResult(
         strategy=st, path=path, trajectory=traj, status=status,
@@ -366,7 +403,39 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
         min_boundary_distance=m.get("min_boundary_distance", nan), verified=ok,
         planning_time=elapsed, detail=detail, smoothing=sm, statuses=statuses,
         reaches_goal=reaches, goal_miss=0.0 if reaches and math.isfinite(miss) else miss,
-        cruise_speed=math.nan if st is Strategy.NLP else cruise)
+        cruise_speed=math.nan if st is Strategy.NLP else cruise, hard_zones=hz)
+
+
+def _hard_verdict(problem: Problem, traj: Any, path: Path | None, detail: Any, status: str,
+                  statuses: tuple, margin: float) -> tuple[HardZoneCheck, str, tuple]:
+    """The exact hard-zone check of the flight (of the path when nothing was flown) and the
+    status it implies: ``infeasible`` when it touches one; a path planned as infeasible
+    because windowed zones were taken as always active is accepted when the flight's times
+    clear them."""
+    if traj is not None:
+        hz = hard_zone_check(traj, problem.zones, margin=margin)
+    else:
+        block = blocking_ids(problem.zones, problem.band.min, problem.band.max, margin)
+        hz = path_hard_zone_check(path, plan_view_zones(problem.zones, block), margin=margin)
+    if hz.ok:
+        if isinstance(detail, HardZoneResult):
+            raw = getattr(detail.planner, "status", None)
+            statuses = tuple(s for s in statuses if s is not HardStatus.INFEASIBLE)
+            if isinstance(raw, Status):
+                statuses = (raw,) + statuses
+            status = (f"{status.replace('infeasible', status_name(raw) or 'ok', 1)}; clear of "
+                      "the hard zones by the flight's altitude and times (planned as if "
+                      "always active, in plan view)")
+        return hz, status, statuses
+    if not isinstance(detail, HardZoneResult):
+        status = f"infeasible: {status}; the flight touches hard zones: {hz}"
+    else:
+        status = f"{detail.message}; {status.split(';', 1)[-1].strip()}"
+    if not any(s is HardStatus.INFEASIBLE for s in statuses):
+        statuses = statuses + (HardStatus.INFEASIBLE,)
+    log.warning("%s on %s touches hard zones: %s", status_name(statuses[0]) if statuses else "",
+                problem.name, hz)
+    return hz, status, statuses
 
 
 def _corridor(raw: Any, clearance: float) -> float:

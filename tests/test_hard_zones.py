@@ -138,3 +138,106 @@ def test_bands_and_windows():
     assert not chk.ok and chk.first.time == pytest.approx(5.5)
     # departure later than the trajectory's t = 0: the windows shift
     assert not hard_zone_check(tr, [later], time_offset=2.0).ok
+
+
+# ----------------------------------------------------------------------------- planners
+
+from riskopt import Problem, Rectangle  # noqa: E402
+from riskopt.planners.dispatch import plan_path  # noqa: E402
+from riskopt.planners.hard import HardStatus, hard_margin  # noqa: E402
+from riskopt.strategies import run_strategy  # noqa: E402
+from riskopt.trajopt.smoothing import smooth  # noqa: E402
+
+_MIDDLE = CircleZone([10, 0], 2.0, hard=True)
+
+
+def _wall(hard_middle: bool, all_hard: bool = False, **kw) -> Problem:
+    """Nine overlapping zones across the terrain; the middle one nearly weightless."""
+    zones = [CircleZone([10, y], 2.0, weight=1e-6 if y == 0 else 1.0,
+                        hard=all_hard or (hard_middle and y == 0), identifier=f"W{y:+d}", **kw)
+             for y in range(-12, 13, 3)]
+    return Problem("wall", zones, start=[0, 0], goal=[20, 0], terrain=Rectangle(-1, 21, -13, 13),
+                   vehicle="crazyflie", altitude=5)
+
+
+def _crosses(path_or_traj, zone=_MIDDLE, margin=0.0) -> bool:
+    if isinstance(path_or_traj, Trajectory):
+        return not hard_zone_check(path_or_traj, [zone], margin=margin).ok
+    return not path_hard_zone_check(path_or_traj, [zone], margin=margin).ok
+
+
+@pytest.mark.parametrize("strategy", ["safest", "rectilinear"])
+def test_planners_route_around_a_hard_zone_the_soft_one_crosses(strategy):
+    soft = _wall(False)
+    path, _, status = plan_path(soft, strategy)
+    assert _crosses(path), "the weightless soft zone is the cheap crossing"
+    hard = _wall(True)
+    path, raw, status = plan_path(hard, strategy)
+    assert status != "infeasible"
+    m = hard_margin(hard)
+    assert not _crosses(path, margin=m)
+    # dense oracle on the path itself: every sampled point outside the zone plus margin
+    pts = path.sample(1e-3)
+    assert np.min(np.hypot(pts[:, 0] - 10, pts[:, 1])) >= 2.0 + m - 1e-3
+
+
+def test_safest_flight_keeps_out_and_risk_counts_soft_zones_only():
+    res = run_strategy(_wall(True), "safest")
+    assert res.hard_zones is not None and res.hard_zones.ok and res.verified
+    m = hard_margin(_wall(True))
+    tt = np.linspace(res.trajectory.t[0], res.trajectory.t[-1], 200_001)
+    p = res.trajectory.sample(tt)[:, 0:2]
+    assert np.min(np.hypot(p[:, 0] - 10, p[:, 1])) >= 2.0 + m - 1e-6
+    # the risk is the flight's exposure to the soft zones alone
+    soft = ZoneSet([z for z in _wall(True).zones if not z.hard])
+    assert res.risk == pytest.approx(res.trajectory.exposure(soft, "profile").total, rel=1e-9)
+
+
+def test_wall_of_hard_zones_is_infeasible_and_named():
+    prob = _wall(True, all_hard=True)
+    for strategy in ("safest", "rectilinear", "straight", "boundary"):
+        path, raw, status = plan_path(prob, strategy)
+        assert status == "infeasible" and raw.status is HardStatus.INFEASIBLE
+        assert not raw.status.has_solution
+        assert sorted(raw.blocking) == list(range(9))          # the whole wall
+        assert "W+0" in raw.message or "W-3" in raw.message or "W+3" in raw.message
+    res = run_strategy(prob, "safest")
+    assert not res.hard_zones_clear and res.fallback_or_worse and not res.verified
+    assert res.status.startswith("infeasible")
+    assert any(s is HardStatus.INFEASIBLE for s in res.statuses)
+
+
+def test_band_out_of_the_flight_does_not_block_and_in_band_does():
+    above = _wall(True, all_hard=True, floor=50)            # the flight is at 5 m
+    path, _, status = plan_path(above, "safest")
+    assert status != "infeasible" and _crosses(path)        # flies under the wall
+    res = run_strategy(above, "straight")
+    assert res.hard_zones_clear and res.verified
+    below = _wall(True, all_hard=True, ceiling=10)          # up to 10 m: blocks
+    assert plan_path(below, "safest")[2] == "infeasible"
+
+
+def test_windowed_hard_zones_are_planned_always_active_and_cleared_by_times():
+    # the wall exists only from 1000 s on: planned as an obstacle (infeasible in plan view),
+    # but the flight (a few seconds) is long past before it appears: accepted by its times
+    late = _wall(True, all_hard=True, active=[[1000, 2000]])
+    assert plan_path(late, "straight")[2] == "infeasible"
+    res = run_strategy(late, "straight")
+    assert res.hard_zones_clear and not any(s is HardStatus.INFEASIBLE for s in res.statuses)
+    assert not res.fallback_or_worse and res.verified
+    assert "by the flight's altitude and times" in res.status
+    early = _wall(True, all_hard=True, active=[[0, 2000]])
+    assert not run_strategy(early, "straight").hard_zones_clear
+
+
+@pytest.mark.parametrize("zone", [CircleZone([8.8, 1.2], 0.8, hard=True),
+                                  PolygonZone([[8, 0.5], [9.5, 0.5], [9.5, 2], [8, 2]],
+                                              hard=True)])
+def test_smoothing_corridor_cannot_cut_a_hard_corner(zone):
+    path = [[0, 0], [10, 0], [10, 10]]              # the corner's inside is within the corridor
+    cut = smooth(path, "crazyflie", corridor=1.5, altitude=1.0)
+    assert _crosses(cut.trajectory, zone, 0.1), "without carving the curve cuts the corner"
+    res = smooth(path, "crazyflie", corridor=1.5, altitude=1.0, keep_out=[zone],
+                 keep_out_margin=0.1)
+    assert res.status.has_solution and not _crosses(res.trajectory, zone, 0.1)
+    assert res.max_deviation <= 1.5

@@ -48,6 +48,7 @@ from ..results import status_name
 from ..zones import as_zoneset
 from .bug import bug_path
 from .curvilinear_result import _polygon_message
+from .hard import blocking_ids, check_path, hard_margin, infeasible_result, planning_zones
 from .rectilinear import best_crossing, best_ray
 from .safest import safest_path
 
@@ -152,7 +153,7 @@ def default_clearance(problem: Problem) -> float:
 
 def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | None = None,
               turn: str = "shorter", metric: str = "segment",
-              tol: float | None = None) -> tuple[Path, Any, str]:
+              tol: float | None = None, margin: float | None = None) -> tuple[Path, Any, str]:
     """The geometric path of a strategy: ``(path, raw result, status)``.
 
     Parameters
@@ -170,21 +171,40 @@ def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | 
         strategies' default; ``"linear"``: the paper's linear density, as the NLP's seeds use).
     tol : float, optional
         Optimality tolerance of the rectilinear branch and bound (default: the planner's own).
+    margin : float, m, optional
+        Margin kept from the hard zones (default :func:`~riskopt.planners.hard.hard_margin`,
+        the vehicle's half span), on top of ``clearance``.
 
     Returns
     -------
     path : Path
-    raw : RectilinearResult, CurvilinearResult or None
+    raw : RectilinearResult, CurvilinearResult, HardZoneResult or None
         The planner's result (None for the straight line, or the rectilinear strategy without a
-        terrain or with polygon zones, which falls back to the straight line).
+        terrain or with polygon zones, which falls back to the straight line); a
+        :class:`~riskopt.planners.hard.HardZoneResult` when the path touches a hard zone.
     status : str
-        The planner's one-word status (:func:`riskopt.results.status_name`).
+        The planner's one-word status (:func:`riskopt.results.status_name`); ``"infeasible"``
+        when the path touches a hard zone.
 
     Notes
     -----
     The rectilinear strategy runs :func:`best_crossing` when the start is a free side, else
     :func:`best_ray` from the start; it needs a terrain and circle zones only (otherwise the
     straight line is returned, with status ``"straight (no terrain or polygon zones)"``).
+
+    **Hard zones** are obstacles (:mod:`riskopt.planners.hard`): those whose band meets the
+    flight's band block, as full always-active obstacles in plan view grown by ``margin``; the
+    planners see them at a prohibitive weight on top of their clearance, and a path that still
+    touches one (no route found clear of them) comes back ``"infeasible"``, naming them.
+    Risk counts only the soft zones.
+
+    >>> from riskopt import Problem, CircleZone, Rectangle
+    >>> wall = [CircleZone([10, y], 2.0, hard=True) for y in range(-12, 13, 3)]
+    >>> p = Problem("wall", wall, start=[0, 0], goal=[20, 0],
+    ...             terrain=Rectangle(-1, 21, -13, 13))
+    >>> path, raw, status = plan_path(p, "safest")
+    >>> status, len(raw.blocking), raw.message[:48]
+    ('infeasible', 9, 'infeasible: the safest strategy found no route c')
     """
     st = Strategy.coerce(strategy, "strategy")
     if st in CURVILINEAR:
@@ -198,6 +218,23 @@ def plan_path(problem: Problem, strategy: Strategy | str, *, clearance: float | 
             raise ValidationError("goal", f"must differ from start for the {st.value} strategy "
                                   "(a zero-length flight has nothing to plan)", g0.tolist())
     c = default_clearance(problem) if clearance is None else nonnegative(clearance, "clearance")
+    m = hard_margin(problem) if margin is None else nonnegative(margin, "margin")
+    block = blocking_ids(problem.zones, problem.band.min, problem.band.max, m)
+    if not problem.zones.any_hard:
+        return _plan(problem, st, c, turn, metric, tol)
+    pz, _ = planning_zones(problem.zones, block, m)
+    path, raw, status = _plan(problem.replace(zones=pz), st, c, turn, metric, tol)
+    if block.size:
+        chk = check_path(problem, path, block, m)
+        if not chk.ok:
+            res = infeasible_result(problem, st.value, path, raw, chk, block, 2.0 * (m + c),
+                                    getattr(raw, "clearance", c) or c)
+            return path, res, "infeasible"
+    return path, raw, status
+
+
+def _plan(problem: Problem, st: Strategy, c: float, turn: str, metric: str,
+          tol: float | None) -> tuple[Path, Any, str]:
     zones = problem.zones
     s, g = problem.endpoints()
     if st is Strategy.STRAIGHT:

@@ -19,6 +19,7 @@ from .active_set import _QPSolution
 from .allocation import _capped, _Compression, _end_caps, _end_speeds, _pieces, _ramp_bounds, _spread
 from .corridor import _corridor_of
 from .curve import _constraint_check, _objective_value, _piece_objectives, _polynomial, _trajectory
+from .freespace import carve
 from .limits import _limit_ratios, _polygon_ratios, _velocity_polygon_ratio, _violation_ratio
 from .options import SmoothOptions
 from .qp import _QP, _relaxed
@@ -63,6 +64,8 @@ class _Inputs:
     spacing: float               # node spacing, s
     verify: bool
     opts: SmoothOptions
+    keep_out: tuple = ()         # hard zones kept out of the corridor (plan view)
+    keep_out_margin: float = 0.0  # m
 
 
 class _Search:
@@ -90,6 +93,7 @@ class _Search:
                                     inp.alt, inp.psi, opts)
         self.prims, self.segs = prims, segs
         self.margin = 1e-6 * c
+        self.carved = carve(segs, prims, inp.keep_out, inp.keep_out_margin, c, self.margin)
         v0n, v1n = _end_speeds(inp.vs, inp.ve)
         self.corridor_obj = _corridor_of(segs, c, self.margin)
         self.start = prims[0].point(0.0)

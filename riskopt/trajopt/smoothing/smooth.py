@@ -9,11 +9,12 @@ from typing import Any
 
 import numpy as np
 
-from ..._validation import as_float, positive
+from ..._validation import as_float, nonnegative, positive
 from ...dynamics.models import Model, Quadrotor
 from ...dynamics.vehicles import vehicle as _vehicle
 from ...errors import RiskoptTypeError, ValidationError
 from ...geometry import Arc, Path, Straight
+from ...zones import as_zoneset
 from .corridor import _as_path
 from .curve import _max_deviation, _objective_value
 from .options import DEFAULT_OPTIONS, SmoothOptions
@@ -37,6 +38,14 @@ def _planned(path: Any) -> tuple[Any, float | None]:
                                   clearance)
         return path.path, clearance
     return path, None
+
+
+def _hard_zones(value: Any) -> tuple:
+    """The hard zones of ``value`` (None: none)."""
+    if value is None:
+        return ()
+    zs = as_zoneset(value)
+    return tuple(zs[int(i)] for i in zs.hard_ids)
 
 
 def _as_model(value: Any) -> Model:
@@ -76,7 +85,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
            v_max: float | None = None, a_max: float | None = None, start_velocity: Any = None,
            end_velocity: Any = None, max_iterations: int = 25, altitude: float = 30.0,
            yaw: float = 0.0, node_spacing: float = 0.03, verify: bool = False,
-           options: SmoothOptions | None = None) -> SmoothResult:
+           options: SmoothOptions | None = None, keep_out: Any = None,
+           keep_out_margin: float = 0.0) -> SmoothResult:
     r"""Smooth a geometric path into a dynamically feasible trajectory (OSQP).
 
     Parameters
@@ -143,6 +153,12 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
 
     options : SmoothOptions, optional, keyword-only
         Tuning constants of the search (:class:`SmoothOptions`; default: its defaults).
+    keep_out : ZoneSet or sequence of zones, optional, keyword-only
+        Hard (no-fly) zones the corridor must keep out of, in plan view (the hard ones among
+        them; pass them band- and window-resolved, e.g. the blocking zones of
+        :mod:`riskopt.planners.hard`): each piece's polygon gets a face separating it from
+        every zone grown by ``keep_out_margin`` (m) that its tube reaches
+        (:mod:`~riskopt.trajopt.smoothing.freespace`), so the curve cannot cut a corner of one.
 
     Returns
     -------
@@ -222,7 +238,8 @@ def smooth(path: Any, vehicle: Any = "rpg-quad", *, corridor: float | None = Non
                   iters=_positive_int(max_iterations, "max_iterations"),
                   alt=positive(altitude, "altitude"), psi=as_float(yaw, "yaw"),
                   spacing=positive(node_spacing, "node_spacing"), verify=bool(verify),
-                  opts=opts)
+                  opts=opts, keep_out=_hard_zones(keep_out),
+                  keep_out_margin=nonnegative(keep_out_margin, "keep_out_margin"))
     search = _Search(inp)
     entry, status, message, poly, traj, report = search.run()
     cps, dur = entry.cps, entry.dur
