@@ -10,6 +10,7 @@ A problem file is one mapping (DESIGN §5)::
       - {center: [75, 112.5], radius: 40, weight: 1.0, profile: linear}
       - {polygon: [[0, 0], [10, 0], [5, 8]], weight: 0.5, profile: uniform}
       - {center: [200, 80], radius: 30, profile: gaussian, sigma: 12}   # sigma: default r/3
+      - {file: zones/ed269.json, format: ed269, at: "2026-06-20T18:00Z"}  # published zones
     start: [0, 0]                    # or  start: {x: x_min}  (free entry on that side)
     goal: [300, 300]                 # or  goal: {x: x_max}   (free exit on that side)
     altitude: 30                     # flight altitude (m); zones are vertical cylinders
@@ -40,6 +41,7 @@ import yaml
 
 from ._io import atomic_write
 from ._validation import as_float, as_point
+from .airspace import load_zones
 from .dynamics.vehicles import Vehicle
 from .dynamics.vehicles import vehicle as make_vehicle
 from .errors import (
@@ -357,8 +359,43 @@ def _check_keys(data: Mapping[str, Any], valid: tuple[str, ...], where: str) -> 
                                   + ", ".join(valid), hint=suggest(str(key), valid))
 
 
-def problem_from_dict(data: Mapping[str, Any]) -> Problem:
+ZONE_FILE_KEYS = ("file", "format", "at", "band", "policy")
+
+
+def _zone_file(entry: Mapping[str, Any], where: str, base: Path | None,
+               data: Mapping[str, Any]) -> list:
+    """The zones of a ``{file, format, at, band, policy}`` entry (:func:`riskopt.load_zones`):
+    the file relative to the problem file's folder, at ``at`` (default: the departure), in the
+    frame of the problem's ``origin`` (required)."""
+    _check_keys(entry, ZONE_FILE_KEYS, where)
+    if data.get("origin") is None:
+        raise ValidationError(f"{where}.file", "needs the problem's origin ({lat, lon, alt}: alt "
+                              "the ground elevation AMSL) to place the zones", entry["file"])
+    origin = _build(Origin, data["origin"], "origin")
+    if not isinstance(entry["file"], str) or not entry["file"]:
+        raise ValidationError(f"{where}.file", "must be a path (relative to the problem file)",
+                              entry["file"])
+    path = Path(entry["file"]) if base is None else Path(base) / entry["file"]
+    at = entry.get("at", as_departure(data.get("departure")))
+    try:
+        zs = load_zones(path, format=entry.get("format"), origin=origin, at=at,
+                        band=entry.get("band"), policy=entry.get("policy"))
+    except ValidationError as err:
+        head = f"{where} ({entry['file']})" + (f": {err.field}" if err.field else "")
+        raise ValidationError(head, err.expected, err.value, err.hint) from None
+    except RiskoptTypeError as err:
+        raise RiskoptTypeError(f"{where} ({entry['file']}): {err}") from None
+    return list(zs.zones)
+
+
+def problem_from_dict(data: Mapping[str, Any], *, base: str | Path | None = None) -> Problem:
     """Build a :class:`Problem` from a problem-file mapping (validated, with field paths).
+
+    A zone entry ``{file, format, at, band, policy}`` reads a published zone file
+    (:func:`riskopt.load_zones`; ``file`` relative to ``base``, the problem file's folder;
+    ``at`` defaults to ``departure``; the problem's ``origin`` is required).  The zones read
+    are inlined: :meth:`Problem.to_dict` writes them as ordinary zones (with their identifier,
+    name, restriction, hard, band and windows), so a saved problem no longer needs the file.
 
     Examples
     --------
@@ -381,7 +418,12 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
         zones_raw = []
     if not isinstance(zones_raw, (list, tuple)):
         raise ValidationError("zones", "must be a list of zones", zones_raw)
-    zones = [zone_from_dict(z, f"zones[{i}]") for i, z in enumerate(zones_raw)]
+    zones = []
+    for i, z in enumerate(zones_raw):
+        if isinstance(z, Mapping) and "file" in z:
+            zones += _zone_file(z, f"zones[{i}]", base, data)
+        else:
+            zones.append(zone_from_dict(z, f"zones[{i}]"))
     terrain = None
     if data.get("terrain") is not None:
         t = data["terrain"]
@@ -446,7 +488,7 @@ def load_problem(path: str | Path, *, limits: FileLimits = DEFAULT_LIMITS) -> Pr
         raise ProblemFileError(path, "does not exist or is not a file")
     data = read_problem_file(path, limits)
     try:
-        return problem_from_dict(data)
+        return problem_from_dict(data, base=path.parent)
     except ValidationError as err:
         raise ProblemFileError(path, err) from None
     except RiskoptTypeError as err:

@@ -408,12 +408,13 @@ def test_solve_help_and_export_take_the_registered_formats(tiny, tmp_path, capsy
         buf = io.StringIO()
         with contextlib.redirect_stdout(buf), pytest.raises(SystemExit):
             main(["solve", "--help"])
-        return " ".join(buf.getvalue().split())
+        # argparse may wrap a line at the hyphen of 'mavlink-fence'
+        return " ".join(buf.getvalue().split()).replace("mavlink- fence", "mavlink-fence")
 
-    assert "comma-separated: csv,json,plan,wpl,geojson,crazyflie,px4 " in solve_help()
+    assert "comma-separated: csv,json,plan,wpl,geojson,crazyflie,px4,mavlink-fence " in solve_help()
     rio.register_writer(Lines())
     try:
-        assert "comma-separated: csv,json,plan,wpl,geojson,crazyflie,px4,lines " in solve_help()
+        assert "comma-separated: csv,json,plan,wpl,geojson,crazyflie,px4,mavlink-fence,lines " in solve_help()
         out = tmp_path / "out"
         assert main(["solve", str(tiny), "--strategy", "straight", "--export", "lines",
                      "--out", str(out), "--json"]) == 0

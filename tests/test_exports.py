@@ -381,7 +381,8 @@ def test_registry_lists_the_builtin_formats_in_order():
                      "plan": (False, True, ".plan"), "wpl": (False, True, ".waypoints"),
                      "geojson": (False, True, ".geojson"),
                      "crazyflie": (True, False, ".crazyflie.csv"),
-                     "px4": (True, False, ".px4.csv")}
+                     "px4": (True, False, ".px4.csv"),
+                     "mavlink-fence": (False, True, ".fence.waypoints")}
     assert rio.writer("Crazy_Flie") is rio.writer("crazyflie")
     assert rio.writer_for_file("a.WPL").name == "wpl"
     assert rio.writer_for_file("a.px4.csv").name == "px4"

@@ -71,6 +71,7 @@ class Draft:
     hard: bool | None = None
     weight: float | None = None
     active: Any = None
+    profile: Any = None
 
     @property
     def kind(self) -> str:

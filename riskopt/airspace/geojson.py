@@ -8,8 +8,8 @@ Feature or a bare geometry.
   back as the exact circle.
 * Properties read when present: ``identifier`` (or ``id``), ``name``, ``restriction``,
   ``floor``/``ceiling`` (metres above the origin's ground, riskopt's local ``z``; absent or null:
-  unbounded), ``hard``, ``weight``, ``active`` (``[[t0, t1], ...]`` seconds from departure).
-  ``hard`` and ``weight`` override the policy.
+  unbounded), ``hard``, ``weight``, ``active`` (``[[t0, t1], ...]`` seconds from departure),
+  and for circles ``profile``.  ``hard``, ``weight`` and ``profile`` override the policy.
 * Other geometries, and features with ``kind: route`` (the route of an export), are skipped
   and listed in the report.
 """
@@ -56,6 +56,8 @@ def _attrs(d: Draft, props: dict, where: str) -> None:
         d.weight = number(props["weight"], f"{where}.properties.weight")
     if props.get("active") is not None:
         d.active = props["active"]
+    if d.circle is not None and props.get("profile") is not None:
+        d.profile = props["profile"]
 
 
 def parse(data: Any, *, ground: float) -> Parsed:

@@ -172,7 +172,8 @@ def _build(parsed: Parsed, origin: GeoOrigin, when: Any, band: Any, policy: Rest
             zone = _zone(d, origin, max_distance, weight=weight or 1.0, floor=d.floor,
                          ceiling=d.ceiling, hard=hard, active=active, identifier=d.identifier,
                          name=d.name, restriction=d.restriction,
-                         **({"profile": policy.profile} if d.circle is not None else {}))
+                         **({"profile": d.profile or policy.profile}
+                            if d.circle is not None else {}))
         except ValidationError as err:
             raise err.prefixed(d.where) from None
         except RiskoptTypeError as err:

@@ -1,5 +1,6 @@
 """Writers (and readers) for the files users fly with: CSV, JSON, QGroundControl ``.plan``,
-MAVLink ``QGC WPL 110``, GeoJSON, Crazyflie polynomial trajectories and PX4 setpoints.
+MAVLink ``QGC WPL 110``, GeoJSON, Crazyflie polynomial trajectories, PX4 setpoints and MAVLink
+fence files.
 
 :func:`export` takes a :class:`~riskopt.dynamics.Trajectory`, a :class:`~riskopt.geometry.Path`
 (or a piece or an (n, 2|3) polyline), or any result object with a ``trajectory`` or ``path``
@@ -26,7 +27,9 @@ the origin).  PX4 setpoints are written in NED (``x`` north, ``y`` east, ``z`` d
 
 One module per format: :mod:`~riskopt.io.csv_json`, :mod:`~riskopt.io.qgc` (``.plan``),
 :mod:`~riskopt.io.wpl`, :mod:`~riskopt.io.geojson`, :mod:`~riskopt.io.crazyflie`,
-:mod:`~riskopt.io.px4`; what they share is in ``_common``, the registry in ``_registry``.
+:mod:`~riskopt.io.px4`, :mod:`~riskopt.io.mavfence` (MAVLink fence files; the fence itself,
+hard zones as exclusions and the terrain as inclusion, is :mod:`~riskopt.io.fence`, also the
+``.plan``'s geoFence); what they share is in ``_common``, the registry in ``_registry``.
 
 Adding a format
 ---------------
@@ -76,6 +79,7 @@ from . import wpl  # noqa: F401
 from . import geojson  # noqa: F401
 from . import crazyflie  # noqa: F401
 from . import px4  # noqa: F401
+from . import mavfence  # noqa: F401
 # isort: on
 from ._common import _as_path, _cumulative_risk, _origin, _risk_units, _unwrap, _yaw_of
 from ._registry import (

@@ -6,7 +6,7 @@ Examples
 --------
 >>> from riskopt.io import formats, writer, writer_for_file, writers
 >>> formats()
-('csv', 'json', 'plan', 'wpl', 'geojson', 'crazyflie', 'px4')
+('csv', 'json', 'plan', 'wpl', 'geojson', 'crazyflie', 'px4', 'mavlink-fence')
 >>> writer("PX4").needs_trajectory, writer_for_file("m.waypoints").name
 (True, 'wpl')
 >>> [w.name for w in writers() if w.flyable]
@@ -43,6 +43,7 @@ class ExportFormat(Choice):
     GEOJSON = "geojson"
     CRAZYFLIE = "crazyflie"
     PX4 = "px4"
+    MAVLINK_FENCE = "mavlink-fence"
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,9 @@
 """GeoJSON: the route as a LineString (longitude, latitude, altitude) with the metadata, and
-each zone as a Polygon (a circle as its circumscribed 64-gon, which contains the disk).
+each zone as a Polygon (a circle as its circumscribed 64-gon, which contains the disk, with its
+exact ``center`` and ``radius_m``) carrying its band and attributes: ``floor``/``ceiling``
+(metres above the origin's ground, absent when unbounded), ``hard``, ``identifier``, ``name``,
+``restriction``, ``active`` (windows, seconds from departure).  :func:`riskopt.load_zones`
+reads such a file back to the same zones.
 
 The route's ``frame`` property names the coordinates' frame (WGS84); ``local_frame`` and
 ``origin`` say where the metres of the metrics come from (ENU about the origin).
@@ -33,6 +37,9 @@ from ._common import _douglas_peucker, _metadata, _path_points, _trajectory_poin
 from ._registry import ExportRequest, Writer, Written, register_writer
 
 __all__ = ["GeoJsonWriter"]
+
+#: the zone attributes written as properties (those a zone's to_dict() has when set)
+_ATTRS = ("floor", "ceiling", "hard", "active", "identifier", "name", "restriction")
 
 #: what the coordinates are (RFC 7946: WGS84 longitude, latitude, height)
 _FRAME = ("WGS84 (longitude, latitude in degrees; altitude in metres: the origin's altitude "
@@ -69,6 +76,7 @@ def _geojson_text(points: np.ndarray, origin: Any, zones: Any, meta: dict[str, A
                 ring = ring[::-1]
             props = {"kind": "zone", "index": i, "shape": "polygon", "weight": z.weight,
                      "profile": z.profile.value}
+        props.update({k: v for k, v in z.to_dict().items() if k in _ATTRS})
         coords = lonlat(np.column_stack([ring, np.zeros(len(ring))]))
         coords = [c[:2] for c in coords]
         coords[-1] = coords[0]

@@ -1,5 +1,7 @@
 """QGroundControl ``.plan`` missions (JSON): takeoff, waypoints kept as safe as the input,
-speed changes where the trajectory's speed changes, land; and their reader.
+speed changes where the trajectory's speed changes, land, and the ``geoFence`` (the hard zones
+as exclusion circles and polygons, the terrain as inclusion polygon: :mod:`riskopt.io.fence`);
+and their reader.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from typing import Any
 from ..errors import ValidationError
 from ._common import MAV_CMD_DO_CHANGE_SPEED, MissionItem, _mission_of
 from ._registry import ExportRequest, Writer, Written, register_writer
+from .fence import fence_of, geofence_json
 
 __all__ = ["PlanWriter", "read_plan"]
 
@@ -21,7 +24,8 @@ def _plan_item(seq: int, command: int, frame: int, params: list, alt: float) -> 
             "AltitudeMode": 1}
 
 
-def _plan_text(items: list[MissionItem], origin: Any, cruise: float) -> str:
+def _plan_text(items: list[MissionItem], origin: Any, cruise: float,
+               geofence: dict[str, Any] | None = None) -> str:
     out = []
     for seq, (cmd, frame, p, lat, lon, alt) in enumerate(items, start=1):
         if cmd == MAV_CMD_DO_CHANGE_SPEED:
@@ -36,7 +40,7 @@ def _plan_text(items: list[MissionItem], origin: Any, cruise: float) -> str:
                         "globalPlanAltitudeMode": 1,
                         "plannedHomePosition": [origin.lat, origin.lon, origin.alt],
                         "items": out},
-            "geoFence": {"version": 2, "circles": [], "polygons": []},
+            "geoFence": geofence or {"version": 2, "circles": [], "polygons": []},
             "rallyPoints": {"version": 2, "points": []}}
     return json.dumps(plan, indent=4) + "\n"
 
@@ -51,8 +55,9 @@ class PlanWriter(Writer):
 
     def write(self, obj: Any, request: ExportRequest) -> Written:
         mission, cruise, deviation, notes = _mission_of(obj, request)
-        return Written(_plan_text(mission, request.origin, cruise), len(mission), deviation,
-                       tuple(notes))
+        fence = fence_of(request)
+        return Written(_plan_text(mission, request.origin, cruise, geofence_json(fence)),
+                       len(mission), deviation, tuple(notes) + fence.notes)
 
 
 def read_plan(file: str | FsPath) -> dict[str, Any]:
