@@ -476,8 +476,9 @@ def _speeds(speed: Any, n: int, per: Per) -> np.ndarray | None:
 
 
 def path_exposure(path: Any, zones: Any, *, metric: Metric | str = "linear",
-                  per: Per | str = "distance", speed: Any = None) -> ExposureReport:
-    """Exact exposure of a path to a set of zones.
+                  per: Per | str = "distance", speed: Any = None,
+                  altitude: float | None = None) -> ExposureReport:
+    """Exact exposure of a planar path to a set of static zones.
 
     Parameters
     ----------
@@ -491,6 +492,17 @@ def path_exposure(path: Any, zones: Any, *, metric: Metric | str = "linear",
         ``"time"`` divides each piece's distance integral by its speed.
     speed : float or array_like of shape (n_pieces,), m/s, keyword-only
         Required with ``per="time"``.
+    altitude : float, m, keyword-only, optional
+        The height the path is flown at: only zones whose band contains it count.  None: the
+        plan view, every zone counts at every height (an upper bound).  3-D and timed legs:
+        :func:`riskopt.exposure3d.legs_exposure`.
+
+    Raises
+    ------
+    ValidationError
+        ``zones[i]`` when a zone moves, grows or has activity windows: a path has no time
+        (give the times, :func:`riskopt.exposure3d.legs_exposure`, or a trajectory,
+        :meth:`~riskopt.dynamics.Trajectory.exposure`).
 
     Returns
     -------
@@ -520,6 +532,18 @@ def path_exposure(path: Any, zones: Any, *, metric: Metric | str = "linear",
     zs = as_zoneset(zones)
     m = Metric.coerce(metric, "metric")
     pr = Per.coerce(per, "per")
+    if not zs.is_static:                 # never the t = 0 snapshot, silently
+        j = next(i for i, z in enumerate(zs.zones) if not z.is_static)
+        raise ValidationError(f"zones[{j}]", "moves, grows or has active windows, so the exposure "
+                              "depends on when each point is flown: give times or a speed "
+                              "(riskopt.exposure3d.legs_exposure) or a trajectory "
+                              "(Trajectory.exposure)", zs.zones[j])
+    if altitude is not None and zs.has_bands:     # only the zones whose band holds it count
+        keep = np.flatnonzero((zs.floors < altitude) & (zs.ceilings > altitude))
+        rep = path_exposure(path, zs.subset(keep), metric=m, per=pr, speed=speed)
+        per_zone = np.zeros(len(zs))
+        per_zone[keep] = rep.per_zone
+        return ExposureReport(rep.total, per_zone, rep.per_piece, m, pr)
     k = len(zs)
     if m is Metric.SEGMENT and len(zs.polygon_ids):   # checked before any work: never a silent 0
         raise MetricError("metric", "'segment' (Lemma 1's area) is defined for circle zones "

@@ -9,7 +9,9 @@ NLP (:func:`riskopt.plan`), the flight and the exact metrics.
 Geometric strategies are flown by the same vehicle: planned with a clearance ``c`` from the
 zones, then smoothed (:func:`riskopt.smooth`) at the same cruise speed with a corridor of ``c``
 (the clearance the planner's result carries), so a zero-risk path stays zero-risk.  Every metric
-is measured on the flown trajectory, exactly.
+is measured on the flown trajectory, exactly.  The flight is timed from departure (``t = 0``) at
+the problem's start altitude, so its risk (:meth:`~riskopt.dynamics.Trajectory.exposure`) counts
+each zone's band, motion, growth and activity windows at the times the path is flown.
 """
 
 from __future__ import annotations
@@ -65,7 +67,10 @@ class StrategyResult:
         it: the paper's linear density for ``linear`` zones; per the problem's ``per``); of the
         path when nothing was flown.
     path_risk : float
-        Exact exposure of the geometric path itself (each zone's profile, per distance).
+        Exact exposure of the geometric path itself (each zone's profile, per distance), at
+        the problem's start altitude (zones whose band holds it); NaN when zones move, grow or
+        have activity windows (a path has no time: ``risk`` is the flown trajectory's, timed
+        from departure, which accounts for them).
     segment : float
         Lemma 1's area (eq. 5) of the path, for straight paths; NaN otherwise.
     time, length, energy : float
@@ -289,10 +294,11 @@ def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]
     if zones.any_hard:          # risk counts only the soft zones: hard ones are obstacles
         zones = zones.subset(zones.soft_ids)
     out: dict[str, float] = {}
-    if path is not None:
-        out["path_risk"] = path_exposure(path, zones, metric="profile").total
+    if path is not None and zones.is_static:     # a path has no time: NaN for moving zones
+        alt = problem.altitude
+        out["path_risk"] = path_exposure(path, zones, metric="profile", altitude=alt).total
         if all(isinstance(pc, Straight) for pc in path) and zones.all_circles:
-            out["segment"] = path_exposure(path, zones, metric="segment").total
+            out["segment"] = path_exposure(path, zones, metric="segment", altitude=alt).total
     if traj is None:
         return out
     out["risk"] = traj.exposure(zones, "profile", per).total   # the metric the NLP uses

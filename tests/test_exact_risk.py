@@ -34,8 +34,9 @@ def traj(t, p, v):
 
 
 def hermite(tr, tq):
-    """Position (q, 2) and derivative (q, 2) of the cubic Hermite curve (written afresh)."""
-    tn, P, V = tr.t, tr.x[:, 0:2], tr.x[:, 3:5]
+    """Ground position (q, 2) and 3-D derivative (q, 3) of the cubic Hermite curve (written
+    afresh): per distance is the 3-D arc length."""
+    tn, P, V = tr.t, tr.x[:, 0:3], tr.x[:, 3:6]
     tq = np.atleast_1d(np.asarray(tq, float))
     i = np.clip(np.searchsorted(tn, tq, side="right") - 1, 0, len(tn) - 2)
     h = (tn[i + 1] - tn[i])[:, None]
@@ -45,7 +46,7 @@ def hermite(tr, tq):
            + (-2 * s**3 + 3 * s**2) * p1 + (s**3 - s**2) * h * v1)
     vel = ((6 * s**2 - 6 * s) * (p0 - p1) / h + (3 * s**2 - 4 * s + 1) * v0
            + (3 * s**2 - 2 * s) * v1)
-    return pos, vel
+    return pos[:, 0:2], vel
 
 
 def in_polygon(ring, pts):

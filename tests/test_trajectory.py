@@ -160,11 +160,12 @@ def test_exposure_of_a_straight_crossing_matches_the_closed_forms(pm):
     tr = straight_line(pm, start=(0.0, 0.0, 30.0), velocity=(2.0, 0.0, 0.5))
     r, h = 3.0, 1.2
     zones = ZoneSet([CircleZone([10.0, h], r), CircleZone([50.0, 0.0], 1.0)])
+    slope = math.hypot(2.0, 0.5) / 2.0            # per distance: 3-D arc length per ground metre
     rep = tr.exposure(zones)
-    assert rep.total == pytest.approx(linear_closed_form(r, h), rel=1e-12)
-    assert rep.per_zone.tolist() == pytest.approx([linear_closed_form(r, h), 0.0])
+    assert rep.total == pytest.approx(slope * linear_closed_form(r, h), rel=1e-12)
+    assert rep.per_zone.tolist() == pytest.approx([slope * linear_closed_form(r, h), 0.0])
     chord = tr.exposure(zones, metric="chord")
-    assert chord.total == pytest.approx(2 * math.sqrt(r * r - h * h), rel=1e-12)
+    assert chord.total == pytest.approx(slope * 2 * math.sqrt(r * r - h * h), rel=1e-12)
     per_time = tr.exposure(zones, per="time")
     assert per_time.total == pytest.approx(linear_closed_form(r, h) / 2.0, rel=1e-10)
     seg = tr.exposure(zones, metric="segment")

@@ -375,22 +375,23 @@ class Trajectory:
         return times, self._sample(times)[:, 0:3]
 
     @cached_property
-    def _ground_pieces(self) -> tuple[np.ndarray, np.ndarray]:
-        """The ground track's cubic Hermite pieces (x, y) in ``u = (t - t_i) / h_i``."""
-        coef, h = hermite_pieces(self.t, self.x[:, 0:2], self.x[:, 3:5])
+    def _position_pieces(self) -> tuple[np.ndarray, np.ndarray]:
+        """The position's cubic Hermite pieces (x, y, z) in ``u = (t - t_i) / h_i``."""
+        coef, h = hermite_pieces(self.t, self.x[:, 0:3], self.x[:, 3:6])
         return _ro(coef), _ro(h)
 
     def exposure(self, zones: Any, metric: Any = "linear", per: Any = "distance", *,
                  max_deviation: float | None = None,
                  options: RiskQuadratureOptions | None = None) -> ExposureReport:
-        """The exact risk of the ground track (x, y) to risky zones (vertical cylinders).
+        """The exact risk of the flight to risky zones (vertical cylinders or prisms).
 
         Each zone's density is integrated along the actual position curve, the cubic Hermite
-        pieces through the node positions and velocities, split at every zone boundary and
-        integrated by adaptive Gauss-Kronrod quadrature (:mod:`riskopt.dynamics.exact_risk`):
-        the result carries an error bound, far below the printed digits (the default target is
-        ``1e-12`` relative).  This is the risk that planners report (``PlanResult.risk``,
-        sweep fronts, exports).
+        pieces through the node positions and velocities, at the times they are flown (``t``
+        is seconds from departure: moving, growing zones and activity windows count), within
+        each zone's band, split at every boundary, band and window crossing and integrated by
+        adaptive Gauss-Kronrod quadrature (:mod:`riskopt.dynamics.exact_risk`), with an error
+        bound far below the printed digits (default target ``1e-12`` relative).  This is the
+        risk that planners report (``PlanResult.risk``, sweep fronts, exports).
 
         Parameters
         ----------
@@ -399,7 +400,7 @@ class Trajectory:
             ``linear``, ``chord``, ``quadratic`` (that density on every circle), ``profile``
             (each zone's own; what the planners report) or ``segment`` (see below).
         per : {"distance", "time"}
-            ``∫ rho |p'| dt`` (the paper's) or ``∫ rho dt`` (a dose; hovering counts).
+            ``∫ rho |p'| dt`` (3-D arc length; the paper's) or ``∫ rho dt`` (a dose).
         max_deviation : float, optional, keyword-only
             No longer sets the accuracy (accepted for compatibility, and checked to be > 0).
             It is used only by ``metric="segment"``: Lemma 1's area is defined for straight
@@ -435,9 +436,9 @@ class Trajectory:
         pr = Per.coerce(per, "per")
         if met is Metric.SEGMENT:
             times, pts = self._dense_positions(delta)
-            return track_exposure(times, pts[:, 0:2], zs, met, pr)
-        coef, h = self._ground_pieces
-        return pieces_exposure(coef, h, zs, met, pr, options=options)
+            return track_exposure(times, pts, zs, met, pr)
+        coef, h = self._position_pieces
+        return pieces_exposure(coef, h, zs, met, pr, t0=float(self.t[0]), options=options)
 
     def cumulative_exposure(self, zones: Any, times: Any, metric: Any = "linear",
                             per: Any = "distance", *,
@@ -464,7 +465,7 @@ class Trajectory:
         """
         tq, _ = self._times(times, "times")
         met = Metric.coerce(metric, "metric")
-        coef, h = self._ground_pieces
+        coef, h = self._position_pieces
         return cumulative_exposure(coef, h, float(self.t[0]), as_zoneset(zones), tq, met,
                                    Per.coerce(per, "per"), options=options)
 

@@ -1,21 +1,28 @@
 r"""The exact risk of a flown curve: each zone's density integrated along polynomial pieces.
 
-The risk of a trajectory is the integral, along its actual ground track (the cubic Hermite
-curve through the node positions and velocities of a
+The risk of a trajectory is the integral, along its actual curve (the cubic Hermite curve
+through the node positions and velocities of a
 :class:`~riskopt.dynamics.trajectory.Trajectory`, or any piecewise polynomial), of every zone's
-own density: per distance ``∫ rho(p(t)) |p'(t)| dt``, per time ``∫ rho(p(t)) dt`` (``p`` the
-horizontal position, :class:`riskopt.exposure.Per`).
+own density at the time each point is flown: per distance ``∫ rho(p(t), t) |p'(t)| dt``, per
+time ``∫ rho(p(t), t) dt`` (:class:`riskopt.exposure.Per`).  ``rho`` depends on the horizontal
+distance to the zone's centre ``c(t) = c0 + v t`` and its radius ``r(t) = r0 + g t``; it counts
+only strictly between the zone's floor and ceiling (when the pieces carry ``z``) and while the
+zone is active.  ``|p'|`` is the 3-D speed when the pieces carry ``z`` (3-D arc length), the
+ground speed otherwise.
 
-**By construction.**  Each piece is a polynomial ``p(u)``, ``u in [0, 1]``, in ``x`` and ``y``.
-Its bounding box (the hull of its Bernstein control points) is queried in the zone set's STRtree
-(:meth:`~riskopt.zones.ZoneSet.query_boxes`), so only nearby zones are looked at.  For each
-candidate (piece, zone) pair the piece is split at every boundary crossing:
+**By construction.**  Each piece is a polynomial ``p(u)``, ``u in [0, 1]``, flown over
+``t = T_i + h_i u``.  Its bounding box (the hull of its Bernstein control points) is queried in
+the zone set's STRtree (:meth:`~riskopt.zones.ZoneSet.query_boxes`; a moving circle's box is
+swept over the piece's time span), so only nearby zones are looked at.  Each candidate
+(piece, zone) pair is split (:mod:`~riskopt.dynamics.risk_split`) at every boundary crossing:
 
-- a circle: the real roots in ``[0, 1]`` of ``|p(u) - c|² - r²`` (degree ``2 deg p``), plus the
-  critical points of that polynomial (the closest approaches, where a cone-shaped density such
-  as ``linear`` has its kink when the curve passes through the centre);
+- a circle: the real roots in ``[0, 1]`` of ``|p(u) - c(t)|² - r(t)²`` (a polynomial in ``u``
+  for a moving, growing circle too), plus the critical points of ``|p(u) - c(t)|²`` (the
+  closest approaches, where a cone-shaped density such as ``linear`` has its kink);
 - a polygon: for each edge, the roots of the edge's line equation ``n . (p(u) - a)`` whose point
-  lies on the edge.
+  lies on the edge;
+- the band: the roots of ``z(u) - floor`` and ``z(u) - ceiling``;
+- the activity windows: their edges, ``u = (t_edge - T_i) / h_i``.
 
 Roots are the eigenvalues of the companion matrices (batched over pairs, one batch per degree;
 leading coefficients below ``1e-14`` of the largest are dropped), the nearly real ones kept
@@ -23,9 +30,11 @@ leading coefficients below ``1e-14`` of the largest are dropped), the nearly rea
 kept as a breakpoint, which is harmless), then polished by Newton's method on the full
 polynomial.  On each sub-interval every density is then analytic (no boundary inside); whether
 the zone is entered there is decided at the sub-interval's midpoint (circles: the sign of the
-polynomial; polygons: :meth:`~riskopt.zones.PolygonZone.contains`), and only the entered ones
-are integrated.  Per distance the ground speed ``|p'|`` has a kink where the horizontal
+polynomial; polygons: :meth:`~riskopt.zones.PolygonZone.contains`; in the band; active), and
+only the entered ones are integrated.  Per distance the speed ``|p'|`` has a kink where the
 velocity vanishes inside a piece: the critical points of ``|p'|²`` are breakpoints too.
+A shrinking zone must keep a positive radius while it is active during the flight
+(:func:`riskopt.exposure3d.check_radii` raises otherwise).
 
 **Quadrature.**  Vectorised adaptive Gauss-Kronrod (G7-K15) over all sub-intervals at once:
 each round, the intervals whose error estimate ``|K15 - G7|`` exceeds the mean share of the
@@ -37,10 +46,10 @@ crossing would show as a large error estimate, not as a wrong value.
 **Error bound** (:attr:`RiskReport.error_bound`): the sum of the accepted intervals' estimates;
 plus rounding, ``50 eps`` times the integral of ``|integrand|`` and of the zone's peak density
 times the speed (a density such as ``w (r - d)`` loses ``eps w r`` to cancellation near its
-boundary); plus, at each crossing, the root's uncertainty
+boundary); plus, at each crossing (boundary or band), the root's uncertainty
 (:func:`~riskopt.dynamics.polypieces.real_roots01`: where the polynomial stays within its
-rounding, to first order, or to second order at a tangency) times the density's jump there and
-the speed.  The estimate ``|K15 - G7|`` bounds the error of the 7-point rule; the 15-point value
+rounding, to first order, or to second order at a tangency) times the density's jump there (the
+peak density at a band crossing) and the speed.  The estimate ``|K15 - G7|`` bounds the error of the 7-point rule; the 15-point value
 reported is far more accurate on analytic integrands, so the bound is conservative.  Near a
 tangency a step density's risk is ill-conditioned (a depth ``e`` gives a chord
 ``2 sqrt(2 r e)``): there the bound grows to about ``w sqrt(r eps)`` metres, and says so.
@@ -69,15 +78,17 @@ import numpy as np
 
 from ..errors import MetricError, ValidationError
 from ..exposure import METRIC_PROFILES, ExposureReport, Metric, Per
+from ..exposure3d import check_radii
 from ..zones import ZoneSet, as_zoneset
-from .polypieces import (
-    bernstein_boxes,
-    derivative,
-    hermite_pieces,
-    horner_rows,
-    multiply,
-    real_roots01,
-    split_pieces,
+from .polypieces import derivative, hermite_pieces, horner_rows, split_pieces
+from .risk_split import (
+    Densities,
+    Tasks,
+    candidate_pairs,
+    circle_tasks,
+    cut_at_speed_minima,
+    polygon_tasks,
+    speed_columns,
 )
 
 __all__ = ["RiskQuadratureOptions", "RiskReport", "hermite_pieces", "split_pieces",
@@ -162,175 +173,52 @@ class RiskReport(ExposureReport):
     per_zone_error: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
-# ----------------------------------------------------------------------------- tasks
-
-class _Tasks:
-    """Sub-intervals to integrate, one zone each, gathered as arrays (internal): the piece,
-    the zone (index in the set), the ends ``a < b`` in ``u``, the profile group (-1 for a
-    polygon) and the circle row (-1 for a polygon)."""
-
-    _NAMES = ("piece", "zone", "a", "b", "group", "row")
-
-    def __init__(self) -> None:
-        self._parts: dict[str, list] = {k: [] for k in self._NAMES}
-
-    def add(self, piece, zone, a, b, group, row) -> None:
-        n = len(a)
-        for k, v in zip(self._NAMES, (piece, zone, a, b, group, row)):
-            self._parts[k].append(np.broadcast_to(v, n))
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        if not self._parts["a"]:
-            return {k: np.zeros(0, dtype=float if k in ("a", "b") else int)
-                    for k in self._NAMES}
-        return {k: np.concatenate(v) for k, v in self._parts.items()}
-
-
-def _intervals(pair: np.ndarray, u: np.ndarray, n_pairs: int, lo: Any = 0.0, hi: Any = 1.0
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Sub-intervals (pair, a, b) of each pair's ``[lo, hi]`` cut at the points (pair, u)."""
-    p = np.concatenate([np.arange(n_pairs), np.arange(n_pairs), pair])
-    x = np.concatenate([np.broadcast_to(lo, n_pairs), np.broadcast_to(hi, n_pairs), u])
-    order = np.lexsort((x, p))
-    p, x = p[order], x[order]
-    keep = (p[1:] == p[:-1]) & (x[1:] > x[:-1])
-    return p[:-1][keep], x[:-1][keep], x[1:][keep]
-
-
-def _speed_cuts(coef: np.ndarray, pieces: np.ndarray, opts: RiskQuadratureOptions
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """Critical points (piece, u) of the squared ground speed of ``pieces``."""
-    if coef.shape[1] < 3 or len(pieces) == 0:
-        z = np.zeros(0)
-        return z.astype(int), z
-    d = derivative(coef[pieces][:, :, 0:2].transpose(0, 2, 1))      # (P, 2, K)
-    s2 = multiply(d[:, 0], d[:, 0]) + multiply(d[:, 1], d[:, 1])
-    row, u, _ = real_roots01(derivative(s2), opts.imag_tol, opts.newton_steps)
-    return pieces[row], u
-
-
-def _cut_at_speed_minima(coef: np.ndarray, task: dict, opts: RiskQuadratureOptions
-                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The tasks' intervals (owner task, a, b) split at the critical points of the ground
-    speed in their pieces (where ``|p'|`` may have a kink)."""
-    n = len(task["a"])
-    sp, su = _speed_cuts(coef, np.unique(task["piece"]), opts)
-    if len(sp) == 0:
-        return np.arange(n), task["a"], task["b"]
-    order = np.argsort(sp, kind="stable")
-    sp, su = sp[order], su[order]
-    first = np.searchsorted(sp, task["piece"], side="left")
-    n_cut = np.searchsorted(sp, task["piece"], side="right") - first
-    rep = np.repeat(np.arange(n), n_cut)
-    offs = np.arange(len(rep)) - np.repeat(np.cumsum(n_cut) - n_cut, n_cut)
-    cu = su[np.repeat(first, n_cut) + offs]
-    ok = (cu > task["a"][rep]) & (cu < task["b"][rep])
-    return _intervals(rep[ok], cu[ok], n, task["a"], task["b"])
-
-
-def _circle_tasks(coef, zs, rows_of, inner, pi, ci, tasks, jumps, opts) -> None:
-    """Sub-intervals inside the circles ``ci`` (rows) of the pieces ``pi``."""
-    x = coef[pi, :, 0].copy()
-    y = coef[pi, :, 1].copy()
-    x[:, 0] -= zs.centers[ci, 0]
-    y[:, 0] -= zs.centers[ci, 1]
-    g = multiply(x, x) + multiply(y, y)
-    g[:, 0] -= zs.radii[ci] ** 2
-    row, u, err = real_roots01(g, opts.imag_tol, opts.newton_steps)
-    crow, cu, _ = real_roots01(derivative(g), opts.imag_tol, opts.newton_steps)
-    jumps.append((pi[row], u, err, inner[ci[row]], zs.circle_ids[ci[row]]))
-    pair, a, b = _intervals(np.concatenate([row, crow]), np.concatenate([u, cu]), len(pi))
-    inside = horner_rows(g[pair], 0.5 * (a + b)) < 0
-    pair, a, b = pair[inside], a[inside], b[inside]
-    tasks.add(pi[pair], zs.circle_ids[ci[pair]], a, b, rows_of[ci[pair]], ci[pair])
-
-
-def _polygon_tasks(coef, zs, pi, qi, tasks, jumps, opts) -> None:
-    """Sub-intervals inside the polygons ``qi`` (indices into ``zs.polygons``) of pieces ``pi``."""
-    polys = zs.polygons
-    edges = []
-    for q in range(len(polys)):
-        poly = polys[q].polygon
-        segs = []
-        for ring in (poly.exterior, *poly.interiors):
-            c = np.asarray(ring.coords)
-            segs.append(np.column_stack([c[:-1], c[1:]]))
-        edges.append(np.concatenate(segs))
-    count = np.array([len(edges[q]) for q in qi], dtype=int)
-    pair = np.repeat(np.arange(len(pi)), count)
-    e = np.concatenate([edges[q] for q in qi]) if len(qi) else np.zeros((0, 4))
-    A, d = e[:, 0:2], e[:, 2:4] - e[:, 0:2]
-    length2 = np.sum(d * d, axis=1)
-    nrm = np.column_stack([-d[:, 1], d[:, 0]]) / np.sqrt(length2)[:, None]
-    cx, cy = coef[pi[pair], :, 0], coef[pi[pair], :, 1]
-    lin = nrm[:, 0:1] * cx + nrm[:, 1:2] * cy
-    lin[:, 0] -= np.sum(nrm * A, axis=1)
-    row, u, err = real_roots01(lin, opts.imag_tol, opts.newton_steps)
-    pt = np.column_stack([horner_rows(cx[row], u), horner_rows(cy[row], u)])
-    tau = np.sum((pt - A[row]) * d[row], axis=1) / length2[row]
-    on = (tau >= -1e-9) & (tau <= 1 + 1e-9)
-    row, u, err = row[on], u[on], err[on]
-    weight = np.array([p.weight for p in polys])
-    jumps.append((pi[pair[row]], u, err, weight[qi[pair[row]]], zs.polygon_ids[qi[pair[row]]]))
-    ip, a, b = _intervals(pair[row], u, len(pi))
-    mid = 0.5 * (a + b)
-    pts = np.column_stack([horner_rows(coef[pi[ip], :, 0], mid), horner_rows(coef[pi[ip], :, 1], mid)])
-    inside = np.zeros(len(ip), dtype=bool)
-    for q in np.unique(qi):
-        m = qi[ip] == q
-        inside[m] = polys[q].contains(pts[m])
-    ip, a, b = ip[inside], a[inside], b[inside]
-    tasks.add(pi[ip], zs.polygon_ids[qi[ip]], a, b, -1, -1)
-
-
 # ----------------------------------------------------------------------------- quadrature
 
 class _Integrand:
-    """``rho_zone(p(u)) |p'(u)|`` (per distance) or ``rho_zone(p(u)) h`` (per time) of tasks."""
+    """``rho_zone(p(u), t(u)) |p'(u)|`` (per distance) or ``rho_zone(p(u), t(u)) h`` (per
+    time) of the tasks, ``t(u) = T + h u`` (the zones' motion and growth)."""
 
-    def __init__(self, coef, h, per, zs, task, profs, params):
+    def __init__(self, coef, T, h, per, zs, task, dens):
         self.x, self.y = coef[:, :, 0], coef[:, :, 1]
-        self.dx, self.dy = derivative(self.x), derivative(self.y)
-        self.h, self.per, self.zs, self.task = h, per, zs, task
-        self.profs, self.params = profs, params
+        self.vel = [derivative(coef[:, :, i]) for i in range(speed_columns(coef).stop)]
+        self.T, self.h, self.per, self.zs, self.task, self.dens = T, h, per, zs, task, dens
         self.weight = np.zeros(len(zs))
         for j in zs.polygon_ids:
             self.weight[j] = zs[int(j)].weight
-        # each task's peak density (at the centre: profiles are nonincreasing in d)
+        # each task's peak density (at the centre, at the larger radius of its interval)
         self.peak = self.weight[task["zone"]].copy()
-        circ = task["group"] >= 0
-        rows = task["row"][circ]
-        peak = np.zeros(len(rows))
-        for g, prof in enumerate(profs):
-            m = task["group"][circ] == g
-            if np.any(m):
-                rm = rows[m]
-                peak[m] = prof.density(np.zeros(len(rm)), zs.radii[rm], zs.weights[rm],
-                                       **{k: v[rm] for k, v in params[g].items()})
-        self.peak[circ] = peak
+        circ = np.flatnonzero(task["group"] >= 0)
+        rows, pc = task["row"][circ], task["piece"][circ]
+        r_hi = zs.radii[rows] + zs.growths[rows] * (T[pc] + h[pc] * np.where(
+            zs.growths[rows] > 0, task["b"][circ], task["a"][circ]))
+        self.peak[circ] = dens.peak(rows, r_hi)
+
+    def speed(self, piece: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``|p'(u)|`` of the pieces (the 3-D speed times ``h`` when ``z`` is present)."""
+        return np.sqrt(sum(horner_rows(c[piece], u) ** 2 for c in self.vel))
 
     def __call__(self, owner: np.ndarray, u: np.ndarray) -> np.ndarray:
         piece = self.task["piece"][owner]
         group = self.task["group"][owner]
         row = self.task["row"][owner]
         if self.per is Per.DISTANCE:
-            fac = np.hypot(horner_rows(self.dx[piece], u), horner_rows(self.dy[piece], u))
+            fac = self.speed(piece, u)
         else:
             fac = np.broadcast_to(self.h[piece][:, None], u.shape)
         dens = np.empty(u.shape)
         poly = group < 0
         if np.any(poly):
             dens[poly] = self.weight[self.task["zone"][owner[poly]]][:, None]
-        zs = self.zs
-        for g, prof in enumerate(self.profs):
-            m = group == g
-            if not np.any(m):
-                continue
-            pm, rm = piece[m], row[m]
-            d = np.hypot(horner_rows(self.x[pm], u[m]) - zs.centers[rm, 0][:, None],
-                         horner_rows(self.y[pm], u[m]) - zs.centers[rm, 1][:, None])
-            kw = {k: v[rm][:, None] for k, v in self.params[g].items()}
-            dens[m] = prof.density(d, zs.radii[rm][:, None], zs.weights[rm][:, None], **kw)
+        m = ~poly
+        if np.any(m):
+            zs, pm, rm = self.zs, piece[m], row[m]
+            t = self.T[pm][:, None] + self.h[pm][:, None] * u[m]
+            cx = zs.centers[rm, 0][:, None] + zs.velocities[rm, 0][:, None] * t
+            cy = zs.centers[rm, 1][:, None] + zs.velocities[rm, 1][:, None] * t
+            d = np.hypot(horner_rows(self.x[pm], u[m]) - cx, horner_rows(self.y[pm], u[m]) - cy)
+            r = zs.radii[rm][:, None] + zs.growths[rm][:, None] * t
+            dens[m] = self.dens(rm, d, r)
         return dens * fac, self.peak[owner][:, None] * fac
 
 
@@ -405,34 +293,28 @@ def _groups(metric: Metric, zs: ZoneSet) -> tuple[list, list, np.ndarray]:
     return profs, params, rows_of
 
 
-def _inner(zs: ZoneSet, profs: list, params: list, rows_of: np.ndarray) -> np.ndarray:
-    """Each circle's density just inside its boundary (the jump of a step profile)."""
-    out = np.zeros(len(zs.circle_ids))
-    for g, prof in enumerate(profs):
-        m = rows_of == g
-        if np.any(m):
-            r = zs.radii[m]
-            out[m] = prof.density(r * (1 - 1e-12), r, zs.weights[m],
-                                  **{k: v[m] for k, v in params[g].items()})
-    return out
-
-
 def pieces_exposure(coef: Any, h: Any, zones: Any, metric: Metric | str = "linear",
-                    per: Per | str = "distance", *,
+                    per: Per | str = "distance", *, t0: float = 0.0,
                     options: RiskQuadratureOptions | None = None) -> RiskReport:
-    """Exact risk of a piecewise polynomial ground track (see the module docstring).
+    """Exact risk of a piecewise polynomial curve (see the module docstring).
 
     Parameters
     ----------
     coef : array_like, shape (m, K+1, d >= 2)
-        Each piece's ascending powers of ``u in [0, 1]`` (columns ``x, y``, ...), m.
+        Each piece's ascending powers of ``u in [0, 1]``, m: columns ``x, y`` and, when
+        ``d >= 3``, the height ``z`` (further columns are ignored).  Without ``z`` the zones'
+        bands are ignored (the plan view: every zone counts at every height).
     h : array_like, shape (m,)
         Piece durations, s (> 0; the time integral is ``h du``).
     zones : ZoneSet or sequence of zones
+        Moving and growing circles, bands and activity windows are accounted for.
     metric : {"linear", "chord", "quadratic", "profile"}
         The density applied to the circles (``profile``: each zone's own); polygons are
         uniform.  ``segment`` (an area) has no density and is refused.
     per : {"distance", "time"}
+        ``∫ rho |p'| dt`` (``|p'|`` the 3-D speed when ``z`` is given) or ``∫ rho dt``.
+    t0 : float, s, keyword-only, default 0
+        Time of the first piece's start, in the zones' clock (seconds from departure).
     options : RiskQuadratureOptions, keyword-only
 
     Returns
@@ -444,6 +326,19 @@ def pieces_exposure(coef: Any, h: Any, zones: Any, metric: Metric | str = "linea
     ------
     MetricError
         For ``metric="segment"``.
+    ValidationError
+        ``zones[i].growth`` when a shrinking zone would reach radius 0 while active within
+        the curve's time span (:func:`riskopt.exposure3d.check_radii`).
+
+    Examples
+    --------
+    >>> from riskopt.zones import CircleZone
+    >>> coef = [[[0.0, 0.0, 10.0], [10.0, 0.0, 0.0]]]      # 10 m along x in 5 s at z = 10
+    >>> storm = CircleZone([5.0, -5.0], 1.0, velocity=(0.0, 2.0))  # at y = 0 after 2.5 s
+    >>> round(pieces_exposure(coef, [5.0], storm, "chord").total, 9)   # the chord's length
+    1.414213562
+    >>> pieces_exposure(coef, [5.0], CircleZone([5, 0], 1.0, ceiling=8.0)).total
+    0.0
     """
     opts = _DEFAULT if options is None else options
     coef = np.asarray(coef, dtype=float)
@@ -451,6 +346,9 @@ def pieces_exposure(coef: Any, h: Any, zones: Any, metric: Metric | str = "linea
     if coef.ndim != 3 or coef.shape[2] < 2 or coef.shape[0] != len(h):
         raise ValidationError("coef", "must have shape (m, K+1, d >= 2) with h of shape (m,)",
                               f"shape {coef.shape}, h {h.shape}")
+    if coef.shape[1] < 2:                        # constants: room for the zones' motion
+        coef = np.concatenate([coef, np.zeros_like(coef)], axis=1)
+    coef = coef[:, :, 0:3]
     zs = as_zoneset(zones)
     met = Metric.coerce(metric, "metric")
     pr = Per.coerce(per, "per")
@@ -461,21 +359,22 @@ def pieces_exposure(coef: Any, h: Any, zones: Any, metric: Metric | str = "linea
     m, k = len(h), len(zs)
     if k == 0 or m == 0:
         return RiskReport(0.0, np.zeros(k), np.zeros(m), met, pr, 0.0, np.zeros(k))
-    profs, params, rows_of = _groups(met, zs)
-    pi, ti = zs.query_boxes(bernstein_boxes(coef))
+    T = float(t0) + np.concatenate([[0.0], np.cumsum(h)[:-1]])
+    check_radii(zs, float(T[-1] + h[-1]), float(T[0]))
+    dens = Densities(zs, *_groups(met, zs))
+    pi, ti = candidate_pairs(coef, T, h, zs)
     kc = len(zs.circle_ids)
-    tasks, jumps = _Tasks(), []
+    tasks, jumps = Tasks(), []
     circ = ti < kc
     if np.any(circ):
-        inner = _inner(zs, profs, params, rows_of)
-        _circle_tasks(coef, zs, rows_of, inner, pi[circ], ti[circ], tasks, jumps, opts)
+        circle_tasks(coef, T, h, zs, dens, pi[circ], ti[circ], tasks, jumps, opts)
     if np.any(~circ):
-        _polygon_tasks(coef, zs, pi[~circ], ti[~circ] - kc, tasks, jumps, opts)
+        polygon_tasks(coef, T, h, zs, pi[~circ], ti[~circ] - kc, tasks, jumps, opts)
     task = tasks.arrays()
     owner, task_a, task_b = np.arange(len(task["a"])), task["a"], task["b"]
     if pr is Per.DISTANCE and len(task_a):
-        owner, task_a, task_b = _cut_at_speed_minima(coef, task, opts)
-    f = _Integrand(coef, h, pr, zs, task, profs, params)
+        owner, task_a, task_b = cut_at_speed_minima(coef, task, opts)
+    f = _Integrand(coef, T, h, pr, zs, task, dens)
     owner, val, err, ok = _adaptive(f, owner, task_a, task_b, opts)
     if not ok:
         bound = float(np.sum(err))
@@ -488,10 +387,7 @@ def pieces_exposure(coef: Any, h: Any, zones: Any, metric: Metric | str = "linea
     zone_err = np.bincount(task["zone"][owner], weights=err, minlength=k).astype(float)
     for jp, ju, jerr, jump, jz in jumps:
         if len(ju):
-            if pr is Per.DISTANCE:
-                fac = np.hypot(horner_rows(f.dx[jp], ju), horner_rows(f.dy[jp], ju))
-            else:
-                fac = h[jp]
+            fac = f.speed(jp, ju) if pr is Per.DISTANCE else h[jp]
             zone_err += np.bincount(jz, weights=np.minimum(jerr, 1.0) * np.abs(jump) * fac,
                                     minlength=k)
     return RiskReport(float(math.fsum(per_zone)), per_zone, per_piece, met, pr,
@@ -539,7 +435,7 @@ def cumulative_exposure(coef: Any, h: Any, t0: float, zones: Any, times: Any,
     i = np.clip(np.searchsorted(nodes, tq, side="right") - 1, 0, len(h) - 1)
     u = (tq - nodes[i]) / h[i]
     sub, sub_h, _ = split_pieces(coef, h, np.column_stack([i, u]))
-    rep = pieces_exposure(sub, sub_h, zones, metric, per, options=options)
+    rep = pieces_exposure(sub, sub_h, zones, metric, per, t0=t0, options=options)
     ends = np.concatenate([[nodes[0]], nodes[0] + np.cumsum(sub_h)])
     cum = np.concatenate([[0.0], np.cumsum(rep.per_piece)])
     return np.interp(tq, ends, cum), rep
@@ -547,10 +443,12 @@ def cumulative_exposure(coef: Any, h: Any, t0: float, zones: Any, times: Any,
 
 def piecewise_exposure(durations: Any, coefficients: Any, zones: Any,
                        metric: Metric | str = "linear", per: Per | str = "distance", *,
+                       t0: float = 0.0,
                        options: RiskQuadratureOptions | None = None) -> RiskReport:
     """:func:`pieces_exposure` of pieces in ascending powers of local time ``s`` (s), the
     layout of :class:`~riskopt.trajopt.bezier.PiecewisePolynomial` (the smoothing's curve):
-    ``coefficients`` (m, K+1, d >= 2), ``durations`` (m,).
+    ``coefficients`` (m, K+1, d >= 2; a third column is ``z``), ``durations`` (m,), the
+    first starting at ``t0`` (s).
 
     Examples
     --------
@@ -562,4 +460,5 @@ def piecewise_exposure(durations: Any, coefficients: Any, zones: Any,
     h = np.asarray(durations, dtype=float).reshape(-1)
     c = np.asarray(coefficients, dtype=float)
     scale = h[:, None] ** np.arange(c.shape[1])[None, :]
-    return pieces_exposure(c * scale[:, :, None], h, zones, metric, per, options=options)
+    return pieces_exposure(c * scale[:, :, None], h, zones, metric, per, t0=t0,
+                           options=options)

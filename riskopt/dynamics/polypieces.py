@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["horner_rows", "derivative", "multiply", "real_roots01", "taylor_shift",
-           "hermite_pieces", "split_pieces", "bernstein_boxes"]
+           "hermite_pieces", "split_pieces", "bernstein_range", "bernstein_boxes"]
 
 
 def horner_rows(c: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -202,14 +202,20 @@ def split_pieces(coef: np.ndarray, h: np.ndarray, cuts: Any
     return out, h[owner] * (b - a), owner
 
 
-def bernstein_boxes(coef: np.ndarray) -> np.ndarray:
-    """(x_min, y_min, x_max, y_max) of each piece: the hull of its Bernstein control points."""
+def bernstein_range(coef: np.ndarray, cols: Any = slice(0, 2)) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds (m, c) of the columns ``cols`` of each piece over ``u in [0, 1]``:
+    the hull of its Bernstein control points (the curve lies in their convex hull)."""
     K = coef.shape[1] - 1
     conv = np.zeros((K + 1, K + 1))
     for i in range(K + 1):
         for k in range(i + 1):
             conv[i, k] = math.comb(i, k) / math.comb(K, k)
-    ctrl = np.einsum("ik,mkd->mid", conv, coef[:, :, 0:2])
-    lo, hi = ctrl.min(axis=1), ctrl.max(axis=1)
+    ctrl = np.einsum("ik,mkd->mid", conv, coef[:, :, cols])
+    return ctrl.min(axis=1), ctrl.max(axis=1)
+
+
+def bernstein_boxes(coef: np.ndarray) -> np.ndarray:
+    """(x_min, y_min, x_max, y_max) of each piece: the hull of its Bernstein control points."""
+    lo, hi = bernstein_range(coef)
     pad = 1e-9 * (1.0 + np.abs(lo) + np.abs(hi))
     return np.column_stack([lo - pad, hi + pad])
