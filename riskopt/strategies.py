@@ -11,7 +11,8 @@ zones, then smoothed (:func:`riskopt.smooth`) at the same cruise speed with a co
 (the clearance the planner's result carries), so a zero-risk path stays zero-risk.  Every metric
 is measured on the flown trajectory, exactly.  The flight is timed from departure (``t = 0``) at
 the problem's start altitude, so its risk (:meth:`~riskopt.dynamics.Trajectory.exposure`) counts
-each zone's band, motion, growth and activity windows at the times the path is flown.
+each zone's band, motion, growth and activity windows at the times the path is flown.  The
+geometric planners themselves have no time: they plan against the zones as they are at departure.
 """
 
 from __future__ import annotations
@@ -315,6 +316,16 @@ def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]
     return out
 
 
+def _at_departure(problem: Problem) -> Problem:
+    """The problem a geometric planner (which has no time) plans on: the zones as they are at
+    departure; the flight's risk is still measured against the moving zones."""
+    if problem.zones.is_static:
+        return problem
+    log.info("%s: geometric planners plan against the zones at departure (t = 0); the flight's "
+             "risk counts their motion, growth and windows", problem.name)
+    return problem.replace(zones=problem.zones.at(0.0))
+
+
 def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = None,
                  cruise_speed: float | None = None, clearance: float | None = None,
                  turn: str = "shorter", fly_path: bool = True, model: str = "quadrotor",
@@ -374,7 +385,7 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
             log.warning("cruise speed %.3g m/s is above the vehicle's max speed (%s: %.3g m/s):"
                         " the flight stays within the vehicle's limits", cruise, veh.name,
                         veh.max_speed)
-        path, detail, status = plan_path(problem, st, clearance=c, turn=turn)
+        path, detail, status = plan_path(_at_departure(problem), st, clearance=c, turn=turn)
         if fly_path:
             sm = fly(path if detail is None else detail, problem, vehicle=vehicle,
                      cruise_speed=cruise_speed, corridor=_corridor(detail, c))
