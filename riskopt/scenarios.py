@@ -290,6 +290,22 @@ def builtin_problems() -> dict[str, Problem]:
                     "source at (120, 100), wider and weaker downwind, and a school (linear "
                     "profile) south of the corridor; the drone flies west to east across the "
                     "plume's path."))
+    add(Problem(
+        "hard-nofly",
+        [CircleZone([150, 100], 40, hard=True, identifier="EVT-1", name="stadium event",
+                    restriction="PROHIBITED"),
+         CircleZone([260, 95], 30, hard=True, ceiling=20, identifier="HEL-2",
+                    name="hospital heliport (up to 20 m)", restriction="PROHIBITED"),
+         CircleZone([330, 70], 20, hard=True, active=[[600, 3600]], identifier="CRN-3",
+                    name="crane, from 10 min after departure", restriction="PROHIBITED"),
+         CircleZone([300, 135], 25, 0.2, "linear", name="residential")],
+        start=[0, 100], goal=[400, 100], terrain=Rectangle(0, 400, 0, 200), altitude=30,
+        vehicle="rpg-quad",
+        description="Hard no-fly zones are obstacles, never penalties: a prohibited event "
+                    "area across the line ST (every strategy goes round it or reports "
+                    "infeasible, naming EVT-1), a heliport whose ceiling (20 m) is below the "
+                    "flight (it does not block), a crane zone active only later (planned as "
+                    "always active) and a soft residential zone (the only risk counted)."))
     return out
 
 

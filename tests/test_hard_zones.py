@@ -241,3 +241,73 @@ def test_smoothing_corridor_cannot_cut_a_hard_corner(zone):
                  keep_out_margin=0.1)
     assert res.status.has_solution and not _crosses(res.trajectory, zone, 0.1)
     assert res.max_deviation <= 1.5
+
+
+# ----------------------------------------------------------------------------- exporters, CLI
+
+import json  # noqa: E402
+import os  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path as FsPath  # noqa: E402
+
+from riskopt import io as rio  # noqa: E402
+from riskopt.errors import ExportError  # noqa: E402
+from riskopt.geometry import Path, Straight  # noqa: E402
+from riskopt.problem import Origin, load_problem  # noqa: E402
+
+ROOT = FsPath(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("fmt", rio.formats())
+def test_every_exporter_refuses_a_flight_through_a_hard_zone(fmt, tmp_path):
+    prob = Problem("x", [CircleZone([10, 0], 2.0, hard=True, identifier="NFZ-9")],
+                   start=[0, 0], goal=[20, 0], altitude=5, vehicle="crazyflie",
+                   origin=Origin(45.0, 7.0, 300.0))
+    sm = smooth([[0, 0], [20, 0]], "crazyflie", altitude=5.0)        # straight through it
+    target = sm if fmt == "crazyflie" else sm.trajectory
+    out = tmp_path / f"f{rio.writer(fmt).suffix}"
+    with pytest.raises(ExportError, match=r"NFZ-9.*t = [0-9.]+ s"):
+        rio.export(target, out, format=fmt, problem=prob)
+    assert not out.exists()
+    rep = rio.export(target, out, format=fmt, problem=prob, allow_hard_zones=True)
+    assert out.exists() and any("DESPITE" in n for n in rep.notes)
+    # a path (no times) is checked too, at the problem's altitude
+    if not rio.writer(fmt).needs_trajectory:
+        with pytest.raises(ExportError, match="NFZ-9"):
+            rio.export(Path([Straight([0, 0], [20, 0])]), tmp_path / f"p{rio.writer(fmt).suffix}",
+                       format=fmt, problem=prob)
+    # a flight clear of it is written
+    clear = smooth([[0, 5], [20, 5]], "crazyflie", altitude=5.0)
+    rio.export(clear if fmt == "crazyflie" else clear.trajectory,
+               tmp_path / f"ok{rio.writer(fmt).suffix}", format=fmt, problem=prob)
+
+
+def _cli(*args):
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"}
+    return subprocess.run([sys.executable, "-m", "riskopt", *args], capture_output=True,
+                          text=True, env=env, timeout=600, cwd=ROOT)
+
+
+def test_problem_file_and_cli(tmp_path):
+    prob = load_problem(ROOT / "problems" / "hard-nofly.yaml")
+    assert prob.zones.hard.tolist() == [True, True, True, False]
+    ok = _cli("solve", "problems/hard-nofly.yaml", "--strategy", "safest", "--json")
+    assert ok.returncode == 0, ok.stdout + ok.stderr
+    s = json.loads(ok.stdout)
+    assert s["hard_zones_clear"] and s["verified"]
+    bad = _cli("solve", "problems/hard-nofly.yaml", "--strategy", "straight", "--out",
+               str(tmp_path), "--export", "csv")
+    assert bad.returncode == 1 and "Traceback" not in bad.stderr
+    assert "infeasible" in bad.stdout and "EVT-1" in bad.stdout
+    assert "refusing to write" in bad.stdout and not list(tmp_path.glob("*.csv"))
+    forced = _cli("solve", "problems/hard-nofly.yaml", "--strategy", "straight", "--out",
+                  str(tmp_path), "--export", "csv", "--allow-hard-zones")
+    assert forced.returncode == 1 and list(tmp_path.glob("*.csv"))    # written, still exit 1
+
+
+def test_cli_wall_blocks_every_route(tmp_path):
+    f = _wall(True, all_hard=True).save(tmp_path / "wall.yaml")
+    res = _cli("solve", str(f), "--strategy", "safest")
+    assert res.returncode == 1 and "infeasible" in res.stdout
+    assert "a wall of 9 hard zones" in res.stdout and "W+0" in res.stdout.replace("\n", "")

@@ -99,6 +99,9 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
                         f"{rio.CRAZYFLIE_MAX_PIECES}, what the firmware holds)")
     p.add_argument("--fit-tolerance", type=float, default=None, metavar="M",
                    help="crazyflie: largest allowed fit error in metres (default 0.05)")
+    p.add_argument("--allow-hard-zones", action="store_true",
+                   help="write the exports even if the flight touches a hard (no-fly) zone "
+                        "(every export is checked first and refused otherwise)")
     p.add_argument("--plot", action="store_true",
                    help="write figures into --out: terrain with the path, risk and controls "
                         "over time (PNG)")
@@ -115,7 +118,9 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
         + _files_paragraph() + "\n\n"
         "exit codes: 0 solved; 1 solved with a FALLBACK or worse status (e.g. IPOPT stopped "
         "at\n--max-iter before beating the best seed), not verified, a flight that does not "
-        "reach\nthe goal, or an export that failed (the other files are written); 2 bad input;"
+        "reach\nthe goal, infeasible (hard zones block every route found: they are named), or "
+        "an\nexport that failed or was refused (a flight touching a hard zone; the other files "
+        "are\nwritten); 2 bad input;"
         "\n130 interrupted (Ctrl-C), 143 SIGTERM, 129 SIGHUP (no files written).")
 
 
@@ -187,6 +192,8 @@ def _solve(args: argparse.Namespace) -> int:
     res = strategies.run_strategy(prob, args.strategy, model=args.model,
                                   cruise_speed=args.cruise_speed, nodes=args.nodes,
                                   plan_options=plan_options)
+    if args.allow_hard_zones:
+        fit = {**fit, "allow_hard_zones": True}
     written, failed = _write_outputs(res, prob, args.out, stem, formats, args.plot, fit)
     if args.report is not None:
         report(prob, {args.strategy: res}, out=args.report, problem_file=args.problem)
@@ -265,8 +272,9 @@ def _write_outputs(res: Any, prob: Any, out: Path | None, stem: str, formats: li
             obj = res.smoothing if (f == "crazyflie" and res.smoothing is not None) else target
             name = f"{stem}{_suffix(f)}"
             try:
-                rep = rio.export(obj, stage / name, format=f, problem=prob,
-                                 **(fit if f == "crazyflie" else {}))
+                extra = {k: v for k, v in (fit or {}).items()
+                         if f == "crazyflie" or k == "allow_hard_zones"}
+                rep = rio.export(obj, stage / name, format=f, problem=prob, **extra)
             except (RiskoptError, OSError) as exc:
                 hint = (" (on the command line: --max-pieces N, --fit-tolerance M)"
                         if f == "crazyflie" and "max_pieces" in str(exc) else "")

@@ -184,7 +184,7 @@ def _hard_subset(zones: Any) -> tuple[ZoneSet, np.ndarray]:
 
 
 def pieces_hard_zone_check(coef: Any, h: Any, zones: Any, *, t0: float = 0.0,
-                           margin: float = 0.0, tol: float = 1e-9, planar_time: bool = True,
+                           margin: float = 0.0, tol: float = 1e-6, planar_time: bool = True,
                            piece_margin: Any = None, lengths: Any = None) -> HardZoneCheck:
     """Check polynomial pieces against the hard zones (exact; the module docstring).
 
@@ -397,7 +397,7 @@ def _zone_hit(c, hh, starts, pieces, z, j, zs, pm, tol, timed, lengths, margin
 # ---------------------------------------------------------------------------- entry points
 
 
-def hard_zone_check(trajectory: Any, zones: Any, *, margin: float = 0.0, tol: float = 1e-9,
+def hard_zone_check(trajectory: Any, zones: Any, *, margin: float = 0.0, tol: float = 1e-6,
                     time_offset: float = 0.0) -> HardZoneCheck:
     """Check a :class:`~riskopt.dynamics.trajectory.Trajectory` (its cubic Hermite position
     curve in x, y and z, the curve :meth:`~Trajectory.sample` evaluates) against every hard
@@ -431,7 +431,7 @@ def hard_zone_check(trajectory: Any, zones: Any, *, margin: float = 0.0, tol: fl
 
 
 def path_hard_zone_check(path: Any, zones: Any, *, margin: float = 0.0,
-                         altitude: float | None = None, tol: float = 1e-9,
+                         altitude: float | None = None, tol: float = 1e-6,
                          arc_tolerance: float = 1e-4) -> HardZoneCheck:
     """Check a geometric path (Path, Straight/Arc pieces, or a polyline (n, 2) or (n, 3))
     against every hard zone plus ``margin`` (m), in plan view at ``altitude`` (m; None: bands

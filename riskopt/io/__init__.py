@@ -81,7 +81,15 @@ from . import crazyflie  # noqa: F401
 from . import px4  # noqa: F401
 from . import mavfence  # noqa: F401
 # isort: on
-from ._common import _as_path, _cumulative_risk, _origin, _risk_units, _unwrap, _yaw_of
+from ._common import (
+    _as_path,
+    _cumulative_risk,
+    _hard_zone_guard,
+    _origin,
+    _risk_units,
+    _unwrap,
+    _yaw_of,
+)
 from ._registry import (
     ExportFormat,
     ExportReport,
@@ -118,7 +126,8 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
            dt: float | None = None, takeoff: bool = True, land: bool = True,
            speed_tolerance: float = 0.5, cruise_speed: float | None = None,
            max_pieces: int = CRAZYFLIE_MAX_PIECES, tolerance: float = 0.05,
-           lift: bool = False) -> ExportReport:
+           lift: bool = False, allow_hard_zones: bool = False,
+           hard_margin: float | None = None) -> ExportReport:
     """Write a trajectory or a path to a file that users fly with.
 
     Parameters
@@ -167,6 +176,15 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
         its nodes, constant yaw 0) and write the lift if it passes
         :func:`~riskopt.dynamics.verify`.  Without it such an export is refused.  Ignored for
         quadrotor trajectories, paths and the csv, json and geojson formats.
+    allow_hard_zones : bool
+        Every format is checked before it is written: the whole continuous trajectory (or the
+        path, at ``altitude``) against every hard zone of ``zones`` plus ``hard_margin``
+        (:mod:`riskopt.dynamics.hardzones`: legs, not only waypoints; bands and windows
+        honoured).  A flight that touches one is refused (:class:`ExportError` naming the
+        zone and the time) unless this is True (then a note says so).
+    hard_margin : float, m, optional
+        Default: the problem's :func:`~riskopt.planners.hard.hard_margin` (the vehicle's half
+        span), else 0.
 
     Returns
     -------
@@ -175,9 +193,10 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
     Raises
     ------
     ExportError
-        A path given to a time-based format (crazyflie, px4), a fit beyond its tolerance, or a
+        A path given to a time-based format (crazyflie, px4), a fit beyond its tolerance, a
         point-mass trajectory given to a flyable format without ``lift=True`` or whose lift
-        fails the quadrotor ``verify``.
+        fails the quadrotor ``verify``, or a flight that touches a hard zone (without
+        ``allow_hard_zones=True``).
     ValidationError, UnknownNameError
         A bad option (an origin that is not ``(lat, lon[, alt])`` or a mapping of them), an
         unknown format, a missing origin for a geographic format, ``file`` a folder, or an
@@ -242,6 +261,7 @@ def export(trajectory_or_path: Any, file: str | FsPath, *, format: ExportFormat 
         notes = (f"{obj.model.kind.value} trajectory lifted to the quadrotor (flatness, yaw 0)"
                  " and verified",)
         obj = original = _lifted(obj, w.name, lift)
+    notes += _hard_zone_guard(obj, zones, problem, alt, hard_margin, allow_hard_zones, target)
     request = ExportRequest(original=original, problem=problem, zones=zones, altitude=alt,
                             per=per, origin=org, max_deviation=max_dev, dt=dt, takeoff=takeoff,
                             land=land, speed_tolerance=speed_tolerance,

@@ -14,10 +14,12 @@ import numpy as np
 
 from .._version import __version__
 from ..dynamics import Trajectory
-from ..errors import RiskoptTypeError, ValidationError
+from ..dynamics.hardzones import hard_zone_check, path_hard_zone_check
+from ..errors import ExportError, RiskoptTypeError, ValidationError
 from ..exposure import path_exposure
 from ..geo import enu_to_geodetic
 from ..geometry import Arc, Path, Straight
+from ..planners.hard import hard_margin
 from ..problem import Origin
 from ..zones import CircleZone, Profile
 
@@ -97,6 +99,30 @@ def read_csv(file: str | FsPath) -> dict[str, np.ndarray]:
     data = np.array([[float(v) for v in r] for r in body], dtype=float).reshape(len(body),
                                                                                   len(head))
     return {h: data[:, i] for i, h in enumerate(head)}
+
+
+def _hard_zone_guard(obj: Any, zones: Any, problem: Any, altitude: float, margin: Any,
+                     allow: bool, target: Any) -> tuple[str, ...]:
+    """The pre-write step of every writer: the trajectory (or path, at ``altitude``) against
+    every hard zone plus ``margin`` (default: the problem's
+    :func:`~riskopt.planners.hard.hard_margin`, else 0), exactly
+    (:mod:`riskopt.dynamics.hardzones`).  A violation raises :class:`ExportError` naming the
+    zone and the time (or the distance along the path), unless ``allow`` (then a note says
+    so).  Returns the notes."""
+    if zones is None or not zones.any_hard:
+        return ()
+    m = (hard_margin(problem) if problem is not None else 0.0) if margin is None else float(margin)
+    if isinstance(obj, Trajectory):
+        chk = hard_zone_check(obj, zones, margin=m)
+    else:
+        chk = path_hard_zone_check(obj, zones, margin=m, altitude=altitude)
+    if chk.ok:
+        return (f"checked clear of the {chk.checked} hard zones (margin {m:g} m)",)
+    if allow:
+        return (f"WRITTEN DESPITE a hard zone (allow_hard_zones=True): {chk}",)
+    raise ExportError(f"refusing to write {target}: the flight touches a hard (no-fly) zone: "
+                      f"{chk}; re-plan (every strategy treats hard zones as obstacles) or pass "
+                      "allow_hard_zones=True (--allow-hard-zones) to write it anyway")
 
 
 # ----------------------------------------------------------------------------- sampling
