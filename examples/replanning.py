@@ -142,9 +142,11 @@ def main(out: Path, *, draw_figure: bool = True) -> dict:
     clearance = min(float(np.min(np.hypot(*(p[k] - storm(t).center)) - storm(t).radius))
                     for k, t in enumerate(flight.times) if storm(t) is not None)
     wall = np.array([s.wall_time for s in flight.steps])
+    blind = float(unreplanned_risk(flight, rp)[1][-1])
     summary = {"arrived": flight.arrived, "goal_error_m": flight.goal_error,
                "flight_time_s": float(flight.times[-1]), "replans": len(flight.steps),
                "risk": flight.risk, "min_storm_clearance_m": clearance,
+               "risk_without_replanning": blind,
                "statuses": sorted({s.status.value for s in flight.steps}),
                "step_ms": {"median": float(np.median(wall) * 1e3),
                            "p90": float(np.percentile(wall, 90) * 1e3),

@@ -12,9 +12,9 @@ returns None.  :func:`fly` closes the loop in simulation.  The modules: :mod:`.o
 from __future__ import annotations
 
 from .closed_loop import Flight, fly
-from .options import ReplanOptions
+from .options import ReplanOptions, ReplanSolver
 from .replanner import Replanner
 from .result import ReplanStatus, ReplanStep
 
-__all__ = ["Replanner", "ReplanOptions", "ReplanStatus", "ReplanStep", "fly",
+__all__ = ["Replanner", "ReplanOptions", "ReplanSolver", "ReplanStatus", "ReplanStep", "fly",
            "Flight"]

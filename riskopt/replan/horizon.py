@@ -26,14 +26,16 @@ attitude of the tracking controller (the thrust direction, lifted by flatness) i
   ``zone_slots`` slots (unused slots have ``w = 0``): a zone that appears, grows or moves
   changes numbers, not the NLP.
 
-**Solver**: IPOPT (MUMPS), warm started at the previous plan shifted in time with its
-multipliers (``warm_start_init_point``, barrier from ``1e-3``), stopped after
-``nlp_share * budget`` s (``max_wall_time``).  Measured against it on the replanning example's
-solves (``examples/benchmarks/bench_replan.py``): CasADi's SQP method with ``qrqp`` (about 40
-times slower, it often stalls) and FATROP on the same NLP written stage by stage (the input as
-a state, its rate as the control): about a third of IPOPT's time per iteration, but without a
-primal-dual warm start in CasADi's interface it needs about 3.5 times the iterations, for the
-same median.
+**Solver** (``ReplanOptions.solver``): by default CasADi's SQP method (exact Hessian,
+regularised when it is not positive definite, the ``qrqp`` active-set QP solver capped at 50
+iterations per QP), warm started at the previous plan shifted in time: most replans take one
+SQP iteration.  ``"ipopt"`` is IPOPT (MUMPS) with a primal-dual warm start (the previous
+multipliers, ``warm_start_init_point``, barrier from ``1e-3``): two iterations, each dearer.
+Either stops at the first iteration that ends after the step's deadline (an iteration
+callback).  ``examples/benchmarks/bench_replan.py`` flies both and also times FATROP on the
+same NLP written stage by stage (the input as a state, its rate as the control); without the
+regularisation the SQP method's QPs were indefinite beside an active keep-out and took up to
+a second each.
 
 Examples
 --------
@@ -53,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import Vehicle
-from .options import ReplanOptions
+from .options import ReplanOptions, ReplanSolver
 
 __all__ = ["HorizonNLP", "HorizonSolution"]
 
@@ -181,14 +183,24 @@ class HorizonNLP:
         self._lbg, self._ubg = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
         nlp = {"x": w, "p": par, "f": cost, "g": gg}
         self._deadline = _Deadline(ca, self._solver_io_sizes(ca, w, par, gg))
-        sopts = {"expand": True, "print_time": False, "error_on_fail": False,
-                 "iteration_callback": self._deadline,
-                 "ipopt": {"print_level": 0, "sb": "yes", "max_iter": opts.max_iter,
-                           "tol": 1e-6, "acceptable_tol": 1e-4, "acceptable_iter": 3,
-                           "mu_strategy": "adaptive", "warm_start_init_point": "yes",
-                           "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
-                           "mu_init": 1e-3, "max_wall_time": opts.budget}}
-        self._solver = ca.nlpsol("replan", "ipopt", nlp, sopts)
+        common = {"expand": True, "print_time": False, "error_on_fail": False,
+                  "iteration_callback": self._deadline}
+        if opts.solver is ReplanSolver.IPOPT:
+            sopts = dict(common, ipopt={
+                "print_level": 0, "sb": "yes", "max_iter": opts.max_iter, "tol": 1e-6,
+                "acceptable_tol": 1e-4, "acceptable_iter": 3, "mu_strategy": "adaptive",
+                "warm_start_init_point": "yes", "warm_start_bound_push": 1e-6,
+                "warm_start_mult_bound_push": 1e-6, "mu_init": 1e-3,
+                "max_wall_time": opts.budget})
+            self._solver = ca.nlpsol("replan", "ipopt", nlp, sopts)
+        else:
+            sopts = dict(common, qpsol="qrqp", max_iter=opts.max_iter, print_header=False,
+                         print_iteration=False, print_status=False, tol_pr=1e-6, tol_du=1e-4,
+                         convexify_strategy="regularize",
+                         qpsol_options={"print_iter": False, "print_header": False,
+                                        "print_info": False, "error_on_fail": False,
+                                        "max_iter": 50})
+            self._solver = ca.nlpsol("replan", "sqpmethod", nlp, sopts)
         self._gfun = ca.Function("g", [w, par], [gg])
         lo = np.full((N + 1, NX + NU), -np.inf)
         hi = np.full((N + 1, NX + NU), np.inf)
@@ -226,7 +238,8 @@ class HorizonNLP:
         w0[0] = lbx[0]
         args = {"x0": w0.ravel(), "p": params, "lbx": lbx.ravel(), "ubx": ubx.ravel(),
                 "lbg": self._lbg, "ubg": self._ubg}
-        if lam_g is not None and lam_g.shape == self._lbg.shape:
+        if (lam_g is not None and lam_g.shape == self._lbg.shape
+                and self.options.solver is ReplanSolver.IPOPT):
             args["lam_g0"] = lam_g
         self._deadline.at = deadline
         t0 = time.perf_counter()

@@ -18,10 +18,17 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import nonnegative, positive
+from .._validation import Choice, nonnegative, positive
 from ..errors import RiskoptTypeError, ValidationError
 
-__all__ = ["ReplanOptions"]
+__all__ = ["ReplanOptions", "ReplanSolver"]
+
+
+class ReplanSolver(Choice):
+    """The NLP solver of each replan (see :mod:`riskopt.replan.horizon`)."""
+
+    SQP = "sqp"
+    IPOPT = "ipopt"
 
 
 def _integer(value: Any, name: str, minimum: int) -> int:
@@ -51,6 +58,10 @@ class ReplanOptions:
     nlp_share : float
         Share of ``budget``, counted from the start of the step, by which the NLP must stop
         (the rest is for building the plan and the checks).  Default 0.75.
+    solver : ReplanSolver or {"sqp", "ipopt"}
+        ``"sqp"`` (CasADi's SQP method, regularised exact Hessian, the ``qrqp`` active-set QP
+        solver; primal warm start) or ``"ipopt"`` (interior point, MUMPS; primal-dual warm
+        start).  Default ``"sqp"`` (see :mod:`riskopt.replan.horizon`).
     max_iter : int
         Iteration limit of one NLP solve.  Default 60.
     cruise_fraction : float
@@ -92,6 +103,7 @@ class ReplanOptions:
     period: float = 0.1
     budget: float = 0.08
     nlp_share: float = 0.75
+    solver: ReplanSolver = ReplanSolver.SQP
     max_iter: int = 60
     cruise_fraction: float = 0.6
     accel_fraction: float = 0.25
@@ -116,6 +128,7 @@ class ReplanOptions:
             set_(self, name, nonnegative(getattr(self, name), name))
         set_(self, "nodes", _integer(self.nodes, "nodes", 2))
         set_(self, "max_iter", _integer(self.max_iter, "max_iter", 1))
+        set_(self, "solver", ReplanSolver.coerce(self.solver, "solver"))
         set_(self, "zone_slots", _integer(self.zone_slots, "zone_slots", 1))
         if self.nlp_share > 1:
             raise ValidationError("nlp_share", "must be <= 1 (a share of budget)",
