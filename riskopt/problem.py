@@ -365,8 +365,9 @@ ZONE_FILE_KEYS = ("file", "format", "at", "band", "policy")
 def _zone_file(entry: Mapping[str, Any], where: str, base: Path | None,
                data: Mapping[str, Any]) -> list:
     """The zones of a ``{file, format, at, band, policy}`` entry (:func:`riskopt.load_zones`):
-    the file relative to the problem file's folder, at ``at`` (default: the departure), in the
-    frame of the problem's ``origin`` (required)."""
+    the file relative to the problem file's folder, at ``at`` (default: the departure), kept
+    when their band meets ``band`` (default: the problem's altitude band), in the frame of the
+    problem's ``origin`` (required)."""
     _check_keys(entry, ZONE_FILE_KEYS, where)
     if data.get("origin") is None:
         raise ValidationError(f"{where}.file", "needs the problem's origin ({lat, lon, alt}: alt "
@@ -377,9 +378,13 @@ def _zone_file(entry: Mapping[str, Any], where: str, base: Path | None,
                               entry["file"])
     path = Path(entry["file"]) if base is None else Path(base) / entry["file"]
     at = entry.get("at", as_departure(data.get("departure")))
+    band = entry.get("band")
+    if band is None:
+        flight = as_band(data.get("altitude", 30.0))
+        band = (flight.min, flight.max)
     try:
-        zs = load_zones(path, format=entry.get("format"), origin=origin, at=at,
-                        band=entry.get("band"), policy=entry.get("policy"))
+        zs = load_zones(path, format=entry.get("format"), origin=origin, at=at, band=band,
+                        policy=entry.get("policy"))
     except ValidationError as err:
         head = f"{where} ({entry['file']})" + (f": {err.field}" if err.field else "")
         raise ValidationError(head, err.expected, err.value, err.hint) from None
@@ -393,7 +398,8 @@ def problem_from_dict(data: Mapping[str, Any], *, base: str | Path | None = None
 
     A zone entry ``{file, format, at, band, policy}`` reads a published zone file
     (:func:`riskopt.load_zones`; ``file`` relative to ``base``, the problem file's folder;
-    ``at`` defaults to ``departure``; the problem's ``origin`` is required).  The zones read
+    ``at`` defaults to ``departure``, ``band`` to the problem's altitude band; the problem's
+    ``origin`` is required).  The zones read
     are inlined: :meth:`Problem.to_dict` writes them as ordinary zones (with their identifier,
     name, restriction, hard, band and windows), so a saved problem no longer needs the file.
 

@@ -154,7 +154,8 @@ def test_problem_file_names_zone_files_mixed_with_inline_zones(tmp_path):
                       departure="2026-06-20T18:00Z")
     prob = load_problem(f)                     # at defaults to the departure: EVT1 is active
     ids = [z.identifier for z in prob.zones]
-    assert ids[0] is None and "EVT1" in ids and len(prob.zones) == 1 + 6
+    # band defaults to the problem's altitude (60 m): the cake's 100-200 m layer is dropped
+    assert ids[0] is None and "EVT1" in ids and "CAKE1#3" not in ids and len(prob.zones) == 6
     assert prob.zones.hard.tolist().count(True) == 1
     noon = load_problem(_problem_file(tmp_path, [inline, {"file": "zones/z.json",
                                                           "at": "2026-06-20T12:00Z"}],
@@ -180,3 +181,23 @@ def test_problem_file_zone_reference_errors(tmp_path, entry, extra, pattern):
     with pytest.raises(Exception, match=pattern) as err:
         load_problem(f)
     assert str(err.value).startswith(str(f))
+
+
+def test_shipped_airspace_problem_differs_between_afternoon_and_evening(capsys):
+    """The festival ground (PROHIBITED on weekend evenings) is read only for the evening
+    departure; there the path goes round it and still clears every hard zone, at zero risk."""
+    from riskopt.airspace_demo import AIRSPACE_PROBLEM, run_airspace_demo
+
+    prob = load_problem(AIRSPACE_PROBLEM)                   # departure 19:00Z in the file
+    assert [z.identifier for z in prob.zones if z.hard] == ["FEST"]
+    out = run_airspace_demo(times=("2026-06-20T14:00Z", "2026-06-20T19:00Z"), fly=False)
+    day, evening = out["rows"]
+    assert day["hard"] == [] and evening["hard"] == ["FEST"]
+    assert day["length"] == pytest.approx(6000.0, abs=1e-6)          # the straight line
+    assert evening["length"] > day["length"] + 100                    # the detour
+    assert evening["hard_zones_clear"] and day["hard_zones_clear"]
+    # the day's straight line crosses the festival ground (3 km to 3 km through the origin)
+    fest = [z for z in prob.zones if z.identifier == "FEST"][0]
+    assert fest.contains(np.array([[0.0, 0.0]]))[0]
+    assert main(["airspace-demo", "--no-fly", "--at", "2026-06-20T19:00Z"]) == 0
+    assert "FEST" in capsys.readouterr().out

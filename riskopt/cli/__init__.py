@@ -7,14 +7,14 @@ output (the staging folder of :func:`riskopt._io.staged` is removed).
 
 One module per command (:mod:`~riskopt.cli.validate`, :mod:`~riskopt.cli.exposure`,
 :mod:`~riskopt.cli.solve`, :mod:`~riskopt.cli.sweep`, :mod:`~riskopt.cli.demo`,
-:mod:`~riskopt.cli.study`, :mod:`~riskopt.cli.report`, :mod:`~riskopt.cli.zones`), each with a :class:`Command` named
+:mod:`~riskopt.cli.study`, :mod:`~riskopt.cli.report`, :mod:`~riskopt.cli.zones`, :mod:`~riskopt.cli.airspace_demo`), each with a :class:`Command` named
 ``COMMAND``; :data:`COMMANDS` lists them explicitly, in the order of ``riskopt --help``.  A further command is added with
 :func:`register_command` (or the :func:`command` decorator) before :func:`main` runs.
 
 Examples
 --------
 >>> list(COMMANDS)
-['validate', 'exposure', 'solve', 'sweep', 'demo', 'study', 'report', 'zones']
+['validate', 'exposure', 'solve', 'sweep', 'demo', 'study', 'report', 'zones', 'airspace-demo']
 >>> COMMANDS["solve"].help
 'plan one problem with one strategy, print its exact metrics, export and plot it'
 """
@@ -32,7 +32,7 @@ from collections.abc import Callable, Sequence
 
 from .._version import __version__
 from ..errors import RiskoptError
-from . import demo, exposure, report, solve, study, sweep, validate, zones
+from . import airspace_demo, demo, exposure, report, solve, study, sweep, validate, zones
 from ._common import EXIT_BAD_INPUT, EXIT_FALLBACK, EXIT_OK, Command
 
 __all__ = ["main", "build_parser", "COMMANDS", "Command", "register_command", "command",
@@ -41,7 +41,7 @@ __all__ = ["main", "build_parser", "COMMANDS", "Command", "register_command", "c
 #: the commands, by name, in the order ``riskopt --help`` lists them
 COMMANDS: dict[str, Command] = {c.name: c for c in (
     validate.COMMAND, exposure.COMMAND, solve.COMMAND, sweep.COMMAND, demo.COMMAND,
-    study.COMMAND, report.COMMAND, zones.COMMAND)}
+    study.COMMAND, report.COMMAND, zones.COMMAND, airspace_demo.COMMAND)}
 
 
 def register_command(cmd: Command) -> Command:
