@@ -33,8 +33,10 @@ def _zones():
         CircleZone([400, 150], 120.0, weight=2.0, profile="linear", ceiling=90, floor=10,
                    identifier="A", name="alpha", restriction="CONDITIONAL"),
         CircleZone([700, -200], 80.0, hard=True, identifier="P", restriction="PROHIBITED"),
+        # no active windows here: a path's export measures its exposure, which a windowed zone
+        # refuses without times (issue 17); GeoJSON writes and reads `active` all the same
         PolygonZone([[900, 100], [1100, 120], [1050, 300], [880, 260]], weight=0.5,
-                    ceiling=120, hard=True, active=[[0, 600]], name="reserve"),
+                    ceiling=120, hard=True, name="reserve"),
         PolygonZone([[200, -300], [350, -320], [300, -150]], hard=True, floor=200),
     ]
 
