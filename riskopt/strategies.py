@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -37,7 +37,7 @@ from .planners.hard import HardStatus, HardZoneResult, blocking_ids, hard_margin
 from .problem import FreeSide, Problem, Side
 from .results import Status, status_name
 from .trajopt.smoothing import smooth
-from .zones import as_zoneset
+from .zones import ZoneSet, as_zoneset
 
 __all__ = ["Strategy", "StrategyResult", "plan_path", "fly", "run_strategy", "companion_risk",
            "GEOMETRIC", "default_clearance", "goal_distance", "goal_reached",
@@ -318,12 +318,17 @@ def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]
 
 def _at_departure(problem: Problem) -> Problem:
     """The problem a geometric planner (which has no time) plans on: the zones as they are at
-    departure; the flight's risk is still measured against the moving zones."""
+    departure (hard zones always active, windows ignored); the flight's risk and its hard-zone
+    check still use the moving, windowed zones."""
     if problem.zones.is_static:
         return problem
     log.info("%s: geometric planners plan against the zones at departure (t = 0); the flight's "
              "risk counts their motion, growth and windows", problem.name)
-    return problem.replace(zones=problem.zones.at(0.0))
+    # hard zones stay obstacles whatever their windows: always active in plan view
+    # (conservative; the flight is checked with its times, riskopt.planners.hard)
+    zones = [z2 for z in problem.zones.zones
+             if (z2 := (replace(z, active=None) if z.hard else z).at(0.0)) is not None]
+    return problem.replace(zones=ZoneSet(zones))
 
 
 def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = None,
