@@ -2,7 +2,8 @@
 
 An rpg-quad flies 55 m east at 10 m altitude past a zone it knows from the start.  At
 t = 1.5 s a storm cell (radius 6 m) appears across its route; at t = 3 s it has grown to 7 m
-and from then on drifts south-east at 0.5 m/s.  :class:`riskopt.Replanner` re-plans every
+and from then on drifts south-east at 0.5 m/s towards the drone (a moving zone, its drift
+known).  :class:`riskopt.Replanner` re-plans every
 0.1 s of simulated time from the flown state, and the SE(3) tracking controller flies each plan
 (in a steady 3 m/s wind, 5 % heavier than its controller believes).  The figure shows the flown
 path, every replan's predicted path (faded), the risk over time (against the route that ignores
@@ -32,7 +33,7 @@ DRIFT = np.array([0.35, -0.35])                # m/s, from GROW on
 
 
 def storm(t: float) -> riskopt.CircleZone | None:
-    """The storm cell at time t (None before it appears)."""
+    """The storm cell as it is at time t (None before it appears)."""
     if t < APPEAR:
         return None
     if t < GROW:
@@ -41,8 +42,17 @@ def storm(t: float) -> riskopt.CircleZone | None:
 
 
 def zones_at(t: float) -> list:
-    cell = storm(t)
-    return [riskopt.CircleZone(*KNOWN)] + ([cell] if cell is not None else [])
+    """What the drone is told at time t: the known zone, and from t = 1.5 s the storm cell;
+    from t = 3 s on the storm is a moving zone (its drift known, ``velocity``), so the
+    replanner predicts where it will be."""
+    known = [riskopt.CircleZone(*KNOWN)]
+    if t < APPEAR:
+        return known
+    if t < GROW:
+        return known + [storm(t)]
+    moving = riskopt.CircleZone(np.array([32.0, 0.5]) - DRIFT * GROW, 7.0,
+                                velocity=tuple(DRIFT))
+    return known + [moving]
 
 
 def problem() -> riskopt.Problem:
@@ -63,7 +73,7 @@ def unreplanned_risk(flight, replanner) -> tuple[np.ndarray, np.ndarray]:
     times = dt * np.arange(n)
     risk = np.zeros(n)
     for k in range(1, n):
-        zs = riskopt.ZoneSet(zones_at(times[k - 1]))
+        zs = riskopt.ZoneSet(zones_at(times[k - 1])).at(times[k - 1])
         risk[k] = riskopt.path_exposure(p[k - 1:k + 1, :2], zs, metric="profile").total
     return times, np.cumsum(risk)
 

@@ -106,6 +106,26 @@ def test_replans_at_ten_hertz_and_goes_round_the_new_zone(flight):
             assert np.hypot(*(p - np.array(STORM[0])).T).min() > STORM[1]
 
 
+def test_a_moving_growing_zone_is_predicted_and_never_entered():
+    """A zone with a known drift and growth crosses the route as the drone gets there: the
+    flown path, against the zone where it was at each instant, stays out of it."""
+    zone = CircleZone([30, 12], 4.0, velocity=(0, -2.0), growth=0.2)
+    p = Problem("crossing", [zone], start=[0, 0], goal=list(GOAL), altitude=10,
+                vehicle="rpg-quad")
+    rp = Replanner(p)
+    f = fly(rp)
+    assert f.arrived
+    t, xy = _dense(f.times, f.positions[:, :2])
+    # the test's own geometry of the moving disk: centre c0 + v t, radius r0 + g t
+    centre = np.array([30.0, 12.0]) + t[:, None] * np.array([0.0, -2.0])
+    radius = 4.0 + 0.2 * t
+    assert np.min(np.hypot(*(xy - centre).T) - radius) > 0.0
+    # meaningful: when the drone reached x = 30, the route's point (30, 0) was inside the zone
+    k = int(np.argmax(xy[:, 0] >= 30.0))
+    assert np.hypot(30.0 - centre[k, 0], 0.0 - centre[k, 1]) < radius[k]
+    assert f.risk == 0.0
+
+
 def test_a_budget_too_small_for_any_solve_still_returns_flyable_plans():
     p = Problem("hop", [], start=[0, 0], goal=[20, 0], altitude=10, vehicle="rpg-quad")
     rp = Replanner(p, options=ReplanOptions(budget=1e-7, max_iter=1))

@@ -5,8 +5,8 @@ wind, the vehicle 5 % heavier than its controller believes):
 
 ``storm``
     ``examples/replanning.py``: a storm cell pops up across the route at t = 1.5 s, grows at
-    t = 3 s and then drifts (the zone set changes at every step from then on, so the guidance
-    path is planned again at every step).
+    t = 3 s and then drifts towards the drone (a moving zone whose drift the replanner knows
+    and predicts).
 ``pop-up``
     ``tests/test_replan.py``'s scenario: a storm cell pops up across the route at t = 1.5 s
     and stays.
@@ -142,13 +142,15 @@ def stagewise(rp):
     X = [ca.SX.sym(f"x{k}", 9) for k in range(N + 1)]
     U = [ca.SX.sym(f"u{k}", 3) for k in range(N)]
     pref, vref = ca.SX.sym("pref", 3, N + 1), ca.SX.sym("vref", 3, N + 1)
-    zp, x0p = ca.SX.sym("z", 4, K), ca.SX.sym("x0p", 9)
+    zp, x0p = ca.SX.sym("z", horizon.ZONE_PARAMS, K), ca.SX.sym("x0p", 9)
     back = 1 - opts.backoff
     tan2 = math.tan(min(veh.max_tilt * back, math.pi / 2 - 1e-6)) ** 2
 
-    def keepout(px, py):
-        d = ca.sqrt((px - zp[0, :]) ** 2 + (py - zp[1, :]) ** 2 + 1e-6)
-        return ca.dot(zp[3, :], ca.fmax(zp[2, :] + opts.clearance - d, 0) ** 2)
+    def keepout(px, py, tau):
+        cx, cy = zp[0, :] + tau * zp[4, :], zp[1, :] + tau * zp[5, :]
+        r = ca.fmax(zp[2, :] + tau * zp[6, :], 0)
+        d = ca.sqrt((px - cx) ** 2 + (py - cy) ** 2 + 1e-6)
+        return ca.dot(zp[3, :], ca.fmax(r + opts.clearance - d, 0) ** 2)
 
     cost, g, lbg, ubg, w = 0, [], [], [], []
     for k in range(N + 1):
@@ -156,13 +158,13 @@ def stagewise(rp):
         cost += q * (ca.sumsqr(X[k][0:3] - pref[:, k])
                      + opts.velocity_weight * ca.sumsqr(X[k][3:6] - vref[:, k]))
         if k >= 1:
-            cost += opts.keepout_weight * keepout(X[k][0], X[k][1])
+            cost += opts.keepout_weight * keepout(X[k][0], X[k][1], k * h)
         w.append(X[k])
         if k < N:
             w.append(U[k])
             cost += opts.jerk_weight * h * ca.sumsqr(U[k])
             pm = 0.5 * (X[k][0:3] + X[k + 1][0:3]) + h / 8 * (X[k][3:6] - X[k + 1][3:6])
-            cost += opts.keepout_weight * keepout(pm[0], pm[1])
+            cost += opts.keepout_weight * keepout(pm[0], pm[1], (k + 0.5) * h)
             g.append(X[k + 1] - F(X[k], U[k]))
             lbg, ubg = lbg + [0] * 9, ubg + [0] * 9
         if k == 0:

@@ -88,12 +88,15 @@ class Flight:
 
     def risk_over_time(self) -> tuple[np.ndarray, np.ndarray]:
         """``(times, cumulative risk)``: the exact exposure (each zone's own profile, per
-        distance) of the flown polyline, each piece between two simulation samples counted
-        against the zones in force when it was flown."""
+        distance) of the flown polyline, each piece between two simulation samples (2 ms)
+        counted against the zones in force when it was flown (moving zones where they were at
+        its start)."""
         p = self.states[:, 0:2]
         seg = np.zeros(max(len(self.times) - 1, 0))
         for j in range(len(seg)):
             zs = self.zones_at(float(self.times[j]))
+            if not zs.is_static:                       # moving zones: where they are then
+                zs = zs.at(float(self.times[j]))
             if len(zs) and _near(zs, p[j], p[j + 1]):
                 seg[j] = path_exposure(p[j:j + 2], zs, metric="profile").total
         return self.times.copy(), np.concatenate([[0.0], np.cumsum(seg)])

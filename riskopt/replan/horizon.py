@@ -22,9 +22,11 @@ attitude of the tracking controller (the thrust direction, lifted by flatness) i
   path, the shortest zero-risk path to the goal, so being there is what remains of the plan),
   ``p^r, v^r`` the guidance path's reference (:mod:`.guidance`), and the last term the
   squared depth inside each zone inflated by the clearance ``c``, sampled at the nodes and
-  the Hermite midpoints of the intervals.  Zones are parameters ``(c_x, c_y, r, w)`` of
-  ``zone_slots`` slots (unused slots have ``w = 0``): a zone that appears, grows or moves
-  changes numbers, not the NLP.
+  the Hermite midpoints of the intervals.  Zones are parameters ``(c_x, c_y, r, w, v_x, v_y,
+  g)`` of ``zone_slots`` slots (unused slots have ``w = 0``): a zone that appears, grows or
+  moves changes numbers, not the NLP; a zone with a known drift ``v`` or growth ``g``
+  (:class:`~riskopt.zones.CircleZone` ``velocity``, ``growth``) is where it will be at each
+  node's time (``c + v tau``, ``max(r + g tau, 0)``).
 
 **Solver** (``ReplanOptions.solver``): by default CasADi's SQP method (exact Hessian,
 regularised when it is not positive definite, the ``qrqp`` active-set QP solver capped at 50
@@ -60,6 +62,9 @@ from .options import ReplanOptions, ReplanSolver
 __all__ = ["HorizonNLP", "HorizonSolution"]
 
 NX, NU = 6, 3
+
+#: parameters of a zone slot: centre (2), radius, weight, drift velocity (2), radius growth
+ZONE_PARAMS = 7
 
 
 @dataclass(frozen=True)
@@ -137,7 +142,7 @@ class HorizonNLP:
         X, U = stage[:NX, :], stage[NX:, :]
         pref = ca.SX.sym("pref", 3, N + 1)
         vref = ca.SX.sym("vref", 3, N + 1)
-        zp = ca.SX.sym("zones", 4, K)
+        zp = ca.SX.sym("zones", ZONE_PARAMS, K)
         par = ca.vertcat(ca.vec(pref), ca.vec(vref), ca.vec(zp))
         self.n_par = par.numel()
 
@@ -150,9 +155,12 @@ class HorizonNLP:
         tan2 = math.tan(tilt) ** 2
         clear = opts.clearance
 
-        def keepout(px, py):
-            d = ca.sqrt((px - zp[0, :]) ** 2 + (py - zp[1, :]) ** 2 + 1e-6)
-            depth = ca.fmax(zp[2, :] + clear - d, 0)
+        def keepout(px, py, tau):
+            cx = zp[0, :] + tau * zp[4, :]
+            cy = zp[1, :] + tau * zp[5, :]
+            r = ca.fmax(zp[2, :] + tau * zp[6, :], 0)
+            d = ca.sqrt((px - cx) ** 2 + (py - cy) ** 2 + 1e-6)
+            depth = ca.fmax(r + clear - d, 0)
             return ca.dot(zp[3, :], depth ** 2)
 
         cost = 0
@@ -163,13 +171,13 @@ class HorizonNLP:
             dv = X[3:6, k] - vref[:, k]
             cost += q * (ca.sumsqr(dp) + opts.velocity_weight * ca.sumsqr(dv))
             if k >= 1:
-                cost += opts.keepout_weight * keepout(X[0, k], X[1, k])
+                cost += opts.keepout_weight * keepout(X[0, k], X[1, k], k * h)
             if k < N:
                 du = (U[:, k + 1] - U[:, k]) / h
                 cost += opts.jerk_weight * h * ca.sumsqr(du)
                 # Hermite midpoint of the position curve
                 pm = 0.5 * (X[0:3, k] + X[0:3, k + 1]) + h / 8 * (X[3:6, k] - X[3:6, k + 1])
-                cost += opts.keepout_weight * keepout(pm[0], pm[1])
+                cost += opts.keepout_weight * keepout(pm[0], pm[1], (k + 0.5) * h)
                 g_list.append(X[:, k + 1] - step(X[:, k], U[:, k], U[:, k + 1]))
                 lbg += [0.0] * NX
                 ubg += [0.0] * NX
@@ -221,7 +229,8 @@ class HorizonNLP:
                 ca.Sparsity.dense(n, 1), ca.Sparsity.dense(m, 1), ca.Sparsity.dense(k, 1)]
 
     def parameters(self, pref: np.ndarray, vref: np.ndarray, zones: np.ndarray) -> np.ndarray:
-        """The parameter vector from the references (N + 1, 3) each and the zone slots (K, 4)."""
+        """The parameter vector from the references (N + 1, 3) each and the zone slots
+        (K, 7): ``(c_x, c_y, r, w, v_x, v_y, growth)`` at the replan time."""
         return np.concatenate([pref.ravel(), vref.ravel(), zones.ravel()])
 
     def solve(self, x0: np.ndarray, u0: np.ndarray, guess_x: np.ndarray, guess_u: np.ndarray,

@@ -4,8 +4,12 @@ Each :meth:`Replanner.step` re-plans the next ``horizon`` seconds from the measu
 the zones known now:
 
 1. the **guidance path** (:mod:`.guidance`), the geometric safest path to the goal, is planned
-   again when the zone set changed (a zone appeared, grew, moved or went) or when the drone is
-   more than ``4 clearance`` from it; otherwise the drone is projected onto it;
+   again when the zone set changed (a zone appeared, grew, moved or went), when the drone is
+   more than ``4 clearance`` from it, or when a zone with a known drift or growth
+   (:class:`~riskopt.zones.CircleZone` ``velocity``, ``growth``; planned around as the disk
+   it sweeps over the horizon) comes onto it within the horizon's reach; otherwise the drone
+   is projected onto it.  Zones are taken as they are at the replan time (``ZoneSet.at``),
+   those whose band misses the flight's altitude band dropped;
 2. its speed profile gives the short-horizon NLP's reference, and its end the cost-to-go;
 3. the **short-horizon NLP** (:mod:`.horizon`) is warm started from the previous plan shifted in
    time and the previous multipliers (from the reference itself when the guidance was planned
@@ -39,7 +43,7 @@ from __future__ import annotations
 import logging
 import math
 import time as _time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -50,7 +54,7 @@ from ..errors import RiskoptTypeError, ValidationError
 from ..problem import Problem
 from ..zones import ZoneSet, as_zoneset
 from .guidance import Guidance
-from .horizon import HorizonNLP
+from .horizon import ZONE_PARAMS, HorizonNLP
 from .motion import braking, resample, shifted
 from .options import ReplanOptions, coerce_options
 from .result import ReplanStatus, ReplanStep
@@ -61,6 +65,25 @@ logger = logging.getLogger(__name__)
 
 #: a point of the NLP is usable when no constraint is violated by more than this
 FEASIBILITY_TOL = 1e-5
+
+
+@dataclass(frozen=True)
+class _Snapshot:
+    """The zones that matter at one replan: active at ``t`` and overlapping the flight's
+    altitude band, as they are then (``zones``, static), with their drift and growth (per
+    zone, m/s) and their indices in the given set (``ids``)."""
+
+    t: float
+    zones: ZoneSet
+    ids: np.ndarray
+    velocities: np.ndarray
+    growths: np.ndarray
+
+    def at(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (m, k, 2) and radii (m, k) at ``times`` (m,), s."""
+        tau = np.asarray(times, dtype=float)[:, None] - self.t
+        c = self.zones.centers[None] + tau[..., None] * self.velocities[None]
+        return c, np.maximum(self.zones.radii[None] + tau * self.growths[None], 0.0)
 
 
 def _quat_b3(q: np.ndarray) -> np.ndarray:
@@ -129,6 +152,7 @@ class Replanner:
             min(veh.max_tilt, math.pi / 2))
         self.history: list[ReplanStep] = []
         self.guidance: Guidance | None = None
+        self._crossed: frozenset = frozenset()
         self._s = 0.0
         self._plan: Trajectory | None = None
         self._lam: np.ndarray | None = None
@@ -143,6 +167,17 @@ class Replanner:
                                   "safest path among circles)",
                                   f"{len(zs.polygon_ids)} polygon zone(s)")
         return zs
+
+    def _snapshot(self, t: float) -> _Snapshot:
+        """The zones active at ``t`` whose band overlaps the flight's, as they are then."""
+        zs = self.zones
+        ids = zs.in_band(self._box[0][2], self._box[1][2])
+        if zs.is_static:
+            now = zs if len(ids) == len(zs) else zs.subset(ids)
+        else:
+            ids = np.intersect1d(ids, zs.active_ids(t)).astype(int)
+            now = ZoneSet([zs.zones[int(i)].at(t) for i in ids])
+        return _Snapshot(t, now, ids, zs.velocities[ids].reshape(-1, 2), zs.growths[ids])
 
     def initial_state(self) -> np.ndarray:
         """The quadrotor hover state ``[p, v, q, Ω]`` (13,) at the start, at the altitude."""
@@ -193,19 +228,23 @@ class Replanner:
         opts, nlp = self.options, self._nlp
         N, h = opts.nodes, opts.interval
         times = t + h * np.arange(N + 1)
-        # 1. guidance
+        now = self._snapshot(t)
+        # 1. guidance: again when the zones changed, the drone strayed, or a moving zone
+        # comes onto the guidance path within the horizon's reach
         g_time = 0.0
         replanned = False
+        again = changed or self.guidance is None
         if self.guidance is not None:
             reach = self.cruise * max(t - self._t, 0.0) + 4 * opts.clearance + 1.0
             s, dist = self.guidance.project(x0[:2], self._s - 1.0, self._s + reach)
-            if dist > 4 * opts.clearance + 1.0:
-                changed = True
-        if self.guidance is None or changed:
+            again = again or dist > 4 * opts.clearance + 1.0 or (
+                not self.zones.is_static and self._blocked(now, s))
+        if again:
             tg = _time.perf_counter()
-            self.guidance = Guidance.plan(self.zones, x0[:2], self.goal,
+            self.guidance = Guidance.plan(self._swept(now), x0[:2], self.goal,
                                           clearance=opts.clearance + opts.guidance_margin,
                                           terrain=self.problem.terrain)
+            self._crossed = frozenset(int(i) for i in now.ids[self.guidance.crossed])
             g_time = _time.perf_counter() - tg
             s, replanned = 0.0, True
         guide = self.guidance
@@ -226,7 +265,7 @@ class Replanner:
         u0 = np.clip(u0, lo, hi)
         # 3. warm start: the previous plan shifted in time, unless the guidance was planned
         # again and the shifted plan enters a zone (it may go round the wrong way)
-        warm = prev is not None and (not replanned or self._clear(prev, t))
+        warm = prev is not None and (not replanned or self._clear(prev, t, now))
         if warm:
             gx, gu = resample(prev, times)
             lam = self._lam
@@ -236,7 +275,7 @@ class Replanner:
             lam = None
         gx[0] = x0
         gu[0] = u0
-        params = nlp.parameters(pref, vref, self._slots(x0, guide))
+        params = nlp.parameters(pref, vref, self._slots(x0, now))
         sol = None
         message = ""
         try:
@@ -254,7 +293,7 @@ class Replanner:
                           else ReplanStatus.SUBOPTIMAL)
                 self._lam = sol.lam_g
         if plan is None:
-            plan, status, why = self._fallback(t, x0, u0, prev)
+            plan, status, why = self._fallback(t, x0, u0, prev, now)
             message = f"{message}; {why}" if message else why
             self._lam = None
         self._plan = plan
@@ -267,50 +306,84 @@ class Replanner:
         return plan
 
     # -- helpers -----------------------------------------------------------------------
-    def _slots(self, x0: np.ndarray, guide: Guidance) -> np.ndarray:
-        """The zone parameters (K, 4) ``(c_x, c_y, r, w)``: the nearest zones, ``w = 0`` for
-        the unused slots and for the zones the guidance path itself crosses."""
+    def _slots(self, x0: np.ndarray, now: _Snapshot) -> np.ndarray:
+        """The zone parameters (K, 7) ``(c_x, c_y, r, w, v_x, v_y, growth)``: the nearest
+        zones, ``w = 0`` for the unused slots and for the zones the guidance path itself
+        crosses."""
         K = self.options.zone_slots
-        out = np.zeros((K, 4))
+        out = np.zeros((K, ZONE_PARAMS))
         out[:, 0:2] = x0[:2] + 1e4
-        zs = self.zones
+        zs = now.zones
         if len(zs.radii) == 0:
             return out
         gap = np.hypot(*(zs.centers - x0[:2]).T) - zs.radii
-        order = np.argsort(gap)[:K]
-        for j, i in enumerate(order):
-            out[j] = (*zs.centers[i], zs.radii[i], 0.0 if guide.crossed[i] else 1.0)
+        for j, i in enumerate(np.argsort(gap)[:K]):
+            w = 0.0 if int(now.ids[i]) in self._crossed else 1.0
+            out[j] = (*zs.centers[i], zs.radii[i], w, *now.velocities[i], now.growths[i])
         return out
 
-    def _clear(self, prev: Trajectory, t: float) -> bool:
-        """Whether the previous plan, from ``t`` on, keeps out of the current zones (inflated
-        by the clearance), at 20 samples per interval."""
+    def _swept(self, now: _Snapshot) -> ZoneSet:
+        """The zones for the guidance path: a zone that moves or grows is replaced by the disk
+        that covers it over the horizon (centre at its mid-horizon position, radius its
+        largest plus half its travel), so the guidance need not be planned again while it
+        moves as predicted."""
+        if not (now.velocities.any() or now.growths.any()):
+            return now.zones
+        H = self.options.horizon
+        out = []
+        for i, z in enumerate(now.zones):
+            v, g = now.velocities[i], now.growths[i]
+            if not (v.any() or g):
+                out.append(z)
+                continue
+            out.append(replace(z, center=z.center + 0.5 * H * v,
+                               radius=z.radius + max(g, 0.0) * H + 0.5 * H * float(np.hypot(*v))))
+        return ZoneSet(out)
+
+    def _blocked(self, now: _Snapshot, s: float) -> bool:
+        """Whether the guidance path, over the horizon's reach from arc length ``s``, comes
+        within the clearance of a zone where that zone will be when the drone gets there (at
+        the cruise speed)."""
+        guide = self.guidance
+        reach = self.cruise * self.options.horizon
+        arc = guide.arc
+        sel = (arc >= s) & (arc <= s + reach)
+        if not np.any(sel) or len(now.zones) == 0:
+            return False
+        pts = guide.points[sel]
+        c, r = now.at(now.t + (arc[sel] - s) / self.cruise)
+        d = np.hypot(pts[:, None, 0] - c[..., 0], pts[:, None, 1] - c[..., 1])
+        return bool(np.any(d < r + self.options.clearance))
+
+    def _clear(self, prev: Trajectory, t: float, now: _Snapshot) -> bool:
+        """Whether the previous plan, from ``t`` on, keeps out of the zones (inflated by the
+        clearance, where they are at each time), at 20 samples per interval."""
         if prev.t[-1] - t < 0.1 or t < prev.t[0]:
             return False
         tq = np.linspace(t, prev.t[-1], 20 * (prev.n - 1) + 1)
-        return self._depth_at(prev.sample(tq)[:, :2]) <= 0.0
+        return self._depth_at(prev.sample(tq)[:, :2], tq, now) <= 0.0
 
-    def _depth(self, traj: Trajectory) -> float:
-        """Largest depth inside a zone (inflated by the clearance) of a plan's positions at
-        20 samples per interval, m (0 outside every zone)."""
+    def _depth(self, traj: Trajectory, now: _Snapshot) -> float:
+        """Largest depth inside a zone (inflated by the clearance, where it is at each time)
+        of a plan's positions at 20 samples per interval, m (0 outside every zone)."""
         tq = np.linspace(traj.t[0], traj.t[-1], 20 * (traj.n - 1) + 1)
-        return self._depth_at(traj.sample(tq)[:, :2])
+        return self._depth_at(traj.sample(tq)[:, :2], tq, now)
 
-    def _depth_at(self, p: np.ndarray) -> float:
-        zs = self.zones
-        if len(zs.radii) == 0:
+    def _depth_at(self, p: np.ndarray, tq: np.ndarray, now: _Snapshot) -> float:
+        if len(now.zones) == 0:
             return 0.0
-        d = np.hypot(*(p[:, None, :] - zs.centers[None]).transpose(2, 0, 1))
-        return float(max(0.0, np.max(zs.radii + self.options.clearance - d)))
+        c, r = now.at(tq)
+        d = np.hypot(p[:, None, 0] - c[..., 0], p[:, None, 1] - c[..., 1])
+        return float(max(0.0, np.max(r + self.options.clearance - d)))
 
-    def _fallback(self, t: float, x0: np.ndarray, u0: np.ndarray,
-                  prev: Trajectory | None) -> tuple[Trajectory, ReplanStatus, str]:
+    def _fallback(self, t: float, x0: np.ndarray, u0: np.ndarray, prev: Trajectory | None,
+                  now: _Snapshot) -> tuple[Trajectory, ReplanStatus, str]:
         opts = self.options
         brake = braking(self.model, t, x0, nodes=opts.nodes, interval=opts.interval,
                         decel=2 * self.accel, altitude=self.altitude, u0=u0)
         old = shifted(prev, t) if prev is not None else None
         if old is not None and old.t[-1] >= t + opts.period:
-            if self._depth(old) <= self._depth(brake) + 1e-9:
+            if self._depth(old, now) <= self._depth(brake, now) + 1e-9:
                 return old, ReplanStatus.FALLBACK, "the previous plan, shifted in time"
             return brake, ReplanStatus.BRAKING, ("braking: the shifted previous plan enters a "
                                                  "zone deeper")
