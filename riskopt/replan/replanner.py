@@ -308,8 +308,8 @@ class Replanner:
     # -- helpers -----------------------------------------------------------------------
     def _slots(self, x0: np.ndarray, now: _Snapshot) -> np.ndarray:
         """The zone parameters (K, 7) ``(c_x, c_y, r, w, v_x, v_y, growth)``: the nearest
-        zones, ``w = 0`` for the unused slots and for the zones the guidance path itself
-        crosses."""
+        zones, ``w = 0`` for the unused slots and for the soft zones the guidance path itself
+        crosses (a hard zone is always kept out of)."""
         K = self.options.zone_slots
         out = np.zeros((K, ZONE_PARAMS))
         out[:, 0:2] = x0[:2] + 1e4
@@ -317,8 +317,9 @@ class Replanner:
         if len(zs.radii) == 0:
             return out
         gap = np.hypot(*(zs.centers - x0[:2]).T) - zs.radii
+        hard = np.asarray(zs.hard, dtype=bool)
         for j, i in enumerate(np.argsort(gap)[:K]):
-            w = 0.0 if int(now.ids[i]) in self._crossed else 1.0
+            w = 0.0 if int(now.ids[i]) in self._crossed and not hard[i] else 1.0
             out[j] = (*zs.centers[i], zs.radii[i], w, *now.velocities[i], now.growths[i])
         return out
 
