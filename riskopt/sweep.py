@@ -49,7 +49,8 @@ def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarr
 
     The break-even weight ``w0 = T0 / R0`` makes risk and time terms equal on the straight
     start-to-goal line flown at the vehicle's cruise speed (``T0`` its time, ``R0`` its exact
-    linear exposure); the grid spans ``w0 / sqrt(span)`` to ``w0 sqrt(span)``.
+    linear exposure of the soft zones as they are at departure: the grid's scale only, never a
+    reported number); the grid spans ``w0 / sqrt(span)`` to ``w0 sqrt(span)``.
 
     Examples
     --------
@@ -62,7 +63,9 @@ def default_risk_weights(problem: Any, n: int, *, span: float = 1e3) -> np.ndarr
         raise ValidationError("n", "must be >= 2", n)
     s, g = problem.endpoints()
     line = Straight(s, g)
-    r0 = path_exposure(line, problem.zones).total
+    zones = problem.zones.at(0.0)       # only the grid's scale: the zones as at departure,
+    zones = zones.subset(zones.soft_ids)  # the soft ones (hard zones are constraints)
+    r0 = path_exposure(line, zones).total
     speed = 5.0
     t0 = max(line.length, 1e-9) / speed
     w0 = t0 / r0 if r0 > 0 else 1.0
