@@ -21,8 +21,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from _common import format_table  # noqa: E402
 
-BENCHMARKS = ("bench_exposure", "bench_rectilinear", "bench_curvilinear", "bench_smoothing",
-              "bench_nlp")
+BENCHMARKS = ("bench_exposure", "bench_exposure3d", "bench_rectilinear", "bench_curvilinear",
+              "bench_smoothing", "bench_nlp", "bench_replan")
 
 
 def machine() -> str:
