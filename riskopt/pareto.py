@@ -219,7 +219,9 @@ class ParetoFront:
             trajectory's :class:`~riskopt.dynamics.ModelKind` value, ``"quadrotor"`` or
             ``"point-mass"``; ``""`` for a solution without a trajectory), ``time`` (s), ``risk``
             (exact), ``energy`` (J), ``length`` (m), ``objective``, ``status``, ``seed``,
-            ``on_front``, ``knee``.
+            ``on_front``, ``knee``, ``homotopy`` (how the solution passes the zones in its way:
+            ``"round-left"``, ``"over"``, ``"wait"``, ...; :attr:`PlanResult.homotopy
+            <riskopt.trajopt.ocp.result.PlanResult>`; ``""`` when not known).
 
         Examples
         --------
@@ -248,7 +250,8 @@ class ParetoFront:
                         "objective": float(getattr(p, "objective", math.nan)),
                         "status": status_name(_status_of(p)),
                         "seed": str(getattr(p, "seed", "")),
-                        "on_front": id(p) in front_ids, "knee": p is knee})
+                        "on_front": id(p) in front_ids, "knee": p is knee,
+                        "homotopy": str(getattr(p, "homotopy", "") or "")})
         return out
 
     def to_csv(self, file: str | FsPath, *, overwrite: bool = True) -> FsPath:

@@ -108,6 +108,7 @@ def _sweep(args: argparse.Namespace) -> int:
     knee = front.knee()
     rows = [{"model": _model_of(p), "time": p.time, "risk": p.risk, "energy": p.energy,
              "reaches_goal": _reaches_goal(prob, p), "status": status_name(p),
+             "class": str(getattr(p, "homotopy", "") or ""),
              "knee": "<- knee" if p is knee else ""}
             for p in front.points]
     bad_front = [p for p in front.points if _bad_point(p)]
@@ -124,7 +125,7 @@ def _sweep(args: argparse.Namespace) -> int:
              f"({front.stats['solves']} solves, {front.stats['seconds']:.1f} s)")
         print_table(rows, [("model", "model"), ("time", "time s"), ("risk", "risk (exact)"),
                            ("energy", "energy J"), ("reaches_goal", "reaches goal"),
-                           ("status", "status"), ("knee", "knee")])
+                           ("status", "status"), ("class", "class"), ("knee", "knee")])
         if bad_all:
             _out(f"{bad_all} of {len(front.all)} solves ended FALLBACK or worse"
                  + (f", {len(bad_front)} of them on the front: exit code 1" if bad_front

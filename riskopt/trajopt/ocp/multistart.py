@@ -19,6 +19,7 @@ import numpy as np
 from ...dynamics import ModelKind, Trajectory, make_model
 from ...errors import RiskoptTypeError, ValidationError
 from ...problem import Objective
+from .classes import crosses_hard
 from .guesses import _resample
 from .homotopy import distinct, track, way_round
 from .options import PlannerOptions
@@ -92,8 +93,12 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
         raise ValidationError("seeds", "gave no usable seed (every planner or smoothing "
                               "failed; see the log)", seeds)
     seed_cands = [seed_candidate(planner, s, w, is_budget) for s in seed_list]
-    # merge seeds that go round the zones the same way
-    ways = distinct([c.way_round for c in seed_cands], [c.objective for c in seed_cands])
+    # merge seeds that go round the zones the same way (and, in altitude and time, that
+    # pass them the same way: over / under / wait ...)
+    ways = distinct([(c.way_round, c.homotopy if planner._3d else "") for c in seed_cands],
+                    [c.objective for c in seed_cands])
+    ways = [i for i in ways if not crosses_hard(seed_list[i].trajectory, planner.problem)] \
+        or ways                           # through a hard zone: explored only as a last resort
     logger.info("%d seeds, %d distinct ways round", len(seed_list), len(ways))
     candidates.extend(seed_cands)
     # exploration
@@ -105,6 +110,10 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
     spec = planner._spec(explore_model.kind, Ne, w.per.value, T_est)
     if planner.subsamples is None and spec.subsamples > opts.explore_max_subsamples:
         spec = replace(spec, subsamples=opts.explore_max_subsamples)
+    task_options = planner.solver_options
+    if planner._3d:          # zones in altitude and time: cap each exploration solve
+        task_options = {**task_options, "ipopt.max_iter": min(
+            int(task_options.get("ipopt.max_iter", 1000)), opts.explore_max_iter_3d)}
     for i in ways:
         seed = seed_list[i]
         T_s = seed.trajectory.duration
@@ -114,8 +123,8 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
                             and planner.model.kind is ModelKind.QUADROTOR) else 0.0
         kappas = opts.explore_kappas + ((opts.final_kappa,) if same else ())
         bc = planner._bc(explore_model, risk_budget=budget)
-        tasks.append(_Task(spec, planner.solver_options, opts, X, U, T_s, bc, kappas,
-                           planner._params(w, is_budget, j_ref, kappas[0], reg)))
+        tasks.append(_Task(planner._classed(spec, seed.trajectory), task_options, opts, X, U,
+                           T_s, bc, kappas, planner._params(w, is_budget, j_ref, kappas[0], reg)))
     total = len(tasks) + 1                         # at least one final polish
     tick(0, total)
     results = []
@@ -129,6 +138,7 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
             results.append(_run_task(t, planner._cache))
             tick(len(results), total)
     attempts: list[_Attempt] = []
+    classes: dict[int, str] = {}          # attempt -> its class (round / over / wait ...)
     complete = True
     for i, task, res in zip(ways, tasks, results):
         stats["build_time"] += res.build_time
@@ -147,7 +157,8 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
         if not raw.success:
             complete = False
         attempts.append(att)
-        candidates.append(candidate(att, "explore"))
+        candidates.append(candidate(att, "explore", planner.problem))
+        classes[id(att)] = candidates[-1].homotopy if planner._3d else ""
     ok = [a for a in attempts if a.raw is not None and a.raw.success] or attempts
     # choose what to polish (a budget broken by less than the refinement corrects counts
     # as met here: the exploration's smoothed risk is coarser than the final one's)
@@ -155,7 +166,8 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
     keep: list[_Attempt] = []
     seen: set = set()
     for a in ok:
-        if a.way in seen:
+        key = (a.way, classes[id(a)])
+        if key in seen:
             continue
         first = rank_explore(planner, keep[0], budget) if keep else None
         if first is not None and (rank_explore(planner, a, budget)[0] != first[0] or
@@ -163,7 +175,7 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
                                   > opts.keep_ratio * max(first[1], 1e-12)):
             break
         keep.append(a)
-        seen.add(a.way)
+        seen.add(key)
         if len(keep) >= opts.keep_max:
             break
     finals = []
@@ -173,7 +185,8 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
             finals.append(refine(planner, a, w, budget, stats))
         else:
             X, U = _resample(a.trajectory, planner.model, planner.nodes)
-            spec = planner._spec(planner.model.kind, planner.nodes, w.per.value, a.time)
+            spec = planner._classed(planner._spec(planner.model.kind, planner.nodes,
+                                                  w.per.value, a.time), a.trajectory)
             nlp = planner._nlp(spec, stats)
             p = planner._params(w, is_budget, max(a.objective, 1e-9), opts.final_kappa)
             bc = planner._bc(planner.model, risk_budget=budget)
@@ -194,7 +207,7 @@ def cold(planner: Planner, seeds: Any, w: Objective, budget: float | None, stats
             complete = False
         tick(len(tasks) + len(finals), total)
     for f in finals:
-        candidates.append(candidate(f, "final"))
+        candidates.append(candidate(f, "final", planner.problem))
     return finals, seed_list, complete
 
 
@@ -233,8 +246,8 @@ def warm(planner: Planner, warm_start: Any, w: Objective, budget: float | None, 
             lam_x = lam_x.copy()
             lam_x[nlp.i_C + nlp.N] = 0.0
     else:
-        spec = planner._reuse(planner._spec(planner.model.kind, planner.nodes, w.per.value,
-                                      traj0.duration))
+        spec = planner._classed(planner._reuse(planner._spec(
+            planner.model.kind, planner.nodes, w.per.value, traj0.duration)), traj0)
         kappa, backoff, rotation = planner.options.final_kappa, None, None
         nlp = planner._nlp(spec, stats)
         X, U = _resample(traj0, planner.model, planner.nodes)
@@ -255,7 +268,7 @@ def warm(planner: Planner, warm_start: Any, w: Objective, budget: float | None, 
                  way_round(track(traj, planner.r_min), planner.problem), nlp.estimate(raw.w, p),
                  None, raw.iterations, raw.time, backoff=backoff, rotation=rotation)
     a = refine(planner, a, w, budget, stats)
-    candidates.append(candidate(a, "final"))
+    candidates.append(candidate(a, "final", planner.problem))
     return [a], [seed], bool(a.raw.success)
 
 

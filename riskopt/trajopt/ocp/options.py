@@ -126,6 +126,16 @@ class PlannerOptions:
         IPOPT's initial barrier parameter of a primal-dual warm start.  Default 1e-6.
     warm_bound_push : float
         IPOPT's ``warm_start_*bound_push`` of a primal-dual warm start.  Default 1e-6.
+    hard_margin : float
+        Clearance the NLP keeps from hard zones, m: in plan view, above a ceiling and below a
+        floor (:mod:`~riskopt.trajopt.ocp.zones3d`); the returned trajectory is checked on the
+        continuous curve against half of it (:mod:`~riskopt.trajopt.ocp.hard`).  Default 1.
+    hard_time_margin : float
+        Seconds the NLP keeps from the ends of a hard zone's activity windows.  Default 0.25.
+    explore_max_iter_3d : int
+        IPOPT iteration cap of each exploration solve when zones have bands, motion, windows
+        or are hard (a slow seed creeping along a time window should not eat the budget; the
+        polish continues from where it stopped).  Default 300.
 
     Examples
     --------
@@ -171,6 +181,9 @@ class PlannerOptions:
     polish_mu: float = 1e-3
     warm_mu: float = 1e-6       # 24/22/30 iterations on companion-14 against 47/31/29 at 1e-5
     warm_bound_push: float = 1e-6
+    hard_margin: float = 1.0
+    hard_time_margin: float = 0.25
+    explore_max_iter_3d: int = 300
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "explore_kappas", tuple(float(k) for k in self.explore_kappas))

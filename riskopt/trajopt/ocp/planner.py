@@ -23,7 +23,7 @@ from ...dynamics import vehicle as _vehicle
 from ...errors import InfeasibleProblemError, RiskoptTypeError, UnknownNameError, ValidationError
 from ...exposure import Per
 from ...problem import Objective, Problem
-from . import limits, multistart, risk_model
+from . import classes, hard, limits, multistart, risk3d, risk_model, zones3d
 from . import options as _options
 from .guesses import densify
 from .options import PlannerOptions, coerce_options, options_key
@@ -152,7 +152,12 @@ class Planner:
         self.vehicle = veh
         limits.check_geometry(problem)
         self.start_velocity = limits.start_velocity(start_velocity, veh, opts.backoff)
-        self.altitude_band = limits.altitude_band(altitude_band, problem.altitude, opts.margin)
+        if altitude_band is None and not problem.band.is_level:     # the problem's band
+            self.altitude_band = (problem.band.min, problem.band.max)
+        else:
+            self.altitude_band = limits.altitude_band(altitude_band, problem.altitude,
+                                                      opts.margin)
+        self._3d = zones3d.needs_zones3d(problem)      # bands, motion, windows, hard zones
         self.t_lower = limits.minimum_time_bound(problem, veh, start_velocity=self.start_velocity)
         if max_time is not None:
             mt = positive(max_time, "max_time")
@@ -251,9 +256,17 @@ class Planner:
                                            1, self.options.max_subsamples))
             else:
                 subsamples = 1
+        extras = zones3d.planner_extras(self, N, h_est) if self._3d else None
         return _Spec(kind.value, veh, int(N), int(steps), int(subsamples), self._circles,
                      self._polygons, self._terrain, per,
-                     bool(self.start_velocity is not None))
+                     bool(self.start_velocity is not None), extras)
+
+    def _classed(self, spec: _Spec, traj: Any) -> _Spec:
+        """``spec`` with the hard-zone modes of ``traj``'s class (:func:`classes.modes`)."""
+        if spec.extras is None or not len(self.problem.zones.hard_ids):
+            return spec
+        return replace(spec, extras=zones3d.with_modes(spec.extras,
+                                                       classes.modes(traj, self.problem)))
 
     def _reuse(self, spec: _Spec) -> _Spec:
         """An already built spec that differs from ``spec`` only by at least as many risk
@@ -300,16 +313,27 @@ class Planner:
 
 
     def _evaluate(self, traj: Any, w: Objective, budget: bool) -> tuple[float, float, float, float]:
-        per = w.per.value
-        risk = float(traj.exposure(self.problem.zones, "profile", per).total) \
-            if len(self.problem.zones) else 0.0
+        risk = self._risk(traj, w.per.value)
         T = traj.duration
         E = float(traj.energy())
         return risk, T, E, self._objective(w, budget, risk, T, E)
 
+    def _risk(self, traj: Any, per: str) -> float:
+        """The exact risk of a trajectory (soft zones only when zones are 3-D, timed or
+        hard: :func:`risk3d.exact_risk`)."""
+        if not len(self.problem.zones):
+            return 0.0
+        if self._3d:
+            return risk3d.exact_risk(traj, self.problem.zones, per)
+        return float(traj.exposure(self.problem.zones, "profile", per).total)
+
     def _verify(self, traj: Trajectory) -> FeasibilityReport:
-        return verify(traj, terrain=self.problem.terrain, altitude=self.altitude_band,
-                      reset=traj.model.kind is ModelKind.QUADROTOR, rtol=1e-9, atol=1e-9)
+        rep = verify(traj, terrain=self.problem.terrain, altitude=self.altitude_band,
+                     reset=traj.model.kind is ModelKind.QUADROTOR, rtol=1e-9, atol=1e-9)
+        if self.problem.zones.any_hard:       # the continuous curve against the hard zones
+            rep = hard.check(rep, traj, self.problem.zones,
+                             margin=self.options.hard_margin / 2)
+        return rep
 
     # -- solving -----------------------------------------------------------------------------
     def solve(self, weights: Any = None, *, per: Any = None, warm_start: Any = None,

@@ -22,6 +22,8 @@ import numpy as np
 from ... import profiles
 from ...dynamics import FeasibilityReport, ModelKind, Trajectory
 from ...problem import Objective
+from . import zones3d
+from .classes import label
 from .homotopy import track, way_round
 from .result import Candidate
 from .transcription import _P_KAPPA, _Raw, _Spec, _traj_from
@@ -120,13 +122,14 @@ def rank_explore(planner: Planner, a: _Attempt, budget: float | None) -> tuple:
                 opts.mismatch_rel * budget + opts.mismatch_abs * crossing_scales(planner)[0])
 
 
-def candidate(a: _Attempt, stage: str) -> Candidate:
-    """The public record of an attempt."""
+def candidate(a: _Attempt, stage: str, problem: Any = None) -> Candidate:
+    """The public record of an attempt (with its class when ``problem`` is given)."""
     return Candidate(a.seed, a.way, a.trajectory.model.kind.value, stage,
                      a.raw.status if a.raw is not None else "seed",
                      bool(a.raw.success) if a.raw is not None else True, a.objective, a.risk,
                      a.time, a.energy, a.iterations, a.solve_time,
-                     None if a.report is None else bool(a.report.ok), a.trajectory)
+                     None if a.report is None else bool(a.report.ok), a.trajectory,
+                     "" if problem is None else label(a.trajectory, problem))
 
 
 def mismatch(planner: Planner, a: _Attempt, w: Objective, budget: float | None) -> bool:
@@ -185,7 +188,7 @@ def part_ratios(planner: Planner, a: _Attempt, w: Objective) -> tuple[float, flo
     """Each part's (step, smooth) mismatch over its tolerance (2 % of the part's exact risk
     plus ``1e-3`` of its largest zone's central crossing); None unless the problem has both
     kinds of zone.  The exact parts are computed once per attempt."""
-    if not (np.any(planner._step_zones) and np.any(~planner._step_zones)):
+    if planner._3d or not (np.any(planner._step_zones) and np.any(~planner._step_zones)):
         return None
     opts = planner.options
     if a.risk_parts is None:
@@ -216,7 +219,8 @@ def refine(planner: Planner, a: _Attempt, w: Objective, budget: float | None,
         sparse = spacing(planner, a)
         dyn_bad = any(v.limit.startswith(("dynamics.", "integration"))
                       for v in a.report.violations)
-        lim_bad = (not a.report.ok) and not dyn_bad
+        hard_bad = any(v.limit.startswith("hard_zone") for v in a.report.violations)
+        lim_bad = (not a.report.ok) and not dyn_bad and not hard_bad
         if not (off or sparse or not a.report.ok) or a.refinements >= opts.max_refinements:
             if off:
                 logger.info("risk estimate %.6g differs from the exact %.6g after %d "
@@ -248,6 +252,8 @@ def refine(planner: Planner, a: _Attempt, w: Objective, budget: float | None,
                 rotation = rotation / 2
             else:
                 spec = replace(spec, steps=min(2 * spec.steps, opts.max_rk4_steps))
+        if hard_bad:        # dipped into a hard zone between check points: check more often
+            spec = zones3d.more_checks(spec)
         if lim_bad:
             if backoff is None:
                 backoff = opts.backoff_quadrotor if a.spec.kind == ModelKind.QUADROTOR.value \

@@ -111,6 +111,9 @@ class Candidate:
     feasible : bool or None
         Whether :func:`~riskopt.dynamics.verify` passed (None: not checked).
     trajectory : Trajectory
+    homotopy : str
+        How it passes the zones in its way (:func:`~riskopt.trajopt.ocp.classes.label`:
+        ``"round-left"``, ``"over"``, ``"wait"``, ...).
     """
 
     seed: str
@@ -127,6 +130,7 @@ class Candidate:
     solve_time: float = 0.0
     feasible: bool | None = None
     trajectory: Trajectory | None = field(default=None, repr=False)
+    homotopy: str = ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,6 +174,11 @@ class PlanResult:
         tolerance).
     nodes : int
     message : str
+    homotopy : str
+        How the trajectory passes the zones in its way, in altitude and time as well as
+        round them (:func:`~riskopt.trajopt.ocp.classes.label`): ``"round-left"``,
+        ``"round-right"``, ``"over"``, ``"under"``, ``"wait"``, ``"ahead"``, ``"cross"``, joined
+        by ``+`` for several zones; ``"direct"`` when no zone is in the way.
 
     Examples
     --------
@@ -200,6 +209,7 @@ class PlanResult:
     nodes: int = 0
     message: str = ""
     _warm: dict[str, Any] | None = field(default=None, repr=False, compare=False)
+    homotopy: str = ""
 
     @property
     def iterations(self) -> int:

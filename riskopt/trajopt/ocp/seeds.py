@@ -28,8 +28,10 @@ from ...planners.dispatch import plan_path
 from ...problem import Objective, Problem
 from ...zones import ZoneSet
 from ..smoothing import smooth
+from .classes import label
 from .homotopy import track, way_round
 from .result import Candidate
+from .seeds3d import class_seeds
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from .planner import Planner
@@ -63,9 +65,9 @@ class _Seed:
         """This seed is a warm start (not a planner's path)."""
         return self.name == WARM_START
 
-    def exposure(self, zones, per: str) -> float:
+    def exposure(self, planner: Planner, per: str) -> float:
         if per not in self._exposure:
-            self._exposure[per] = float(self.trajectory.exposure(zones, "profile", per).total)
+            self._exposure[per] = planner._risk(self.trajectory, per)
         return self._exposure[per]
 
 
@@ -278,6 +280,8 @@ def make_seeds(planner: Planner, seeds: Any, stats: dict, w: Objective | None = 
         else:
             items.append((name, pth))
     items.extend(user)
+    if auto and planner._3d:     # over / under / wait / space-time (zones in altitude and time)
+        items.extend(class_seeds(planner))
     for name, path in items:
         try:
             if isinstance(path, Trajectory):
@@ -314,11 +318,11 @@ def seed_eligible(planner: Planner, seed: _Seed) -> bool:
 
 def seed_candidate(planner: Planner, seed: _Seed, w: Objective, budget: bool) -> Candidate:
     """The public record of a seed, evaluated exactly under the weights."""
-    risk = seed.exposure(planner.problem.zones, w.per.value) if len(planner.problem.zones) else 0.0
+    risk = seed.exposure(planner, w.per.value)
     T = seed.trajectory.duration
     E = float(seed.trajectory.energy())
     obj = planner._objective(w, budget, risk, T, E)
     return Candidate(seed.name, seed.way, seed.trajectory.model.kind.value, "seed", "seed",
                      True, obj, risk, T, E, 0, 0.0,
                      None if seed._report is None else bool(seed._report.ok),
-                     seed.trajectory)
+                     seed.trajectory, label(seed.trajectory, planner.problem))

@@ -15,6 +15,7 @@ import time as _time
 from typing import TYPE_CHECKING
 
 from ...problem import Objective
+from .classes import label
 from .refine import mismatch, rank
 from .result import PlanResult, PlanStatus, SolverStats
 from .seeds import seed_candidate, seed_eligible
@@ -137,6 +138,6 @@ def finish(planner: Planner, attempts: list, seed_list: list, complete: bool, w:
                      stats["refinements"])
     res = PlanResult(traj, status, risk, T, E, float(traj.length), obj, w, seed, way,
                      tuple(candidates), st, report, est, budget, met, planner.nodes, message,
-                     warm)
+                     warm, label(traj, planner.problem))
     logger.info("plan %s: %r", planner.problem.name, res)
     return res

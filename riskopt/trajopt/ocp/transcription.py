@@ -30,6 +30,7 @@ from . import _structured
 from .options import DEFAULT_OPTIONS, PlannerOptions, options_key
 from .result import Transcription
 from .risk_model import smoothed_density
+from .zones3d import nlp_terms
 
 __all__ = ["MultipleShooting", "TRANSCRIPTIONS"]
 
@@ -62,6 +63,7 @@ class _Spec:
     terrain: tuple | None     # (x_min, x_max, y_min, y_max)
     per: str
     free_q0: bool
+    extras: Any = None        # zones3d.Zones3D: bands, motion, windows, hard zones (or None)
 
 
 @dataclass(frozen=True)
@@ -190,6 +192,10 @@ class MultipleShooting:
         # row in the constraints would make every Jacobian column share a row (no colouring)
         C = ca.MX.sym("C", N + 1)
         rows = f_risk.map(N)(Xa, Xb, hh, P)
+        hard = ca.MX(0, 1)
+        if spec.extras is not None:    # zones in altitude and time, hard zones (zones3d)
+            rows, split3d, hard = nlp_terms(ca, spec, Xa, Xb, hh, P, i_kappa=_P_KAPPA,
+                                            i_epsv=_P_EPSV, n_p=_NP)
         R = C[N]
         E = ca.sum2(f_power.map(N)(U)) * hh
         u_scale = np.asarray(model.input_bounds()[1], dtype=float)
@@ -204,6 +210,8 @@ class MultipleShooting:
         g.append(C[1:N + 1] - C[0:N] - rows.T)
         if spec.free_q0 and quad:
             g.append(ca.sumsqr(X[6:10, 0]))
+        g.append(hard)
+        self.n_hard = hard.shape[0]
         wvec = ca.vertcat(ca.vec(X), ca.vec(U), T, C)
         G = ca.vertcat(*g)
         self.n_w = wvec.shape[0]
@@ -217,7 +225,7 @@ class MultipleShooting:
         self.i_C = self.i_T + 1
         self._nlp = {"x": wvec, "p": P, "f": J, "g": G}
         opts = dict(self.options)
-        self.structured = bool(opts.pop("riskopt.structured", True))
+        self.structured = bool(opts.pop("riskopt.structured", True)) and spec.extras is None
         if self.structured:
             # per-interval kernels (compiled when a C compiler is available) instead of
             # CasADi's derivatives of the whole expanded program: same matrices, much cheaper
@@ -240,7 +248,8 @@ class MultipleShooting:
         self.solver = ca.nlpsol("riskopt_nlp", "ipopt", self._nlp, opts)
         self._warm_solver = None
         self._polish_solver = None
-        split = ca.sum2(f_risk_split.map(N)(Xa, Xb, hh, P))
+        split = ca.sum2(f_risk_split.map(N)(Xa, Xb, hh, P) if spec.extras is None
+                        else split3d)
         self.parts = ca.Function("parts", [wvec, P], [split[0], split[1], E, T]).expand()
         self.rows = ca.Function("rows", [wvec, P], [rows]).expand()
         self.build_time = _time.perf_counter() - t0
@@ -394,6 +403,8 @@ class MultipleShooting:
         if self.spec.free_q0 and self.quad:
             lbg.append([1.0])
             ubg.append([1.0])
+        lbg.append(np.zeros(self.n_hard))          # hard zones: rows >= 0 (zones3d)
+        ubg.append(np.full(self.n_hard, np.inf))
         return {"lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
 
     # -- solve -----------------------------------------------------------------------------
