@@ -9,6 +9,10 @@ state, no display needed); save it with ``fig.savefig("out.png")``.
 * :func:`plot_pareto` — a Pareto front: risk against time, coloured by energy, knee marked.
 * :func:`plot_fig11` — the paper's Fig. 11 panels (risk exposure, cumulative risk, battery
   over time) for two strategies side by side.
+* :func:`plot_altitude` — altitude against ground distance, with the zones' floors and
+  ceilings where the track is over them.
+* :func:`plot_space_time` — the drone's x against time, with the x-extent of every zone
+  along the track's y over time (moving, growing, windowed zones; hard ones hatched).
 * :func:`save_figure` — write a figure to PNG (or any format matplotlib knows) atomically.
 """
 
@@ -30,7 +34,7 @@ from .pareto import plot_pareto
 from .zones import CircleZone, as_zoneset
 
 __all__ = ["plot_terrain", "plot_risk", "plot_controls", "plot_pareto", "plot_fig11",
-           "save_figure"]
+           "plot_altitude", "plot_space_time", "save_figure"]
 
 
 def save_figure(fig: Any, path: Any, *, dpi: int = 110, overwrite: bool = True, **kwargs: Any):
@@ -396,4 +400,106 @@ def plot_fig11(first: Any, second: Any, zones: Any, *, labels: tuple[str, str] =
     axes[2, 0].set_ylabel("battery used, %")
     fig.supxlabel("battery used since take-off (SwarmLab's battery model; state of charge at "
                   "take-off: " + ", ".join(starts) + ")", fontsize="x-small", x=0.01, ha="left")
+    return fig
+
+
+def plot_altitude(items: Any, zones: Any, *, n: int = 800):
+    """Altitude against ground distance flown, for one or more trajectories (or results).
+
+    Where a track is over a zone's disk (at the time it is there: moving zones move), the
+    zone's band is shaded up to its ceiling (or down to its floor), hatched for hard zones.
+
+    Parameters
+    ----------
+    items : Trajectory, result, or mapping / sequence of them
+    zones : ZoneSet, Problem or sequence of zones
+    n : int
+        Samples per trajectory.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    zs = as_zoneset(getattr(zones, "zones", zones))
+    fig = _figure(8.0, 4.0)
+    ax = fig.add_subplot()
+    entries = _items(items) if not isinstance(items, (Trajectory,)) and not hasattr(
+        items, "trajectory") else [(str(getattr(items, "homotopy", "") or "trajectory"), items)]
+    top = 0.0
+    for k, (lab, obj) in enumerate(entries):
+        tr = _trajectory(obj)
+        t = np.linspace(tr.t[0], tr.t[-1], n)
+        p = tr.sample(t)[:, 0:3]
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p[:, 0:2], axis=0).T))])
+        cls = getattr(obj, "homotopy", "")
+        ax.plot(s, p[:, 2], lw=1.8, label=f"{lab}" + (f" ({cls})" if cls and cls != lab else ""))
+        top = max(top, float(p[:, 2].max()))
+        for z in zs:
+            if not isinstance(z, CircleZone):
+                continue
+            c = z.center_at(t)
+            over = (np.hypot(p[:, 0] - c[:, 0], p[:, 1] - c[:, 1]) < z.radius_at(t)) \
+                & z.active_at(t)
+            if not over.any():
+                continue
+            lo = z.floor if np.isfinite(z.floor) else 0.0
+            hi = z.ceiling if np.isfinite(z.ceiling) else max(top, float(p[:, 2].max())) * 1.1
+            ax.fill_between(s, lo, hi, where=over, color=f"C{k}", alpha=0.15,
+                            hatch="//" if z.hard else None, lw=0)
+    ax.set_xlabel("ground distance flown (m)")
+    ax.set_ylabel("altitude z (m)")
+    ax.set_title("Altitude profile (shaded: a zone's band under the track; hatched: hard)")
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def plot_space_time(items: Any, zones: Any, *, n: int = 400):
+    """Space-time plot: x of the drone against time, and each zone's x-extent at the drone's y.
+
+    For every sample time ``t`` the zone's disk (centre and radius at ``t``, shown only while
+    active) is cut by the line ``y = y_drone(t)``; the cut is shaded, so a zone that drifts
+    across the route is a band sloping in time and the drone's curve must stay out of the hard
+    ones (hatched).
+
+    Parameters
+    ----------
+    items : Trajectory, result, or mapping / sequence of them
+    zones : ZoneSet, Problem or sequence of zones
+    n : int
+        Time samples.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    zs = as_zoneset(getattr(zones, "zones", zones))
+    fig = _figure(8.0, 4.5)
+    ax = fig.add_subplot()
+    entries = _items(items) if not isinstance(items, (Trajectory,)) and not hasattr(
+        items, "trajectory") else [(str(getattr(items, "homotopy", "") or "trajectory"), items)]
+    for k, (lab, obj) in enumerate(entries):
+        tr = _trajectory(obj)
+        t = np.linspace(tr.t[0], tr.t[-1], n)
+        p = tr.sample(t)[:, 0:3]
+        for j, z in enumerate(zs):
+            if not isinstance(z, CircleZone):
+                continue
+            c = z.center_at(t)
+            r = z.radius_at(t)
+            half = np.sqrt(np.maximum(r ** 2 - (p[:, 1] - c[:, 1]) ** 2, 0.0))
+            live = (half > 0) & z.active_at(t) & z.in_band(p[:, 2])
+            if not live.any():
+                continue
+            ax.fill_between(t, c[:, 0] - half, c[:, 0] + half, where=live,
+                            color="k" if z.hard else f"C{k}", alpha=0.18 if z.hard else 0.1,
+                            hatch="//" if z.hard else None, lw=0,
+                            label=(z.name or f"zone {j}") + (" (hard)" if z.hard else "")
+                            if k == 0 else None)
+        cls = getattr(obj, "homotopy", "")
+        ax.plot(t, p[:, 0], lw=1.8, color=f"C{k}",
+                label=f"{lab}" + (f" ({cls})" if cls and cls != lab else ""))
+    ax.set_xlabel("time from departure (s)")
+    ax.set_ylabel("x (m)")
+    ax.set_title("Space-time: the drone's x and each zone's extent along its y")
+    ax.legend(loc="best", fontsize=8)
     return fig

@@ -227,7 +227,7 @@ def builtin_problems() -> dict[str, Problem]:
     Examples
     --------
     >>> sorted(builtin_problems())[:3]
-    ['companion-14-fixed', 'companion-14-overlap-s1', 'delivery-corridor']
+    ['bird-colony-ceiling', 'companion-14-fixed', 'companion-14-overlap-s1']
     """
     out: dict[str, Problem] = {}
 
@@ -306,7 +306,54 @@ def builtin_problems() -> dict[str, Problem]:
                     "infeasible, naming EVT-1), a heliport whose ceiling (20 m) is below the "
                     "flight (it does not block), a crane zone active only later (planned as "
                     "always active) and a soft residential zone (the only risk counted)."))
+    for p in problems_3d():
+        add(p)
     return out
+
+
+def problems_3d() -> list[Problem]:
+    """The problems of issue 17 (zones in altitude and time, hard zones), in ``problems/``.
+
+    The storm's motion (12 m/s, about 23 kt) and growth (0.5 m/s of radius) are assumptions
+    in the range nowcast cell tracks report for ordinary thunderstorm cells (10 to 15 m/s),
+    not measured data.
+
+    Examples
+    --------
+    >>> [p.name for p in problems_3d()]
+    ['storm-cell-drift', 'bird-colony-ceiling', 'prohibited-first-40s']
+    """
+    town = CircleZone([300, -170], 70, 1.0, "linear", name="town")
+    return [
+        Problem("storm-cell-drift",
+                [CircleZone([300, -380], 120, hard=True, velocity=(0, 12), growth=0.5,
+                            name="storm cell", restriction="PROHIBITED"), town],
+                start=[0, 0], goal=[600, 0], terrain=Rectangle(0, 600, -450, 450),
+                altitude=40, vehicle="rpg-quad",
+                description="A thunderstorm cell (hard: never fly into it) drifting north at "
+                            "12 m/s and growing 0.5 m/s across the route (assumed nowcast-like "
+                            "track), and a town south of the route (linear): cross ahead of the "
+                            "cell, wait for it to pass, or go round."),
+        Problem("bird-colony-ceiling",
+                [CircleZone([300, 0], 110, hard=True, ceiling=60, name="bird colony",
+                            restriction="PROHIBITED"), town,
+                 CircleZone([300, 190], 60, 1.0, "linear", name="farm")],
+                start=[0, 0], goal=[600, 0], terrain=Rectangle(0, 600, -300, 300),
+                altitude={"min": 20, "max": 120}, vehicle="rpg-quad",
+                description="A bird colony no drone may disturb below 60 m, on the route of a "
+                            "flight allowed between 20 and 120 m (start and goal at 20 m), with "
+                            "a town and a farm beside it: climb over, or go round."),
+        Problem("prohibited-first-40s",
+                [CircleZone([300, 0], 120, hard=True, active=[[0, 40]], name="event area",
+                            restriction="PROHIBITED"),
+                 CircleZone([300, 175], 60, 1.0, "linear", name="farm"),
+                 CircleZone([300, -190], 80, 1.0, "linear", name="town")],
+                start=[0, 0], goal=[600, 0], terrain=Rectangle(0, 600, -350, 350),
+                altitude=40, vehicle="rpg-quad",
+                description="An event area prohibited for the first 40 s of the flight across "
+                            "the route, a farm and a town beside it: wait for it to open, or go "
+                            "round (past the farm or the town)."),
+    ]
 
 
 if __name__ == "__main__":  # pragma: no cover
