@@ -4,11 +4,12 @@ the safest-path fallback against a grid Dijkstra on ``1 + w rho``."""
 
 from __future__ import annotations
 
-import heapq
 import math
 
 import numpy as np
 import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from riskopt.exposure import Metric, path_exposure
 from riskopt.geometry import Rectangle
@@ -31,8 +32,19 @@ def _zones(seed: int, mixed: bool) -> ZoneSet:
                                 sigmas=np.where(rng.random(k) < 0.5, np.nan, r * rng.uniform(0.2, 0.6, k)))
 
 
-def _grid(f, values):
-    return min(f(v) for v in values)
+def _grid(zs, starts, ends) -> float:
+    """The least exposure over the straight segments ``starts[i] -> ends[i]`` (shape (n, 2)),
+    each the exact ``path_exposure`` of that one segment.  They are evaluated in a single call as
+    the even pieces of the polyline ``s0 e0 s1 e1 ...`` (a polyline's pieces are independent;
+    the odd pieces are the legs back, dropped); a few are recomputed one by one as a check."""
+    starts, ends = np.broadcast_arrays(np.asarray(starts, float), np.asarray(ends, float))
+    pts = np.empty((2 * len(starts), 2))
+    pts[0::2], pts[1::2] = starts, ends
+    values = path_exposure(pts, zs, metric="profile").per_piece[0::2]
+    for i in (0, len(values) // 2, int(np.argmin(values))):
+        one = path_exposure([starts[i], ends[i]], zs, metric="profile").total
+        assert values[i] == pytest.approx(one, rel=1e-12, abs=1e-14)
+    return float(values.min())
 
 
 def _check(res, zs, grid_min):
@@ -52,7 +64,8 @@ def test_best_offset_gaussian(seed, mixed):
     zs = _zones(seed, mixed)
     res = best_offset(zs, BOX, metric="profile", tol=TOL)
     ys = np.linspace(BOX.y_min, BOX.y_max, 4001)
-    grid = _grid(lambda y: path_exposure([[0, y], [10, y]], zs, metric="profile").total, ys)
+    grid = _grid(zs, np.column_stack([np.zeros_like(ys), ys]),
+                 np.column_stack([np.full_like(ys, 10.0), ys]))
     _check(res, zs, grid)
 
 
@@ -63,7 +76,7 @@ def test_best_ray_gaussian(seed, mixed):
     start = (0.0, 2.0)
     res = best_ray(zs, BOX, start, metric="profile", tol=TOL)
     ys = np.linspace(BOX.y_min, BOX.y_max, 4001)
-    grid = _grid(lambda y: path_exposure([start, [10, y]], zs, metric="profile").total, ys)
+    grid = _grid(zs, start, np.column_stack([np.full_like(ys, 10.0), ys]))
     _check(res, zs, grid)
 
 
@@ -73,8 +86,9 @@ def test_best_crossing_gaussian(seed, mixed):
     zs = _zones(seed, mixed)
     res = best_crossing(zs, BOX, metric="profile", tol=TOL)
     ys = np.linspace(BOX.y_min, BOX.y_max, 121)
-    grid = min(path_exposure([[0, a], [10, b]], zs, metric="profile").total
-               for a in ys for b in ys)
+    a, b = (g.ravel() for g in np.meshgrid(ys, ys, indexing="ij"))   # every (a, b) pair
+    grid = _grid(zs, np.column_stack([np.zeros_like(a), a]),
+                 np.column_stack([np.full_like(b, 10.0), b]))
     _check(res, zs, grid)
 
 
@@ -94,37 +108,34 @@ def test_gaussian_is_a_step_not_a_chord():
 def _grid_dijkstra(zs, S, T, box, w, n):
     """Shortest ``∫ (1 + w rho) ds`` on a 16-neighbour grid of ``n x n`` cells (4-point
     midpoint rule per edge): the continuous optimum approximated from above, up to the rule's
-    error."""
+    error.  The graph is solved with scipy's Dijkstra (``scipy.sparse.csgraph``)."""
     xs = np.linspace(box.x_min, box.x_max, n + 1)
     ys = np.linspace(box.y_min, box.y_max, n + 1)
     hx, hy = xs[1] - xs[0], ys[1] - ys[0]
     X, Y = np.meshgrid(xs, ys, indexing="ij")
+    node = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
     steps = [(i, j) for i in range(-2, 3) for j in range(-2, 3)
              if (i, j) != (0, 0) and math.gcd(abs(i), abs(j)) == 1]
-    cost = {}
-    for di, dj in steps:          # cost of the edge (i, j) -> (i + di, j + dj), every node
-        q = np.stack([np.column_stack([(X + f * di * hx).ravel(), (Y + f * dj * hy).ravel()])
-                      for f in (0.125, 0.375, 0.625, 0.875)])
-        rho = zs.density(q.reshape(-1, 2)).reshape(4, n + 1, n + 1).mean(axis=0)
-        cost[di, dj] = math.hypot(di * hx, dj * hy) * (1.0 + w * rho)
-    s = (round((S[0] - box.x_min) / hx), round((S[1] - box.y_min) / hy))
-    t = (round((T[0] - box.x_min) / hx), round((T[1] - box.y_min) / hy))
-    dist = {s: 0.0}
-    heap = [(0.0, s)]
-    while heap:
-        d, (i, j) = heapq.heappop(heap)
-        if (i, j) == t:
-            return d
-        if d > dist.get((i, j), math.inf):
+    src, dst, wgt = [], [], []
+    for di, dj in steps:
+        if (di, dj) < (0, 0):     # the reverse of a step below: the same 4 points, same cost
             continue
-        for di, dj in steps:
-            a, b = i + di, j + dj
-            if 0 <= a <= n and 0 <= b <= n:
-                nd = d + float(cost[di, dj][i, j])
-                if nd < dist.get((a, b), math.inf):
-                    dist[a, b] = nd
-                    heapq.heappush(heap, (nd, (a, b)))
-    return math.inf
+        i0, i1 = max(0, -di), n + 1 - max(0, di)          # sources whose target is on the grid
+        j0, j1 = max(0, -dj), n + 1 - max(0, dj)
+        x, y = X[i0:i1, j0:j1].ravel(), Y[i0:i1, j0:j1].ravel()
+        q = np.concatenate([np.column_stack([x + f * di * hx, y + f * dj * hy])
+                            for f in (0.125, 0.375, 0.625, 0.875)])
+        rho = zs.density(q).reshape(4, -1).mean(axis=0)
+        cost = math.hypot(di * hx, dj * hy) * (1.0 + w * rho)
+        a, b = node[i0:i1, j0:j1].ravel(), node[i0 + di:i1 + di, j0 + dj:j1 + dj].ravel()
+        src += [a, b]             # the edge (i, j) -> (i + di, j + dj) and its reverse
+        dst += [b, a]
+        wgt += [cost, cost]
+    graph = coo_matrix((np.concatenate(wgt), (np.concatenate(src), np.concatenate(dst))),
+                       shape=(node.size, node.size)).tocsr()
+    s = node[round((S[0] - box.x_min) / hx), round((S[1] - box.y_min) / hy)]
+    t = node[round((T[0] - box.x_min) / hx), round((T[1] - box.y_min) / hy)]
+    return float(dijkstra(graph, indices=s)[t])
 
 
 @pytest.mark.parametrize("mixed", [False, True])
