@@ -384,8 +384,11 @@ def test_study_checks_its_outputs_before_running(tmp_path, monkeypatch, capsys):
         raise AssertionError("ran before the outputs were checked")
 
     monkeypatch.setattr(riskopt.study, "run", no_running)
+    # a short relative --out: the message shortens long values, and a long tmp path (an xdist
+    # worker's) would cut the file name off
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "front.png").write_bytes(b"old")        # the full study also writes its front
-    assert main(["study", "--out", str(tmp_path)]) == 2
+    assert main(["study", "--out", "."]) == 2
     assert "front.png" in capsys.readouterr().err
     assert (tmp_path / "front.png").read_bytes() == b"old"
 
