@@ -118,6 +118,17 @@ class StudyConfig:
         return out
 
 
+def _true(v: Any) -> bool:
+    """A boolean cell of a row, from the run itself or read back from runs.csv."""
+    return v is True or (isinstance(v, str) and v.strip().lower() == "true")
+
+
+def _reaches(row: dict[str, Any]) -> bool:
+    """Whether a run reached the goal (``reaches_goal``; a row without it, an error row, did
+    not)."""
+    return _true(row.get("reaches_goal"))
+
+
 def _problem(cfg: dict[str, Any]):
     return companion_problem(cfg["blocks"], cfg["radii"], seed=cfg["seed"], route=cfg["route"],
                              vehicle=STUDY_VEHICLE)
@@ -186,9 +197,11 @@ class StudyResult:
         return out
 
     def summary_markdown(self) -> str:
-        """Median [interquartile range] per strategy and configuration."""
+        """Median [interquartile range] per strategy and configuration, with how many runs
+        reach the goal and each strategy's rank in its configuration (:meth:`ranking`)."""
         lines = ["| zones | radii | route | strategy | runs | risk (exact) | companion risk | "
-                 "time s | battery % | detour | verified |", "|" + "---|" * 11]
+                 "time s | battery % | detour | verified | reaches goal | rank |",
+                 "|" + "---|" * 13]
 
         def stat(vals: list[float]) -> str:
             v = np.array([x for x in vals if x is not None and math.isfinite(x)], dtype=float)
@@ -198,15 +211,37 @@ class StudyResult:
             return f"{med:.4g} [{q1:.3g}, {q3:.3g}]" if len(v) > 1 else f"{med:.4g}"
 
         for key, by in self.groups().items():
+            ranks = self.ranking(key)
             for strat, rs in by.items():
                 ver = sum(bool(r.get("verified")) for r in rs)
+                reach = sum(_reaches(r) for r in rs)
+                rank = ranks.get(strat)
                 lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {strat} | {len(rs)} | "
                              f"{stat([r.get('risk') for r in rs])} | "
                              f"{stat([r.get('counter_risk') for r in rs])} | "
                              f"{stat([r.get('time') for r in rs])} | "
                              f"{stat([r.get('battery_used') for r in rs])} | "
-                             f"{stat([r.get('detour_factor') for r in rs])} | {ver}/{len(rs)} |")
+                             f"{stat([r.get('detour_factor') for r in rs])} | {ver}/{len(rs)} | "
+                             f"{reach}/{len(rs)} | "
+                             f"{rank if rank is not None else '- (misses the goal)'} |")
         return "\n".join(lines) + "\n"
+
+    def ranking(self, key: tuple) -> dict[str, int]:
+        """Strategy -> rank (1 = best) in the configuration ``key`` (``(n_zones, radii,
+        route)``, as :meth:`groups`): by median exact risk, then median flight time, among the
+        strategies whose every run reaches the goal and is verified.  A strategy with a run
+        that misses the goal (e.g. the best rectilinear ray, which ends where it leaves the
+        terrain) or fails verification is not ranked: its risk and time are not those of the
+        flight asked for."""
+        by = self.groups().get(key, {})
+
+        def med(rs: list[dict[str, Any]], k: str) -> float:
+            v = [float(r[k]) for r in rs if r.get(k) is not None and math.isfinite(float(r[k]))]
+            return float(np.median(v)) if v else math.inf
+
+        ok = [(med(rs, "risk"), med(rs, "time"), name) for name, rs in by.items()
+              if rs and all(_reaches(r) and _true(r.get("verified")) for r in rs)]
+        return {name: i + 1 for i, (_, _, name) in enumerate(sorted(ok))}
 
     def paper_markdown(self) -> str:
         """Side by side with the paper's Fig. 11 on the companion's 14-zone scenario."""
@@ -216,10 +251,10 @@ class StudyResult:
             return "(the companion's 14-zone fixed scenario was not part of this run)\n"
         by = {r["strategy"]: r for r in rs}
         lines = ["| run | time s | companion risk | deepest inside zone, m | exact risk | "
-                 "battery % |", "|---|---|---|---|---|---|"]
+                 "battery % | reaches goal |", "|---|---|---|---|---|---|---|"]
         for name, ref in PAPER_FIG11.items():
             lines.append(f"| paper's {name} (companion code, Fig. 11) | ~{ref['time']:g} | "
-                         f"~{ref['counter_risk']:g} | ~{-ref['min_boundary']:g} | - | - |")
+                         f"~{ref['counter_risk']:g} | ~{-ref['min_boundary']:g} | - | - | - |")
         label = {"straight": "riskopt straight (= the companion's rectilinear run)",
                  "rectilinear": "riskopt best rectilinear (Theorem 4)",
                  "paper": "riskopt Algorithm 2 (paper mode)",
@@ -234,7 +269,8 @@ class StudyResult:
                 return "-" if v is None or not math.isfinite(v) else f"{v:.4g}"
 
             lines.append(f"| {label.get(name, 'riskopt ' + name)} | {f('time')} | "
-                         f"{f('counter_risk')} | {depth_s} | {f('risk')} | {f('battery_used')} |")
+                         f"{f('counter_risk')} | {depth_s} | {f('risk')} | {f('battery_used')} | "
+                         f"{'yes' if _reaches(r) else 'NO'} |")
         return "\n".join(lines) + "\n"
 
     def write(self, folder: str | FsPath, *, overwrite: bool = False) -> list[FsPath]:

@@ -21,6 +21,15 @@ in the same process and checks that both give the same path length:
 ``ratio`` is ``baseline_s / median_s`` (the speed-up).  Targets: ``bug_path`` with k = 10^4 in
 <= 1 s; ``safest_path`` with k = 200 in <= 1 s and k = 1000 in <= 15 s.
 
+The ``huge`` row is issue 19's case: 10^4 zones (radii 20-60 m, uniform centres) on a 10 km
+terrain, ``plan_path(problem, "safest")`` with the default clearance (one run: it is the
+exact zero-risk graph until :data:`~riskopt.planners.graph.ZERO_RISK_SEGMENTS` segment tests,
+then the local graph, which the row's ``degraded`` column says).  Its baseline, in the same
+process, is ``plan_path(problem, "boundary")`` on the same problem (boundary following, the
+cheap zero-risk planner; ``same_path`` is False, the row's ``length_vs_baseline`` is the
+safest path's length over the boundary path's).  Target 60 s (it took minutes before the
+segment pieces, and crashed before the clearance cap).
+
 Exactness columns: ``same_path`` (the planner and its baseline give the same length, to 1e-9
 relative), ``exposure`` (exact linear exposure of the planner's path) and ``zero_risk``
 (``exposure <= 1e-12``; expected everywhere but Algorithm 2 on overlapping disks, whose arcs may
@@ -162,7 +171,46 @@ def run(quick: bool = False, *, repeats: int | None = None) -> list[dict]:
                                        1 if k > 200 else min(reps, 3), warm=k <= 200)
             rows.append(_row(kind, "safest_path", k, med, base, 1.0 if k <= 200 else 15.0,
                              res, b_res.length))
+    if not quick:
+        rows.append(huge_row())
     return rows
+
+
+def huge_problem(k: int = 10_000, seed: int = 0):
+    """Issue 19's huge problem: ``k`` zones, radii 20-60 m, on a 10 km square terrain."""
+    from riskopt import Problem
+    from riskopt.geometry import Rectangle
+
+    rng = np.random.default_rng(seed)
+    side = 10_000.0
+    c = rng.uniform(0, side, (k, 2))
+    r = rng.uniform(20, 60, k)
+    S, T = np.array([50.0, 5000.0]), np.array([9950.0, 5000.0])
+    keep = (np.hypot(*(c - S).T) > r + 20) & (np.hypot(*(c - T).T) > r + 20)
+    return Problem("huge", ZoneSet.from_circles(c[keep], r[keep]), start=S, goal=T,
+                   terrain=Rectangle(0, side, 0, side), altitude=30)
+
+
+def huge_row() -> dict:
+    """One run each of the safest path and of boundary following on :func:`huge_problem`."""
+    from riskopt.planners.dispatch import plan_path
+
+    prob = huge_problem()
+    t0 = time.perf_counter()
+    path, raw, status = plan_path(prob, "safest")
+    med = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    b_path, _, _ = plan_path(prob, "boundary")
+    base = time.perf_counter() - t0
+    exposure = float(path_exposure(path, prob.zones).total)
+    return {"benchmark": "curvilinear/huge/safest_path", "family": "huge",
+            "function": "safest_path", "size": len(prob.zones), "median_s": med,
+            "baseline_s": base, "ratio": base / med if med > 0 else math.inf, "target_s": 60.0,
+            "met": bool(med <= 60.0), "same_path": False, "exposure": exposure,
+            "zero_risk": bool(exposure <= 1e-12), "status": status,
+            "degraded": "degraded" in raw.stats,
+            "length_vs_baseline": path.length / b_path.length,
+            "segments_tested": raw.stats.get("segments_tested")}
 
 
 def _bug(pb, mode, index: bool) -> cv.CurvilinearResult:
@@ -199,8 +247,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, one repeat")
     parser.add_argument("--repeats", type=int, default=None)
+    parser.add_argument("--huge", action="store_true", help="only the 10^4-zone safest row")
     args = parser.parse_args()
-    print(format_table(run(args.quick, repeats=args.repeats)))
+    rows = [huge_row()] if args.huge else run(args.quick, repeats=args.repeats)
+    print(format_table(rows))
 
 
 if __name__ == "__main__":

@@ -110,6 +110,35 @@ def _add_parallel_args(p: argparse.ArgumentParser) -> None:
     _add_force_json(p)
 
 
+#: the Crazyflie firmware's piece limit (riskopt.io.CRAZYFLIE_MAX_PIECES, repeated so that the
+#: argument helpers need not import the exporters)
+_FIRMWARE_PIECES = 31
+
+
+def _add_fit_args(p: argparse.ArgumentParser, where: str) -> None:
+    """``--max-pieces`` and ``--fit-tolerance``: the Crazyflie fit of ``where``."""
+    p.add_argument("--max-pieces", type=_POSITIVE, default=None, metavar="N",
+                   help=f"crazyflie ({where}): most polynomial pieces of the fit (default "
+                        f"{_FIRMWARE_PIECES}, what the firmware holds)")
+    p.add_argument("--fit-tolerance", type=float, default=None, metavar="M",
+                   help=f"crazyflie ({where}): largest allowed fit error in metres "
+                        "(default 0.05)")
+
+
+def _fit_args(args: argparse.Namespace) -> dict[str, Any]:
+    """export() keywords of ``--max-pieces`` / ``--fit-tolerance`` (``max_pieces``,
+    ``tolerance``), checked; empty when neither is given."""
+    fit: dict[str, Any] = {}
+    if getattr(args, "max_pieces", None) is not None:
+        fit["max_pieces"] = args.max_pieces
+    tol = getattr(args, "fit_tolerance", None)
+    if tol is not None:
+        if not tol > 0 or tol == float("inf"):
+            raise ValidationError("--fit-tolerance", "must be a finite number > 0 (metres)", tol)
+        fit["tolerance"] = tol
+    return fit
+
+
 def _add_force_json(p: argparse.ArgumentParser) -> None:
     """--force (replace existing output files) and --json (a machine-readable summary)."""
     p.add_argument("--force", action="store_true", help="replace existing output files")

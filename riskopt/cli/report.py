@@ -16,7 +16,7 @@ from pathlib import Path
 from .. import strategies
 from ..errors import ValidationError
 from ..problem import load_problem
-from ..report import report
+from ..report import ReportOptions, report
 from ..sweep import sweep as _loaded  # noqa: F401  (loads the module riskopt.sweep)
 from ._common import (
     _MODEL_HELP,
@@ -25,8 +25,10 @@ from ._common import (
     EXIT_OK,
     Command,
     Progress,
+    _add_fit_args,
     _add_force_json,
     _check_outputs,
+    _fit_args,
     _out,
 )
 from .solve import STRATEGIES, _parse_origin
@@ -64,6 +66,7 @@ def _report_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--origin", default=None, metavar="LAT,LON[,ALT]",
                    help="geo-reference of the local frame (default: the problem's): "
                         "latitude and longitude in the hover text, and every export")
+    _add_fit_args(p, "the report's embedded export")
     _add_force_json(p)
     p.epilog = (
         "examples:\n"
@@ -87,6 +90,7 @@ def _report(args: argparse.Namespace) -> int:
     origin = _parse_origin(args.origin)
     names = _parse_strategies(args.strategies)
     _check_outputs([args.out], args.force)
+    _fit_args(args)                         # checked before flying anything
     progress = Progress(f"report {prob.name}")
     total = len(names) + (1 if args.sweep else 0)
     results = {}
@@ -101,7 +105,8 @@ def _report(args: argparse.Namespace) -> int:
                                                    nodes=args.nodes, n_budgets=0)
         progress(total, total)
     page = report(prob, results, front=front, out=args.out, problem_file=args.problem,
-                  origin=origin)
+                  origin=origin, options=ReportOptions(max_pieces=args.max_pieces,
+                                                       fit_tolerance=args.fit_tolerance))
     size = len(page.encode("utf-8"))
     if args.json:
         _out(json.dumps({"problem": prob.name, "file": str(args.out), "bytes": size,

@@ -21,7 +21,7 @@ from ..dynamics.vehicles import vehicle as make_vehicle
 from ..errors import RiskoptError, ValidationError
 from ..plot import plot_controls, plot_risk, plot_terrain, save_figure
 from ..problem import Origin, load_problem
-from ..report import report
+from ..report import ReportOptions, report
 from ._common import (
     _MAX_ITER_HELP,
     _MODEL_HELP,
@@ -32,9 +32,11 @@ from ._common import (
     SUMMARY_COLUMNS,
     Command,
     Progress,
+    _add_fit_args,
     _add_force_json,
     _bad_status,
     _check_outputs,
+    _fit_args,
     _fmt,
     _out,
     print_table,
@@ -94,11 +96,7 @@ def _solve_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--origin", default=None, metavar="LAT,LON[,ALT]",
                    help="geo-reference of the local frame (degrees, metres AMSL) for "
                         + _and(_geo_formats()) + " (default: the problem's origin)")
-    p.add_argument("--max-pieces", type=_POSITIVE, default=None, metavar="N",
-                   help="crazyflie: most polynomial pieces of the fit (default "
-                        f"{rio.CRAZYFLIE_MAX_PIECES}, what the firmware holds)")
-    p.add_argument("--fit-tolerance", type=float, default=None, metavar="M",
-                   help="crazyflie: largest allowed fit error in metres (default 0.05)")
+    _add_fit_args(p, "--export crazyflie and the --report's export")
     p.add_argument("--allow-hard-zones", action="store_true",
                    help="write the exports even if the flight touches a hard (no-fly) zone "
                         "(every export is checked first and refused otherwise)")
@@ -196,7 +194,9 @@ def _solve(args: argparse.Namespace) -> int:
         fit = {**fit, "allow_hard_zones": True}
     written, failed = _write_outputs(res, prob, args.out, stem, formats, args.plot, fit)
     if args.report is not None:
-        report(prob, {args.strategy: res}, out=args.report, problem_file=args.problem)
+        report(prob, {args.strategy: res}, out=args.report, problem_file=args.problem,
+               options=ReportOptions(max_pieces=args.max_pieces,
+                                     fit_tolerance=args.fit_tolerance))
         written.append({"file": str(args.report), "format": "html"})
     bad = _bad_status(res.fallback_or_worse, res.verified) or bool(failed)
     summary = {"problem": prob.name, **res.summary(),
@@ -241,17 +241,11 @@ def _speed_note(res: Any, prob: Any, asked: float | None) -> str:
 
 def _fit_options(args: argparse.Namespace, formats: list[str]) -> dict[str, Any]:
     """export() keywords of --max-pieces / --fit-tolerance (crazyflie only), checked."""
-    fit: dict[str, Any] = {}
-    if args.max_pieces is not None:
-        fit["max_pieces"] = args.max_pieces
-    if args.fit_tolerance is not None:
-        if not args.fit_tolerance > 0 or args.fit_tolerance == float("inf"):
-            raise ValidationError("--fit-tolerance", "must be a finite number > 0 (metres)",
-                                  args.fit_tolerance)
-        fit["tolerance"] = args.fit_tolerance
-    if fit and "crazyflie" not in formats:
+    fit = _fit_args(args)
+    if fit and "crazyflie" not in formats and args.report is None:
         raise ValidationError("--max-pieces/--fit-tolerance", "apply to --export crazyflie "
-                              "only", ",".join(formats) or "no --export")
+                              "only (and to the Crazyflie export of --report)",
+                              ",".join(formats) or "no --export")
     return fit
 
 

@@ -13,10 +13,11 @@ from typing import Any
 import numpy as np
 
 from .._io import staged
+from ..errors import ValidationError
 from ..pareto import _model_of
 from ..plot import save_figure
 from ..problem import load_problem
-from ..report import report
+from ..report import ReportOptions, report
 from ..results import status_name
 from ..strategies import goal_reached
 from ..sweep import sweep as _loaded  # noqa: F401  (loads the module riskopt.sweep)
@@ -29,10 +30,12 @@ from ._common import (
     EXIT_OK,
     Command,
     Progress,
+    _add_fit_args,
     _add_parallel_args,
     _bad_status,
     _check_outputs,
     _executor,
+    _fit_args,
     _out,
     print_table,
 )
@@ -66,6 +69,7 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--report", type=Path, default=None, metavar="FILE",
                    help="also write an interactive HTML flight report of the front (one "
                         "self-contained file; see 'riskopt report --help')")
+    _add_fit_args(p, "the --report's embedded export")
     _add_parallel_args(p)
     p.epilog = (
         "examples:\n"
@@ -91,6 +95,10 @@ def _sweep(args: argparse.Namespace) -> int:
     names = ("front.csv", "front.json", "front.png")
     outputs = [args.out / n for n in names]
     _check_outputs(outputs + ([args.report] if args.report is not None else []), args.force)
+    fit = _fit_args(args)
+    if fit and args.report is None:
+        raise ValidationError("--max-pieces/--fit-tolerance", "apply to the --report's "
+                              "Crazyflie export only", "no --report")
     options = ({"solver_options": {"max_iter": args.max_iter}}
                if args.max_iter is not None else None)
     with _executor(args, pool=False) as executor:
@@ -103,7 +111,9 @@ def _sweep(args: argparse.Namespace) -> int:
         front.to_json(stage / names[1])
         save_figure(front.plot(), stage / names[2])
     if args.report is not None and front.points:      # an empty front has nothing to draw
-        report(prob, front=front, out=args.report, problem_file=args.problem)
+        report(prob, front=front, out=args.report, problem_file=args.problem,
+               options=ReportOptions(max_pieces=args.max_pieces,
+                                     fit_tolerance=args.fit_tolerance))
         outputs.append(args.report)
     knee = front.knee()
     rows = [{"model": _model_of(p), "time": p.time, "risk": p.risk, "energy": p.energy,

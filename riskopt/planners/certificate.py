@@ -21,6 +21,10 @@ _SLAB_ROWS = 64
 :func:`_slab_floor`) is bounded cell by cell."""
 _BISECTIONS = 60
 """Bisection steps of the crossing in :func:`_zone_floors` (profiles other than linear)."""
+_POLAR_ZONES = 64
+"""At most this many zones holding S or T get the :func:`_polar_floor` (the first ones)."""
+_SHELLS = 128
+"""Cells in the nearest and in the farthest distance to the centre of :func:`_polar_floor`."""
 
 
 def _zone_floors(pb: _Problem) -> tuple[np.ndarray, np.ndarray]:
@@ -92,6 +96,79 @@ def _bisect_floor(prof, params: dict, r: np.ndarray, dS: np.ndarray, dT: np.ndar
         lo, hi = np.where(left, mid, lo), np.where(left, hi, mid)
     return np.where(todo, np.maximum(big_a(lo), big_b(hi)), out)
 
+
+def _polar_floor(pb: _Problem, w: float, j: int) -> float:
+    r"""A lower bound on ``length + w w_j exposure_j`` of every path from S to T for zone ``j``
+    (its own profile): length and exposure bounded *together*, in polar coordinates about the
+    zone's centre.  Used for the zones holding S or T, where the separate bounds are loose.
+
+    Proof sketch.  With ``n(d) = 1 + w w_j rho(d)`` (``rho`` the zone's density at distance
+    ``d``, nonincreasing, 0 beyond ``r``), the cost is ``J = ∫ n(d) sqrt(d'² + d² θ'²) ds``.
+    For ``a² + b² = 1``, ``sqrt(x² + y²) >= a|x| + b|y|`` (Cauchy-Schwarz), so
+    ``J >= a R + b Θ`` and, maximising over ``(a, b)``, ``J >= sqrt(R² + Θ²)`` with:
+
+    * ``R = ∫ n(d) |d'| ds``, the total variation of ``N(d) = ∫_0^d n`` along the path.  A path
+      whose distance to the centre ranges over ``[u, t]`` (``u <= min(d_S, d_T)``,
+      ``t >= max(d_S, d_T)``) visits both ends of that range, so
+      ``R >= R(u, t) = 2 (N(t) - N(u)) - |N(d_S) - N(d_T)|``;
+    * ``Θ = ∫ n(d) d |θ'| ds >= m(u, t) Δθ``, with ``Δθ`` in ``[0, π]`` the angle S-centre-T
+      (the path turns by at least that much about the centre, unless it passes through it,
+      and then ``u = 0`` and ``m = 0``) and ``m(u, t)`` a lower bound of ``n(d) d`` on
+      ``[u, t]``: on a cell ``[d_a, d_b]``, ``n(d) d >= n(d_b) d_a`` (``n`` nonincreasing).
+
+    ``R`` decreases in ``u`` and increases in ``t``; ``m`` is nondecreasing in ``u`` and
+    nonincreasing in ``t``.  So on a cell ``[u_a, u_b] x [t_a, t_b]`` of ``(u, t)``,
+    ``J >= sqrt(R(u_b, t_a)² + (m(u_a, t_b) Δθ)²)``; beyond ``t = max(r, t0)`` the path
+    gains nothing (``R`` grows, ``m`` stays: ``n(d) d = d >= r`` there).  The bound is the
+    smallest over ``_SHELLS`` x ``_SHELLS`` cells: no continuity is needed (steps are fine).
+    It charges a path that stays inside the zone for the density it crosses and one that goes
+    round outside for the length it adds, which the separate floors do not.
+    """
+    zs = pb.zones
+    c, r, wj = zs.centers[j], float(zs.radii[j]), float(zs.weights[j])
+    prof, _, params = next(iter(zs.profile_groups(np.array([j]))))
+    vS, vT = pb.S - c, pb.T - c
+    dS, dT = float(math.hypot(*vS)), float(math.hypot(*vT))
+    if dS == 0 or dT == 0:
+        dtheta = 0.0
+    else:
+        cosang = float(np.dot(vS, vT)) / (dS * dT)
+        dtheta = math.acos(min(1.0, max(-1.0, cosang)))
+    lo, hi = min(dS, dT), max(max(dS, dT), r)
+    W = w * wj
+    kw = {k: float(np.asarray(v, dtype=float).reshape(-1)[0]) for k, v in params.items()}
+
+    def n_of(d):
+        d = np.asarray(d, dtype=float)
+        return 1.0 + W * np.asarray(prof.density(d, np.full(d.shape, r), 1.0, **kw), dtype=float)
+
+    def big_n(d):   # N(d) = d + W (Psi(0) - Psi(d)), Psi(d) = ∫_d^r rho
+        d = np.asarray(d, dtype=float)
+        rr = np.full(d.shape, r)
+        psi0 = np.asarray(prof.line_integral(rr, 0.0, np.zeros(d.shape), None, **kw), dtype=float)
+        psid = np.asarray(prof.line_integral(rr, 0.0, d, None, **kw), dtype=float)
+        return d + W * (psi0 - psid)
+
+    us = np.linspace(0.0, lo, _SHELLS + 1)
+    ts = np.linspace(max(dS, dT), hi, _SHELLS + 1)
+    # m on a fine grid of distances covering [0, hi]: cell k bounds n(d) d by n(e_{k+1}) e_k
+    edges = np.union1d(us, ts)
+    cell = n_of(edges[1:]) * edges[:-1]
+    # m(u_a, t_b) = min over the cells covering [u_a, t_b] (a running minimum from u_a's cell)
+    ia = np.searchsorted(edges, us[:-1])                   # first cell at u_a
+    ib = np.searchsorted(edges, ts[1:]) - 1                # last cell below t_b
+    best = math.inf
+    jump = abs(float(big_n(np.array([dS]))[0] - big_n(np.array([dT]))[0]))
+    n_t = big_n(ts[:-1])                                   # at t_a
+    n_u = big_n(us[1:])                                    # at u_b
+    for a_i in range(_SHELLS):
+        lo_cell = int(ia[a_i])
+        # min over cells lo_cell..ib[b]: running minimum from lo_cell
+        run = np.minimum.accumulate(cell[lo_cell:])
+        m = run[np.clip(ib - lo_cell, 0, len(run) - 1)]
+        R = np.maximum(2.0 * (n_t - n_u[a_i]) - jump, 0.0)
+        best = min(best, float(np.min(np.hypot(R, m * dtheta))))
+    return best
 
 def _slab_floor(pb: _Problem, axis: int, keep: np.ndarray) -> float:
     r"""``∫ m(x) dx`` over the strip between S and T along ``axis`` (0: x), a lower bound with
@@ -185,6 +262,10 @@ def _lower_bound(pb: _Problem, w: float) -> float:
     own profile, paths in the terrain): the largest of
 
     * ``|ST| + w sum_j F_j`` with ``F_j`` from :func:`_zone_floors`;
+    * for each zone ``j`` holding S or T, ``G_j + w sum_{i != j} F_i`` with ``G_j`` the
+      joint length-and-exposure floor of :func:`_polar_floor` (valid: ``length + w sum_i
+      exposure_i >= (length + w exposure_j) + w sum_{i != j} F_i``; the length is counted once,
+      so only one zone can take it);
     * with a terrain, per axis: ``|S_x - T_x| + w ∫ m(x) dx + w sum_{j in A} F_j`` (``m`` from
       :func:`_slab_floor` without the zones ``A`` that contain S or T), and the same with every
       zone in ``m`` and no ``F_j``.  (``phi(x)``, ``phi' = 1 + w m(x)``, has gradient at most
@@ -199,10 +280,14 @@ def _lower_bound(pb: _Problem, w: float) -> float:
                 slabs.append((d, _slab_floor(pb, axis, np.ones(len(F), dtype=bool)), 0.0))
                 if np.any(in_st):
                     slabs.append((d, _slab_floor(pb, axis, ~in_st), math.fsum(F[in_st].tolist())))
-        pb.cache["floors"] = (math.fsum(F.tolist()), slabs)
-    f_all, slabs = pb.cache["floors"]
+        held = [(int(j), float(F[j])) for j in np.flatnonzero(in_st)[:_POLAR_ZONES]]
+        pb.cache["floors"] = (math.fsum(F.tolist()), slabs, held)
+    f_all, slabs, held = pb.cache["floors"]
     L = float(math.hypot(*(pb.T - pb.S)))
-    return max([L + w * f_all] + [d + w * (m + f) for d, m, f in slabs])
+    # deflated by 1e-12: for a radial exit the polar floor equals the cost, and its rounding
+    # (different arithmetic from the path's) must not put it above
+    joint = [(_polar_floor(pb, w, j) + w * (f_all - fj)) * (1 - 1e-12) for j, fj in held]
+    return max([L + w * f_all] + joint + [d + w * (m + f) for d, m, f in slabs])
 
 
 def _certify(res: CurvilinearResult, pb: _Problem, w: float) -> CurvilinearResult:

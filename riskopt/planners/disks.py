@@ -26,6 +26,11 @@ __all__ = ["Disks", "segment_exposures", "terrain_points"]
 
 _CHUNK = 400_000  # (segment, disk) pairs per dense block
 _SEG_CHUNK = 20_000  # segments per block of segment_exposures
+_PIECE_CHUNK = 200_000  # segment pieces per STRtree query of Disks.query_segments
+_PIECE_RADII = 4.0
+"""Longest piece of a segment queried in the STRtree, in median disk radii
+(:meth:`Disks.query_segments`): short enough that a piece's box holds a few disks, long enough
+that a segment across a terrain of ``k`` disks is only ``O(sqrt(k))`` pieces."""
 
 
 def _boxes(c: np.ndarray, r: np.ndarray):
@@ -125,22 +130,53 @@ class Disks:
         return res[0].astype(int), res[1].astype(int)
 
     def query_segments(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(segment, disk) candidate pairs: the segment meets the disk's box.
+        """(segment, disk) candidate pairs: a superset of the disks whose box meets the segment.
 
-        With the index the segments themselves are tested against the boxes (not their own
-        boxes), so a long diagonal segment yields the disks along it, not every disk of the
-        rectangle it spans (which is O(k) per segment and exhausted memory on 10^4 zones).
+        With the index, each segment is cut into pieces of at most :data:`_PIECE_RADII` median
+        radii and the STRtree is queried with the pieces' boxes; the pairs are those of the
+        pieces, each (segment, disk) once, sorted by segment.  The pieces' boxes cover the
+        segment, so no disk it meets is missed; the candidates are the disks within about
+        ``_PIECE_RADII`` median radii of the segment, O(length / r_med) of them, not every disk of
+        the rectangle it spans (O(k) per long diagonal segment: minutes on 10^4 zones).  Memory
+        stays bounded: at most :data:`_PIECE_CHUNK` pieces are queried at once.
         """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
         if not self.index or self.n == 0 or len(a) == 0:
             return self.query_boxes(np.column_stack([np.minimum(a, b), np.maximum(a, b)]))
-        geoms = shapely.linestrings(np.stack([a, b], axis=1))
-        same = np.all(a == b, axis=1)
-        if np.any(same):
-            geoms[same] = shapely.points(a[same])
-        res = self.tree.query(geoms, predicate="intersects")
-        return res[0].astype(int), res[1].astype(int)
+        step = _PIECE_RADII * self.r_med
+        length = np.hypot(*(b - a).T)
+        if step > 0:
+            # at most a quarter chunk per segment (longer pieces: more candidates, still a
+            # superset), so that a tiny median radius cannot blow the memory up
+            count = np.clip(np.ceil(length / step), 1, _PIECE_CHUNK // 4).astype(np.int64)
+        else:
+            count = np.ones(len(a), dtype=np.int64)
+        segs, disks = [], []
+        start = 0
+        while start < len(a):
+            # as many segments as fit in one chunk of pieces (at least one)
+            csum = np.cumsum(count[start:])
+            stop = start + max(1, int(np.searchsorted(csum, _PIECE_CHUNK, side="right")))
+            cnt = count[start:stop]
+            seg = np.repeat(np.arange(start, stop), cnt)
+            first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+            j = np.arange(len(seg)) - first
+            t0 = (j / cnt[seg - start])[:, None]
+            t1 = ((j + 1) / cnt[seg - start])[:, None]
+            d = b[seg] - a[seg]
+            p, q = a[seg] + t0 * d, a[seg] + t1 * d
+            lo, hi = np.minimum(p, q), np.maximum(p, q)
+            res = self.tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+            si = seg[res[0]]
+            di = res[1].astype(np.int64)
+            if len(si) and cnt.max() > 1:       # a disk met by two pieces: once
+                key = np.unique(si * self.n + di)
+                si, di = key // self.n, key % self.n
+            segs.append(si)
+            disks.append(di)
+            start = stop
+        return np.concatenate(segs).astype(int), np.concatenate(disks).astype(int)
 
     def neighbors(self, i: int) -> np.ndarray:
         """Disks whose boxes overlap circle ``i``'s box (``i`` excluded)."""
@@ -189,15 +225,55 @@ class Disks:
                 di = np.tile(near, sl.stop - sl.start)
                 out[sl] = self._hits(aa, bb, di).reshape(-1, len(near)).any(axis=1)
         rest = np.flatnonzero(~out)
-        if rest.size:
+        if rest.size and not self.index:
             step = max(1, _CHUNK // 8)
             for s in range(0, rest.size, step):
                 part = rest[s:s + step]
-                si, di = self.query_segments(a[part], b[part])
+                si, di = self.query_boxes(np.column_stack([np.minimum(a[part], b[part]),
+                                                           np.maximum(a[part], b[part])]))
                 if si.size:
                     hit = self._hits(a[part][si], b[part][si], di)
                     out[part[si[hit]]] = True
+        elif rest.size:
+            self._march(a, b, rest, out)
         return out
+
+    def _march(self, a: np.ndarray, b: np.ndarray, rest: np.ndarray, out: np.ndarray) -> None:
+        """Mark in ``out`` the segments ``rest`` that enter a disk, testing their pieces (as
+        :meth:`query_segments` cuts them) from both ends inwards, one piece per end and round,
+        and dropping a segment as soon as it is blocked.  The same pieces as
+        :meth:`query_segments`, so the same answer; but among many disks a long segment is
+        usually blocked within its first pieces, so its far pieces are never queried."""
+        step = _PIECE_RADII * self.r_med
+        length = np.hypot(*(b[rest] - a[rest]).T)
+        count = (np.clip(np.ceil(length / step), 1, _PIECE_CHUNK // 4).astype(np.int64)
+                 if step > 0 else np.ones(len(rest), dtype=np.int64))
+        alive = np.arange(len(rest))
+        j = 0
+        while alive.size:
+            hp = count[alive] - 1 - j
+            ok = hp >= j
+            alive, hp = alive[ok], hp[ok]
+            if not alive.size:
+                break
+            for s in range(0, alive.size, _PIECE_CHUNK // 2):
+                al, hq = alive[s:s + _PIECE_CHUNK // 2], hp[s:s + _PIECE_CHUNK // 2]
+                two = hq != j
+                loc = np.concatenate([al, al[two]])
+                piece = np.concatenate([np.full(len(al), j), hq[two]])
+                seg = rest[loc]
+                t0 = (piece / count[loc])[:, None]
+                t1 = ((piece + 1) / count[loc])[:, None]
+                d = b[seg] - a[seg]
+                p, q = a[seg] + t0 * d, a[seg] + t1 * d
+                lo, hi = np.minimum(p, q), np.maximum(p, q)
+                res = self.tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+                if len(res[0]):
+                    si = seg[res[0]]
+                    hit = self._hits(a[si], b[si], res[1].astype(int))
+                    out[si[hit]] = True
+            alive = alive[~out[rest[alive]]]
+            j += 1
 
     def covered_points(self, p: np.ndarray, owner: np.ndarray | None = None) -> np.ndarray:
         """Which points lie inside some disk by more than eps (the ``owner`` disk excluded)."""

@@ -36,7 +36,8 @@ from .circles import TWO_PI, _blocked_gaps, arc_exposures, arc_inside, pair_tang
 from .disks import Disks, segment_exposures, terrain_points
 from .graph_path import _S, _T, GraphPath, GraphTooLargeError, reconstruct
 
-__all__ = ["TangentGraph", "GraphPath", "GraphTooLargeError", "MAX_SEGMENTS", "Disks", "pair_tangents", "arc_inside", "TWO_PI"]
+__all__ = ["TangentGraph", "GraphPath", "GraphTooLargeError", "MAX_SEGMENTS",
+           "ZERO_RISK_SEGMENTS", "HORIZON_RADII", "Disks", "pair_tangents", "arc_inside", "TWO_PI"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
@@ -69,6 +70,13 @@ _NSAMP = 24       # boundary samples 8..31, terrain points 32..43 (weighted mode
 MAX_SEGMENTS = 4_000_000
 """Segments the weighted crossing graph may test before it gives up (:class:`GraphTooLargeError`):
 bounds its time and memory (about 10^6 segments a few seconds, memory in blocks)."""
+ZERO_RISK_SEGMENTS = 1_000_000
+"""Segments the exact zero-risk graph of :func:`~riskopt.planners.safest.safest_path` may test
+(every circle it reaches gets a tangent to every other circle: about ``4 k`` per circle for
+``k`` disks) before the search moves to the local graph (:attr:`TangentGraph.horizon`); the
+benchmarks' ``k = 1000`` problems test about 2 x 10^5."""
+HORIZON_RADII = 16.0
+"""Horizon of the local zero-risk graph, in median disk radii (see :class:`TangentGraph`)."""
 
 
 class TangentGraph:
@@ -90,14 +98,20 @@ class TangentGraph:
         An upper bound on the optimal cost (``inf`` if unknown): edges that cannot lie on a path
         of cost ``<= upper`` are never tested.
     max_segments : int
-        Weighted mode: :meth:`run` raises :class:`GraphTooLargeError` after testing this many
-        segments (:data:`MAX_SEGMENTS`), which bounds its time and memory.
+        :meth:`run` raises :class:`GraphTooLargeError` after testing this many segments
+        (:data:`MAX_SEGMENTS`), which bounds its time and memory.
+    horizon : float, metres
+        Common tangents only between circles at most this far apart (gap between the circles);
+        ``inf`` (the default) keeps every pair, which makes the graph exact.  A finite horizon
+        gives the *local* graph: a path on it is a true path of the graph's kind (zero-risk in
+        zero-risk mode), but the shortest one may need a longer tangent.  S and T still get
+        their tangents to every circle.
     """
 
     def __init__(self, disks: Disks, S: np.ndarray, T: np.ndarray, *, weight: float | None = None,
                  zones: Disks | None = None, zone_w: np.ndarray | None = None,
                  zone_set: ZoneSet | None = None, upper: float = math.inf,
-                 max_segments: int = MAX_SEGMENTS):
+                 max_segments: int = MAX_SEGMENTS, horizon: float = math.inf):
         self.d = disks
         self.S = np.asarray(S, dtype=float)
         self.T = np.asarray(T, dtype=float)
@@ -109,6 +123,7 @@ class TangentGraph:
         self.SC, self.TC, self.SX, self.TX, self.SP = n, n + 1, n + 2, n + 3, n + 4
         self.upper = upper
         self.max_segments = int(max_segments)
+        self.horizon = float(horizon)
         self.circ: dict[int, _Circle] = {}
         self.built = np.zeros(n, dtype=bool)
         self.incoming: dict[int, list] = {}
@@ -136,8 +151,9 @@ class TangentGraph:
     def _seg_costs(self, a: np.ndarray, b: np.ndarray, near: np.ndarray | None) -> np.ndarray:
         length = np.hypot(*(b - a).T) if len(a) else np.zeros(0)
         self.stats["segments_tested"] += len(a)
-        if self.w is not None and self.stats["segments_tested"] > self.max_segments:
-            raise GraphTooLargeError(self.stats["segments_tested"], self.max_segments)
+        if self.stats["segments_tested"] > self.max_segments:
+            raise GraphTooLargeError(self.stats["segments_tested"], self.max_segments,
+                                     "crossing" if self.w is not None else "zero-risk")
         if self.w is None:
             blk = self.d.blocked(a, b, near=near)
             return np.where(blk, math.inf, length)
@@ -317,8 +333,7 @@ class TangentGraph:
             cost_l.append(entry[4])
             link_l.append(np.zeros(len(entry[0]), dtype=bool))
         # (b) common tangents with the circles not built yet
-        partners = np.flatnonzero(~self.built)
-        partners = partners[partners != i]
+        partners = self._partners(i)
         if partners.size:
             hi = partners[partners > i]
             lo = partners[partners < i]
@@ -339,12 +354,15 @@ class TangentGraph:
                 p = mine[mi, ti]
                 q = theirs[mi, ti]
                 keep = self._prune(p, q) & d.in_terrain(p) & d.in_terrain(q)
-                if self.w is None:
+                if self.w is None and not d.index:
                     keep &= ~d.covered_points(p, np.full(len(p), i))
                 m_idx, ti, p, q = m_idx[keep], ti[keep], p[keep], q[keep]
                 if m_idx.size == 0:
                     continue
-                near = self._near_circle(i)
+                # with the index, blocked() marches along the segments from both ends, which
+                # finds a start inside another disk (covered_points) and the disks near the
+                # circle in its first pieces, and drops the segment there
+                near = None if d.index else self._near_circle(i)
                 cost = self._seg_costs(p, q, near)
                 good = np.isfinite(cost)
                 m_idx, ti, p, q, cost = m_idx[good], ti[good], p[good], q[good], cost[good]
@@ -468,6 +486,20 @@ class TangentGraph:
         self.circ[i] = circ
         self.built[i] = True
         return circ
+
+    def _partners(self, i: int) -> np.ndarray:
+        """The circles not built yet that get common tangents with circle ``i``: every one, or
+        with a finite :attr:`horizon` those whose gap to circle ``i`` is at most it."""
+        d = self.d
+        if math.isfinite(self.horizon):
+            ci, ri = d.c[i], float(d.r[i])
+            m = ri + self.horizon + float(d.r.max())
+            _, cand = d.query_boxes(np.array([[ci[0] - m, ci[1] - m, ci[0] + m, ci[1] + m]]))
+            gap = np.hypot(*(d.c[cand] - ci).T) - ri - d.r[cand]
+            partners = np.unique(cand[(gap <= self.horizon) & ~self.built[cand]])
+        else:
+            partners = np.flatnonzero(~self.built)
+        return partners[partners != i]
 
     def _near_circle(self, i: int) -> np.ndarray:
         d = self.d

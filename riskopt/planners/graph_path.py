@@ -26,13 +26,14 @@ class GraphTooLargeError(RiskoptError):
     ----------
     tested, budget : int
         Segments tested so far and the budget (:data:`riskopt.planners.graph.MAX_SEGMENTS`).
+    kind : str
+        ``"crossing"`` (the weighted graph) or ``"zero-risk"``.
     """
 
-    def __init__(self, tested: int, budget: int):
+    def __init__(self, tested: int, budget: int, kind: str = "crossing"):
         self.tested, self.budget = int(tested), int(budget)
-        super().__init__(f"the crossing graph needs more than {self.budget} segment tests "
-                         f"({self.tested} so far); too many overlapping zones for the exact "
-                         "crossing graph")
+        super().__init__(f"the {kind} graph needs more than {self.budget} segment tests "
+                         f"({self.tested} so far); too many zones for the exact {kind} graph")
 
 
 @dataclass

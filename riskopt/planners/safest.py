@@ -32,7 +32,7 @@ from .curvilinear_result import (
     _Problem,
 )
 from .disks import Disks
-from .graph import GraphTooLargeError, TangentGraph
+from .graph import HORIZON_RADII, ZERO_RISK_SEGMENTS, GraphTooLargeError, TangentGraph
 
 __all__ = ["safest_path", "safest_tradeoff", "DEFAULT_RISK_WEIGHT"]
 
@@ -88,6 +88,26 @@ def _weighted(pb: _Problem, disks: Disks, w: float, status: CurvilinearStatus, s
     return _certify(res, pb, w)
 
 
+def _zero_risk_search(sub: Disks, S: np.ndarray, T: np.ndarray, upper: float):
+    """A* on the exact zero-risk graph within :data:`~riskopt.planners.graph.ZERO_RISK_SEGMENTS`
+    segment tests, else on the local graph (horizon ``HORIZON_RADII`` median radii): ``(path or
+    None, the graph searched, None or why the result is not proven shortest)``."""
+    g = TangentGraph(sub, S, T, upper=upper, max_segments=ZERO_RISK_SEGMENTS)
+    try:
+        return g.run(), g, None
+    except GraphTooLargeError as exc:
+        h = HORIZON_RADII * sub.r_med
+        why = (f"{exc}: the path is the shortest on the local zero-risk graph (common tangents "
+               f"between circles at most {h:.4g} m apart), zero-risk but not proven the "
+               "shortest")
+        logger.warning("%s", why)
+    g = TangentGraph(sub, S, T, upper=upper, horizon=h)
+    try:
+        return g.run(), g, why
+    except GraphTooLargeError as exc:
+        return None, g, f"{why}; {exc}"
+
+
 def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
                 terrain: Rectangle | None = None,
                 risk_weight: float | None = None) -> CurvilinearResult:
@@ -131,10 +151,23 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
       path through a dropped disk or a dropped segment is longer than ``U``.
     * lazy construction: a circle's tangents are computed and tested when A* first reaches it, so
       circles the search never reaches cost nothing;
-    * visibility tests vectorized, first against the disks near the circle, then against the
-      disks whose boxes the STRtree finds along the remaining segments.
+    * visibility tests vectorized: each segment is cut into pieces of about 4 median radii and
+      the STRtree queried with the pieces' boxes, from both ends inwards, a segment dropped at
+      the first disk it enters (among many disks a long tangent is blocked within its first
+      pieces; a query with the whole segment's box would return every disk of the rectangle
+      it spans).
 
-    No pair of circles is skipped for being far apart, so optimality is kept for every ``k``.
+    No pair of circles is skipped for being far apart, so optimality is kept, within a budget
+    of :data:`~riskopt.planners.graph.ZERO_RISK_SEGMENTS` segment tests (every circle reached
+    gets a tangent to each of the ``k`` others, so ``O(k)`` tests per circle: thousands of
+    zones spread over a large terrain exhaust it).  Past it the search is redone on the
+    *local* graph, common tangents only between circles at most
+    :data:`~riskopt.planners.graph.HORIZON_RADII` median radii apart (S and T keep theirs to
+    every circle): its path is zero-risk, but not proven the shortest; ``stats["degraded"]``
+    says so (also logged as a warning).  If the local graph finds no path, the
+    boundary-following path is returned (zero-risk, ``stats["degraded"]`` again), else the
+    crossing graph runs with the same note.  On 10^4 zones over 10 km (issue 19's case) this
+    takes tens of seconds and about 200 MB.
 
     **Crossing graph** (no zero-risk path, or ``risk_weight`` given).  The same nodes plus, on each
     circle, its intersection points with the overlapping circles, 24 equally spaced boundary
@@ -172,6 +205,10 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
       a cell-wise bound for densities not concave along it such as a gaussian; 512 strips in
       ``x``; the zones holding S or T may be left out of ``m`` and counted by their ``F_j``).
       This is what certifies walls that close the terrain.
+    * for a zone holding S or T, the *polar* floor of
+      :func:`~riskopt.planners.certificate._polar_floor`: length and the zone's exposure bounded
+      together in polar coordinates about its centre (``J >= sqrt(R² + Θ²)``, ``R`` the radial
+      and ``Θ`` the angular part of ``∫ (1 + w ρ) ds``), plus the other zones' ``F_j``.
 
     *Bounded work.*  The crossing graph tests at most
     :data:`~riskopt.planners.graph.MAX_SEGMENTS` segments (time and memory bounded); past that
@@ -182,8 +219,9 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
 
     It is tight when the optimum leaves a zone radially or is straight; on walls of 2-4
     overlapping disks closing the terrain (the tests) the relative gap was 0.4-5 %, with S or T
-    inside a zone about 3-4 %, and up to about 30 % with S and T in the same zone (the bound
-    does not see that going round outside beats staying in).  Empirically, the result was also
+    inside a zone about 3-4 %.  With S and T in the same zone the gap was up to 56 % before the
+    polar floor (it let the path run out to the rim for free) and is 5-24 % with it
+    (``tests/test_certificate_bound.py``).  Empirically, the result was also
     within 0.12 % of a dense graph of chords between 96 boundary samples per circle, and within
     7 % without the samples and chords: the gap comes from where the crossing enters and leaves
     the zones.  Computing the bound takes tens of milliseconds (0.2 s for ``k = 10^4``).
@@ -227,21 +265,29 @@ def _safest(pb: _Problem, w: float | None, *, index: bool = True, prune: bool = 
     t_in = disks.containing(T).size > 0
     if not s_in and not t_in:
         upper = math.inf
+        boundary = None
         if prune and disks.n:
-            pieces, _, blocked, crossed = _run_boundary(pb, disks, Turn.SHORTER)
+            pieces, detours, blocked, crossed = _run_boundary(pb, disks, Turn.SHORTER)
             if not blocked and not crossed:
                 upper = math.fsum(p.length for p in pieces)
+                boundary = (pieces, detours)
         stats["upper_bound"] = upper
         sub = disks
         if math.isfinite(upper) and disks.n:
             keep = (np.hypot(*(disks.c - S).T) + np.hypot(*(disks.c - T).T) - 2 * disks.r
                     <= upper * (1 + 1e-9) + 10 * disks.eps)
             sub = disks.subset(keep)
-        g = TangentGraph(sub, S, T, upper=upper)
-        gp = g.run()
+        gp, g, degraded = _zero_risk_search(sub, S, T, upper)
+        if degraded is not None:
+            stats["degraded"] = degraded
         if gp is not None:
             gp.arcs = [(int(sub.zone[i]), sw, ln) for i, sw, ln in gp.arcs]
             return _graph_result(pb, gp, CurvilinearStatus.ZERO_RISK, stats)
+        if degraded is not None and boundary is not None:
+            # the local graph found nothing, the boundary-following path is zero-risk
+            stats["degraded"] = degraded + "; the boundary-following path is returned"
+            return _finish(pb, list(boundary[0]), list(boundary[1]),
+                           CurvilinearStatus.ZERO_RISK, {**stats, **g.stats})
         logger.info("no zero-risk path from %s to %s; using the crossing graph", S, T)
         stats["zero_risk_search"] = dict(g.stats)
     w = _default_weight(pb)

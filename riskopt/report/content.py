@@ -24,7 +24,7 @@ from ..geometry import Path, Straight
 from ..io._common import _risk_units
 from ..plot import _risk_series
 from ..results import status_name
-from ..strategies import _metrics
+from ..strategies import _end_point, _metrics, goal_reached
 from ..zones import CircleZone
 
 __all__ = ["Entry", "entries_of", "map_figure", "front_figure", "profile_traces",
@@ -56,8 +56,9 @@ class Entry:
     times : ndarray, shape (m,) or None
         The times of ``track`` (None for a path).
     row : dict
-        ``risk``, ``time``, ``energy``, ``battery_used``, ``verified``, ``status``, ``model``
-        (and ``weight``, ``knee`` for front points).
+        ``risk``, ``time``, ``energy``, ``battery_used``, ``verified``, ``status``, ``model``,
+        ``reaches_goal`` (the result's own, else measured from the flown end point with
+        :func:`riskopt.strategies.goal_reached`) (and ``weight``, ``knee`` for front points).
     source : object
         What was given (a strategy's result, a plan result, a trajectory or a path).
     """
@@ -125,6 +126,10 @@ def _entry(key: str, label: str, group: str, obj: Any, problem: Any) -> Entry:
     row["status"] = "-" if status is None else (status if isinstance(status, str)
                                                 else status_name(status))
     row["model"] = _model_name(traj)
+    reaches = getattr(obj, "reaches_goal", None)
+    if reaches is None:
+        reaches = goal_reached(problem, _end_point(traj, path))[0]
+    row["reaches_goal"] = bool(reaches)
     return Entry(key, label, group, traj, track, times, row, obj)
 
 
@@ -332,9 +337,13 @@ def front_figure(entries: list[Entry], has_front: bool, per_unit: str) -> Any:
     for k, e in enumerate(x for x in entries if x.group == "strategy"):
         if not (math.isfinite(e.row["time"]) and math.isfinite(e.row["risk"])):
             continue
+        # a flight that misses the goal is not comparable: an open marker, named so
+        missed = e.row.get("reaches_goal") is False
         fig.add_trace(go.Scatter(
-            x=[e.row["time"]], y=[e.row["risk"]], mode="markers", name=e.label,
-            customdata=[e.key], marker={"symbol": "diamond", "size": 13,
+            x=[e.row["time"]], y=[e.row["risk"]], mode="markers",
+            name=e.label + (" (does NOT reach the goal)" if missed else ""),
+            customdata=[e.key], marker={"symbol": "diamond-open" if missed else "diamond",
+                                        "size": 13,
                                         "color": PALETTE[k % len(PALETTE)],
                                         "line": {"width": 1, "color": "black"}},
             hovertemplate=f"<b>{e.label}</b><br>time %{{x:.4g}} s<br>risk %{{y:.4g}}<br>"

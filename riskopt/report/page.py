@@ -61,11 +61,27 @@ class ReportOptions:
         Embed plotly's bundle and the data gzip-compressed (default True: a demo report of
         about 3 MB instead of 6 MB); False embeds them as they are, for browsers without
         ``DecompressionStream``.
+    max_pieces : int or None
+        Most polynomial pieces of the embedded Crazyflie export's fit (None: the exporter's
+        default, what the firmware holds).
+    fit_tolerance : float or None
+        Largest fit error of the embedded Crazyflie export, m (None: the exporter's default).
     """
 
     resolution: int = 160
     export_budget: int = 1_500_000
     compress: bool = True
+    max_pieces: int | None = None
+    fit_tolerance: float | None = None
+
+    def fit_options(self) -> dict[str, Any]:
+        """The Crazyflie export's keywords set here (``max_pieces``, ``tolerance``)."""
+        out: dict[str, Any] = {}
+        if self.max_pieces is not None:
+            out["max_pieces"] = int(self.max_pieces)
+        if self.fit_tolerance is not None:
+            out["tolerance"] = float(self.fit_tolerance)
+        return out
 
 
 _JS = r"""
@@ -163,13 +179,14 @@ def _fmt(v: Any) -> str:
 
 def _bad(row: dict[str, Any]) -> bool:
     s = str(row.get("status", "")).lower()
-    return row.get("verified") is False or "fallback" in s or "failed" in s
+    return (row.get("verified") is False or row.get("reaches_goal") is False or "fallback" in s
+            or "failed" in s)
 
 
 def _table(entries: list[Entry], cum_unit: str) -> str:
     cols = [("risk", f"risk ({cum_unit})"), ("time", "time, s"), ("energy", "energy, J"),
             ("battery_used", "battery used, %"), ("verified", "verified"),
-            ("status", "status"), ("model", "model")]
+            ("reaches_goal", "reaches goal"), ("status", "status"), ("model", "model")]
     head = "<tr><th>trajectory</th>" + "".join(f"<th>{h}</th>" for _, h in cols) + "</tr>"
     body = []
     for e in entries:
@@ -178,7 +195,8 @@ def _table(entries: list[Entry], cum_unit: str) -> str:
                                         if e.row.get("how") else "")
         cells = []
         for k, _ in cols:
-            bad = (k == "verified" and e.row.get(k) is False) or (k == "status" and _bad(e.row))
+            bad = ((k in ("verified", "reaches_goal") and e.row.get(k) is False)
+                   or (k == "status" and _bad(e.row)))
             cls = ' class="bad"' if bad else ""
             cells.append(f"<td{cls}>{_fmt(e.row.get(k))}</td>")
         body.append(f"<tr{key}><td>{label}</td>{''.join(cells)}</tr>")
@@ -201,8 +219,8 @@ def _provenance(problem: Problem, problem_file: Any, command: str | None) -> dic
             "python": sys.version.split()[0], "plotly": plotly.__version__}
 
 
-def _exports(entry: Entry | None, problem: Problem, origin: Any, budget: int
-             ) -> tuple[list[tuple[str, str, int]], list[str]]:
+def _exports(entry: Entry | None, problem: Problem, origin: Any, budget: int,
+             fit: dict[str, Any] | None = None) -> tuple[list[tuple[str, str, int]], list[str]]:
     """(file name, data URI, size) of each export of ``entry`` and notes on those left out."""
     if entry is None or entry.trajectory is None:
         return [], ["no trajectory to export"]
@@ -221,9 +239,10 @@ def _exports(entry: Entry | None, problem: Problem, origin: Any, budget: int
                 continue
             obj = smoothing if (w.name == "crazyflie" and smoothing is not None) \
                 else entry.trajectory
+            kw = dict(fit or {}) if w.name == "crazyflie" else {}
             try:
                 rep = rio.export(obj, FsPath(tmp) / name, format=w.name, problem=problem,
-                                 origin=origin, lift=True)   # a point mass: lifted, verified
+                                 origin=origin, lift=True, **kw)   # a point mass: lifted
             except RiskoptError as err:
                 notes.append(f"{w.name}: {err}")
                 continue
@@ -245,12 +264,16 @@ def _exports(entry: Entry | None, problem: Problem, origin: Any, budget: int
 
 
 def _primary(entries: list[Entry]) -> Entry | None:
-    """The entry the page opens with: the front's knee, else the NLP, else the first."""
+    """The entry the page opens with: the front's knee, else the NLP, else the first; among
+    the flights that reach the goal (``row["reaches_goal"]``) when there is one, so that a
+    flight that misses the goal is never the one the page puts forward."""
     flown = [e for e in entries if e.trajectory is not None]
-    for pick in (lambda e: e.row.get("knee"), lambda e: e.label == "nlp", lambda e: True):
-        for e in flown:
-            if pick(e):
-                return e
+    reach = [e for e in flown if e.row.get("reaches_goal") is not False]
+    for pool in (reach, flown):
+        for pick in (lambda e: e.row.get("knee"), lambda e: e.label == "nlp", lambda e: True):
+            for e in pool:
+                if pick(e):
+                    return e
     return None
 
 
@@ -349,7 +372,8 @@ def report(problem: Any, results: Any = None, *, front: Any = None, out: Any = N
         if tr.get("name") == "selected" and primary is not None:
             tr.update(meta="selected", name=f"selected: {primary.label}")
     payload = json.dumps(data, separators=(",", ":"), ensure_ascii=False, default=_json_default)
-    links, notes = (_exports(primary, problem, origin, opts.export_budget) if exports
+    links, notes = (_exports(primary, problem, origin, opts.export_budget, opts.fit_options())
+                    if exports
                     else ([], []))
     prov = _provenance(problem, problem_file, command)
     page = _page(problem, title, entries, primary, cum_unit, prov, links, notes, origin,
