@@ -8,9 +8,7 @@ windows ``[t0, t1)``, floor < z < ceiling), independent of the planner's check.
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
-from riskopt.errors import ValidationError
 from riskopt.problem import Problem
 from riskopt.trajopt.ocp import Planner
 from riskopt.trajopt.ocp.classes import label
@@ -90,11 +88,3 @@ def test_moving_hard_zone_is_avoided_in_space_time():
     res = Planner(p, model="point-mass", nodes=16).solve(weights=FAST)
     check_result(res, p, (9, 11))
     assert res.homotopy in ("ahead", "wait", "round-left", "round-right")
-
-
-def test_soft_zone_in_altitude_refuses_an_inexact_risk():
-    zone = CircleZone([30, 0], 12.0, ceiling=14)
-    p = Problem("soft", [zone], start=[0, 0], goal=[60, 0], altitude={"min": 10, "max": 25})
-    planner = Planner(p, model="point-mass", nodes=10)
-    with pytest.raises(ValidationError, match="zones"):
-        planner.solve()

@@ -15,7 +15,8 @@ back), :mod:`.homotopy` (:func:`way_round`), :mod:`.multistart` (cold and warm s
 :class:`WarmStartPool`), :mod:`.refine` (the exact-risk check), :mod:`.selection` (the answer
 and its status) and :mod:`.planner` (:class:`Planner`, :func:`plan`); in altitude and time (zones with
 floors and ceilings, moving and growing, with activity windows, hard zones as constraints):
-:mod:`.zones3d` (the NLP's terms), :mod:`.hard` (the continuous check), :mod:`.classes`
+:mod:`.zones3d` (the NLP's terms; the result is checked by the shared
+:func:`~riskopt.dynamics.hardzones.hard_zone_check`), :mod:`.classes`
 (``PlanResult.homotopy``: round-left / round-right / over / under / wait / ahead / cross),
 :mod:`.seeds3d` (over, under, wait and space-time seeds) and :mod:`.risk3d` (the exact risk).
 

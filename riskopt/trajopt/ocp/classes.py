@@ -45,7 +45,6 @@ Examples
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -53,12 +52,27 @@ import numpy as np
 from ...dynamics import Trajectory
 from ...problem import Problem
 from ...zones import CircleZone
-from .hard import clearance
 
 __all__ = ["CLASSES", "zone_classes", "label", "modes", "in_the_way", "crosses_hard"]
 
 CLASSES = ("cross", "over", "under", "wait", "ahead", "round-left", "round-right", "direct")
 """Every class name :func:`label` uses."""
+
+
+def _plan_clearance(zone: Any, t: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Signed plan-view distance of the ground points ``pts`` (n, 2) at times ``t`` (n,) from
+    ``zone``'s footprint, m (negative inside; ``+inf`` where it is inactive or vanished).  The
+    class of a flight, not a safety check (that is
+    :func:`~riskopt.dynamics.hardzones.hard_zone_check`)."""
+    if isinstance(zone, CircleZone):
+        c = zone.center_at(t)
+        r = zone.radius + zone.growth * t
+        d = np.hypot(pts[:, 0] - c[:, 0], pts[:, 1] - c[:, 1]) - r
+        live = r > 0
+    else:
+        d = np.where(zone.contains(pts[:, 0:2]), -1.0, 1.0)
+        live = np.ones(len(t), dtype=bool)
+    return np.where(zone.active_at(t) & live, d, np.inf)
 
 
 def _samples(traj: Trajectory, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
@@ -110,9 +124,9 @@ def _side(zone: Any, t: np.ndarray, pts: np.ndarray) -> str:
 
 
 def _one(zone: Any, traj: Trajectory, t: np.ndarray, pts: np.ndarray) -> str:
-    plan = clearance(traj, zone, t, np.column_stack([pts[:, 0:2], np.full(len(t), _mid(zone))]))
-    # plan < inf and < 0: inside the footprint at that time while active
-    foot = np.isfinite(plan) & (plan < 0)
+    plan = _plan_clearance(zone, t, pts)
+    # plan < 0: inside the footprint at that time while active
+    foot = plan < 0
     in_band = zone.in_band(pts[:, 2])
     if np.any(foot & in_band):
         return "cross"
@@ -126,14 +140,6 @@ def _one(zone: Any, traj: Trajectory, t: np.ndarray, pts: np.ndarray) -> str:
         after = sum(1 for i in rows if t[i] >= horizon[cov[i]].max())
         return "wait" if after * 2 >= len(rows) else "ahead"
     return _side(zone, t, pts)
-
-
-def _mid(zone: Any) -> float:
-    lo = zone.floor if math.isfinite(zone.floor) else zone.ceiling - 1.0
-    hi = zone.ceiling if math.isfinite(zone.ceiling) else zone.floor + 1.0
-    if not (math.isfinite(lo) and math.isfinite(hi)):
-        return 0.0
-    return 0.5 * (lo + hi)
 
 
 def zone_classes(traj: Trajectory, problem: Problem) -> tuple[tuple[int, str], ...]:

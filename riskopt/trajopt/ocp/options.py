@@ -129,7 +129,8 @@ class PlannerOptions:
     hard_margin : float
         Clearance the NLP keeps from hard zones, m: in plan view, above a ceiling and below a
         floor (:mod:`~riskopt.trajopt.ocp.zones3d`); the returned trajectory is checked on the
-        continuous curve against half of it (:mod:`~riskopt.trajopt.ocp.hard`).  Default 1.
+        continuous curve against half of it
+        (:func:`~riskopt.dynamics.hardzones.hard_zone_check`).  Default 1.
     hard_time_margin : float
         Seconds the NLP keeps from the ends of a hard zone's activity windows.  Default 0.25.
     explore_max_iter_3d : int

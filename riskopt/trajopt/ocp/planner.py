@@ -23,7 +23,7 @@ from ...dynamics import vehicle as _vehicle
 from ...errors import InfeasibleProblemError, RiskoptTypeError, UnknownNameError, ValidationError
 from ...exposure import Per
 from ...problem import Objective, Problem
-from . import classes, hard, limits, multistart, risk3d, risk_model, zones3d
+from . import classes, limits, multistart, risk3d, risk_model, zones3d
 from . import options as _options
 from .guesses import densify
 from .options import PlannerOptions, coerce_options, options_key
@@ -328,12 +328,11 @@ class Planner:
         return float(traj.exposure(self.problem.zones, "profile", per).total)
 
     def _verify(self, traj: Trajectory) -> FeasibilityReport:
-        rep = verify(traj, terrain=self.problem.terrain, altitude=self.altitude_band,
-                     reset=traj.model.kind is ModelKind.QUADROTOR, rtol=1e-9, atol=1e-9)
-        if self.problem.zones.any_hard:       # the continuous curve against the hard zones
-            rep = hard.check(rep, traj, self.problem.zones,
-                             margin=self.options.hard_margin / 2)
-        return rep
+        # the continuous curve against the hard zones: the shared exact check (dynamics.hardzones)
+        hard = self.problem.zones if self.problem.zones.any_hard else None
+        return verify(traj, terrain=self.problem.terrain, altitude=self.altitude_band,
+                      reset=traj.model.kind is ModelKind.QUADROTOR, rtol=1e-9, atol=1e-9,
+                      zones=hard, margin=self.options.hard_margin / 2)
 
     # -- solving -----------------------------------------------------------------------------
     def solve(self, weights: Any = None, *, per: Any = None, warm_start: Any = None,

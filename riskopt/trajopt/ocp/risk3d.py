@@ -1,13 +1,12 @@
 """The exact risk the planner reports when zones have bands, motion, windows or are hard.
 
 Hard zones are constraints, not risk: :func:`exact_risk` integrates the *soft* zones only
-(a plan that passes :mod:`.hard`'s check is outside every hard zone anyway).  Soft zones that
-are static, planar and always active are integrated by
-:meth:`~riskopt.dynamics.Trajectory.exposure` (exact, with an error bound).  For soft zones
-with a floor or ceiling, motion or activity windows the exact risk needs the 3-D / timed
-quadrature of :mod:`riskopt.dynamics.exact_risk`; until it honours them, :func:`exact_risk`
-raises a :class:`~riskopt.errors.ValidationError` naming the zones rather than reporting a
-number that ignores their attributes.
+(a plan that passes the hard-zone check, :func:`riskopt.dynamics.hardzones.hard_zone_check`,
+is outside every hard zone anyway).  The soft zones' floors and ceilings, motion, growth and
+activity windows are honoured exactly by :meth:`~riskopt.dynamics.Trajectory.exposure`
+(:mod:`riskopt.dynamics.exact_risk`: the pieces are cut at the band, boundary and window
+crossings), on the trajectory's own clock: its times are seconds from departure, the zones'
+clock.
 
 Examples
 --------
@@ -20,43 +19,26 @@ Examples
 >>> zs = ZoneSet([CircleZone([5, 0], 1.0), CircleZone([5, 0], 1.0, hard=True)])
 >>> round(exact_risk(tr, zs, "distance"), 9)                 # the soft zone only
 1.0
+>>> round(exact_risk(tr, ZoneSet([CircleZone([5, 0], 1.0, ceiling=4)]), "distance"), 9)
+0.0
+>>> round(exact_risk(tr, ZoneSet([CircleZone([5, 0], 1.0, active=[[1.0, 9.0]])]), "time"), 9)
+0.1
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from ...errors import ValidationError
 from ...zones import ZoneSet
 
-__all__ = ["exact_risk", "unsupported_soft"]
-
-
-def unsupported_soft(zones: ZoneSet) -> list[int]:
-    """Soft zones whose attributes (band, motion, windows) the exact risk cannot honour yet."""
-    return [int(i) for i in zones.soft_ids
-            if zones[int(i)].has_band or not zones[int(i)].is_static]
+__all__ = ["exact_risk"]
 
 
 def exact_risk(traj: Any, zones: ZoneSet, per: str) -> float:
-    """The exact risk of ``traj`` from the soft zones of ``zones`` (metric ``profile``).
-
-    Raises
-    ------
-    ValidationError
-        For soft zones with a floor/ceiling, motion or windows (see the module).
-    """
-    if len(zones) == 0:
-        return 0.0
+    """The exact risk of ``traj`` from the soft zones of ``zones`` (each zone's own profile;
+    bands, motion, growth and windows included), ``per`` ``"distance"`` or ``"time"``."""
     soft = zones.soft_ids
     if len(soft) == 0:
         return 0.0
-    bad = unsupported_soft(zones)
-    if bad:
-        raise ValidationError(
-            "zones", "soft zones with a floor/ceiling, motion or activity windows need the "
-            "3-D / timed exact risk (riskopt.dynamics.exact_risk does not honour them yet): "
-            "the planner will not report a risk that ignores them; make them hard, or planar "
-            f"and static (zones {bad})", [zones[i].to_dict() for i in bad[:3]])
     sub = zones if len(soft) == len(zones) else zones.subset(soft)
     return float(traj.exposure(sub, "profile", per).total)

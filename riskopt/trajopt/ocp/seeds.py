@@ -26,7 +26,7 @@ from ...exposure import Per, path_exposure
 from ...geometry import Arc, Path, Straight
 from ...planners.dispatch import plan_path
 from ...problem import Objective, Problem
-from ...zones import ZoneSet
+from ...zones import CircleZone, ZoneSet
 from ..smoothing import smooth
 from .classes import label
 from .homotopy import track, way_round
@@ -72,11 +72,21 @@ class _Seed:
 
 
 def _circle_problem(problem: Problem) -> Problem:
-    """The problem with its circle zones only (the seeds' planners ignore polygons)."""
+    """The problem with its circle zones only (the seeds' planners ignore polygons); soft
+    zones that move, grow or have windows as they are at departure (the geometric planners
+    have no time; hard zones are left to them, :mod:`riskopt.planners.hard`)."""
     zs = problem.zones
-    if zs.all_circles:
+    if zs.all_circles and zs.is_static:
         return problem
-    return problem.replace(zones=ZoneSet([zs[int(i)] for i in zs.circle_ids]))
+    return problem.replace(zones=_at_departure([z for z in zs.zones
+                                                if isinstance(z, CircleZone)]))
+
+
+def _at_departure(zones: Any) -> ZoneSet:
+    """Hard zones as they are, soft ones that move, grow or have windows at t = 0 (dropped
+    when inactive then)."""
+    out = [z if z.hard or z.is_static else z.at(0.0) for z in zones]
+    return ZoneSet([z for z in out if z is not None])
 
 
 def _seed_paths(problem: Problem, names: Sequence[str], clearance: float) -> list[tuple]:
@@ -219,7 +229,9 @@ def geometric_cost(planner: Planner, path: Any, w: Objective) -> float:
     T = L / v
     R = 0.0
     if len(planner.problem.zones) and w.risk > 0:
-        R = float(path_exposure(path, planner.problem.zones, metric="profile").total)
+        zs = planner.problem.zones       # an estimate: moving soft zones at departure
+        zs = zs if zs.is_static else _at_departure(zs.zones)
+        R = float(path_exposure(path, zs, metric="profile").total) if len(zs) else 0.0
         if w.per is Per.TIME:
             R /= v
     return w.risk * R + w.time * T + w.energy * hover_power(planner.vehicle) * T

@@ -33,7 +33,7 @@ banded zone gets is its *mode* (:data:`MODES`): ``"plan"`` (round only), ``"over
 
 The number of check points is chosen so that between two of them the trajectory cannot dip
 more than half the margin into a zone (:func:`hard_checks`); the returned trajectory is then
-checked on the continuous curve (:func:`riskopt.trajopt.ocp.hard.check`).
+checked on the continuous curve (:func:`riskopt.dynamics.hardzones.hard_zone_check`).
 
 Examples
 --------
