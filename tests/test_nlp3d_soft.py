@@ -15,6 +15,7 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+from riskopt import plan
 from riskopt.problem import Problem
 from riskopt.trajopt.ocp import Planner
 from riskopt.zones import CircleZone
@@ -133,3 +134,18 @@ def test_soft_moving_cell():
                 start=[0, 0], goal=[50, 0], altitude=10, vehicle="crazyflie")
     res, exact = check(p, zone, {"risk": 0.02, "time": 1.0, "energy": 0.0}, 16)
     assert exact > 0
+
+
+def test_a_plan_touching_a_hard_zone_is_never_a_success():
+    # a flyable straight flight, then the same route with a no-fly zone on it: warm started
+    # from that flight and given no iterations, the planner has only trajectories through it
+    free = Problem("free", [], start=[0, 0], goal=[40, 0], altitude=10, vehicle="crazyflie")
+    base = plan(free, model="point-mass", nodes=10)
+    assert base.status.has_solution and base.report.ok
+    p = free.replace(zones=[CircleZone([20, 0], 5.0, hard=True, ceiling=30)])
+    res = Planner(p, model="point-mass", nodes=10,
+                  solver_options={"max_iter": 0}).solve(warm_start=base.trajectory)
+    q = res.trajectory.sample(np.linspace(0, res.time, 4000))
+    assert np.min(np.hypot(q[:, 0] - 20, q[:, 1])) < 5.0          # it does enter the zone
+    assert not res.status.has_solution and not res.report.ok
+    assert any(v.limit.startswith("hard_zone") for v in res.report.violations)

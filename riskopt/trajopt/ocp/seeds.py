@@ -229,8 +229,9 @@ def geometric_cost(planner: Planner, path: Any, w: Objective) -> float:
     T = L / v
     R = 0.0
     if len(planner.problem.zones) and w.risk > 0:
-        zs = planner.problem.zones       # an estimate: moving soft zones at departure
-        zs = zs if zs.is_static else _at_departure(zs.zones)
+        zs = planner.problem.zones       # an estimate: soft zones only, as at departure
+        if not zs.is_static or zs.any_hard:
+            zs = _at_departure([z for z in zs.zones if not z.hard])
         R = float(path_exposure(path, zs, metric="profile").total) if len(zs) else 0.0
         if w.per is Per.TIME:
             R /= v
