@@ -314,9 +314,11 @@ def builtin_problems() -> dict[str, Problem]:
 def problems_3d() -> list[Problem]:
     """The problems of issue 17 (zones in altitude and time, hard zones), in ``problems/``.
 
-    The storm's motion (12 m/s, about 23 kt) and growth (0.5 m/s of radius) are assumptions
-    in the range nowcast cell tracks report for ordinary thunderstorm cells (10 to 15 m/s),
-    not measured data.
+    The storm cell and the bird colony are soft risk zones (their risk is counted exactly, with
+    the cell's motion and the colony's ceiling); the event area is hard (prohibited) for the
+    first 40 s.  The storm's motion (12 m/s, about 23 kt) and growth (0.5 m/s of radius) are
+    assumptions in the range nowcast cell tracks report for ordinary thunderstorm cells (10 to
+    15 m/s), not measured data.
 
     Examples
     --------
@@ -326,23 +328,24 @@ def problems_3d() -> list[Problem]:
     town = CircleZone([300, -170], 70, 1.0, "linear", name="town")
     return [
         Problem("storm-cell-drift",
-                [CircleZone([300, -380], 120, hard=True, velocity=(0, 12), growth=0.5,
-                            name="storm cell", restriction="PROHIBITED"), town],
+                [CircleZone([300, -380], 120, 1.0, "linear", velocity=(0, 12), growth=0.5,
+                            name="storm cell"), town],
                 start=[0, 0], goal=[600, 0], terrain=Rectangle(0, 600, -450, 450),
                 altitude=40, vehicle="rpg-quad",
-                description="A thunderstorm cell (hard: never fly into it) drifting north at "
+                description="A thunderstorm cell (a soft risk zone, linear) drifting north at "
                             "12 m/s and growing 0.5 m/s across the route (assumed nowcast-like "
-                            "track), and a town south of the route (linear): cross ahead of the "
-                            "cell, wait for it to pass, or go round."),
+                            "track), and a town south of the route (linear): cross the cell, "
+                            "cross ahead of it, wait for it to pass, or go round."),
         Problem("bird-colony-ceiling",
-                [CircleZone([300, 0], 110, hard=True, ceiling=60, name="bird colony",
-                            restriction="PROHIBITED"), town,
+                [CircleZone([300, 0], 110, 1.0, "linear", ceiling=60, name="bird colony"),
+                 town,
                  CircleZone([300, 190], 60, 1.0, "linear", name="farm")],
                 start=[0, 0], goal=[600, 0], terrain=Rectangle(0, 600, -300, 300),
                 altitude={"min": 20, "max": 120}, vehicle="rpg-quad",
-                description="A bird colony no drone may disturb below 60 m, on the route of a "
-                            "flight allowed between 20 and 120 m (start and goal at 20 m), with "
-                            "a town and a farm beside it: climb over, or go round."),
+                description="A bird colony (a soft risk zone, linear) up to 60 m, on the route "
+                            "of a flight allowed between 20 and 120 m (start and goal at 20 m), "
+                            "with a town and a farm beside it: cross it, climb over, or go "
+                            "round."),
         Problem("prohibited-first-40s",
                 [CircleZone([300, 0], 120, hard=True, active=[[0, 40]], name="event area",
                             restriction="PROHIBITED"),
