@@ -149,3 +149,22 @@ def test_a_plan_touching_a_hard_zone_is_never_a_success():
     assert np.min(np.hypot(q[:, 0] - 20, q[:, 1])) < 5.0          # it does enter the zone
     assert not res.status.has_solution and not res.report.ok
     assert any(v.limit.startswith("hard_zone") for v in res.report.violations)
+
+
+def test_gaussian_without_sigma_follows_the_growing_radius():
+    # the NLP's smoothed density of a growing gaussian zone whose sigma is unset uses
+    # sigma = r(t) / 3, as the zone's own density does
+    import casadi as ca
+
+    from riskopt.trajopt.ocp.zones3d import density, zones3d_of
+    z = CircleZone([30, 0], 12.0, 2.0, "gaussian", growth=0.5)
+    p = Problem("g", [z], start=[0, 0], goal=[60, 0], altitude=10)
+    ex = zones3d_of(p, margin=1.0, speed=5.0, checks=3)
+    x, y, t = 27.0, 1.0, 8.0
+    step, smooth = density(ca, ex, x, y, 10.0, t, 1e-4, 5.0)
+    r = 12.0 + 0.5 * t
+    d2 = (x - 30) ** 2 + y ** 2
+    expected = 2.0 * np.exp(-d2 / (2 * (r / 3) ** 2))
+    got = float(ca.DM(step + smooth))
+    assert abs(got - expected) <= 1e-6 * expected
+    assert abs(float(z.density_at(np.array([[x, y, 10.0]]), t)[0]) - expected) <= 1e-12

@@ -165,7 +165,8 @@ def zones3d_of(problem: Problem, *, margin: float, speed: float, checks: int,
                              float(zone.growth), win, "plan"))
                 ids.append(i)
             else:
-                params = tuple((k, float(v)) for k, v in zone.profile_params.items())
+                params = tuple((k, float(v)) for k, v in zone.profile_params.items()
+                               if v is not None)        # unset: the default, r(t) / 3
                 soft.append((float(zone.center[0]), float(zone.center[1]), float(zone.radius),
                              float(zone.weight), zone.profile.value, params, zone.floor,
                              zone.ceiling, float(zone.velocity[0]), float(zone.velocity[1]),
