@@ -6,16 +6,19 @@ Run from the repository root (writes PNGs next to each problem's committed front
 
 For each problem the point-mass NLP (20 intervals, as the committed sweeps) is solved at risk
 weight 0 (fastest) and at the largest weight of its sweep (``front.csv``); the classes of the
-two solutions are printed and drawn.
+two solutions are logged, drawn, and written to ``figures.json`` (problem, risk weight,
+class, status, time, risk, energy of each solve).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import logging
 from pathlib import Path
 
 import riskopt
+from riskopt._io import atomic_write
 from riskopt.plot import plot_altitude, plot_space_time, save_figure
 from riskopt.trajopt.ocp import Planner
 
@@ -27,6 +30,7 @@ log = logging.getLogger("nlp3d.figures")
 
 def main() -> None:
     logging.basicConfig(level=logging.INFO, format="%(message)s")
+    rows = []
     for name in NAMES:
         prob = riskopt.load_problem(ROOT / "problems" / f"{name}.yaml")
         with open(HERE / name / "front.csv") as fh:
@@ -35,12 +39,15 @@ def main() -> None:
         planner = Planner(prob, model="point-mass", nodes=20)
         fast = planner.solve(weights={"risk": 0.0})
         safe = planner.solve(weights={"risk": w_max})
-        items = {f"risk weight 0 ({fast.homotopy})": fast,
-                 f"risk weight {w_max:.3g} ({safe.homotopy})": safe}
-        for res in (fast, safe):
+        items = {"risk weight 0": fast, f"risk weight {w_max:.3g}": safe}   # + class
+        for wr, res in ((0.0, fast), (w_max, safe)):
             log.info("%s: %s %s verify=%s", name, res.homotopy, res, res.report.ok)
+            rows.append({"problem": name, "risk_weight": wr, "class": res.homotopy,
+                         "status": res.status.value, "time": res.time, "risk": res.risk,
+                         "energy": res.energy, "seed": res.seed, "verified": res.report.ok})
         save_figure(plot_altitude(items, prob), HERE / name / "altitude.png")
         save_figure(plot_space_time(items, prob), HERE / name / "space-time.png")
+    atomic_write(HERE / "figures.json", json.dumps(rows, indent=1) + "\n")
 
 
 if __name__ == "__main__":
