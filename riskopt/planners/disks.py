@@ -454,10 +454,20 @@ def segment_exposures(zones: Disks | None, weights: np.ndarray | None, a: np.nda
     z = zones
     if z is None or z.n == 0 or len(a) == 0:
         return out
-    if len(a) > _SEG_CHUNK:       # bounded memory: (segment, zone) pairs of one block at a time
-        for s in range(0, len(a), _SEG_CHUNK):
-            out[s:s + _SEG_CHUNK] = segment_exposures(z, weights, a[s:s + _SEG_CHUNK],
-                                                      b[s:s + _SEG_CHUNK], zone_set)
+    # bounded memory: the (segment, zone) pairs of one block at a time, a block being at most
+    # _SEG_CHUNK segments and about _PIECE_CHUNK of their STRtree pieces (long segments among
+    # many zones have many candidate zones each)
+    pieces = (np.ceil(np.hypot(*(b - a).T) / (_PIECE_RADII * z.r_med)) if z.r_med > 0
+              else np.ones(len(a)))
+    if len(a) > 1 and (len(a) > _SEG_CHUNK or float(pieces.sum()) > _PIECE_CHUNK):
+        csum = np.cumsum(np.maximum(pieces, 1.0))
+        s = 0
+        while s < len(a):
+            base = csum[s - 1] if s else 0.0
+            e = int(np.searchsorted(csum, base + _PIECE_CHUNK, side="right"))
+            e = min(max(e, s + 1), s + _SEG_CHUNK, len(a))
+            out[s:e] = segment_exposures(z, weights, a[s:e], b[s:e], zone_set)
+            s = e
         return out
     si, di = z.query_segments(a, b)
     if si.size == 0:
