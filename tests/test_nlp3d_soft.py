@@ -168,3 +168,18 @@ def test_gaussian_without_sigma_follows_the_growing_radius():
     got = float(ca.DM(step + smooth))
     assert abs(got - expected) <= 1e-6 * expected
     assert abs(float(z.density_at(np.array([[x, y, 10.0]]), t)[0]) - expected) <= 1e-12
+
+
+def test_smoothed_band_and_window_factors():
+    # the NLP's smoothed density of a soft zone with a floor, a ceiling and a window is the
+    # zone's density inside both and vanishes outside either (sharp smoothing)
+    import casadi as ca
+
+    from riskopt.trajopt.ocp.zones3d import density, zones3d_of
+    z = CircleZone([30, 0], 12.0, 1.0, "linear", floor=15, ceiling=40, active=[[5, 9]])
+    p = Problem("bw", [z], start=[0, 0], goal=[60, 0], altitude={"min": 10, "max": 50})
+    ex = zones3d_of(p, margin=1.0, speed=5.0, checks=3)
+    for height, t in ((20.0, 7.0), (12.0, 7.0), (45.0, 7.0), (20.0, 3.0), (20.0, 11.0)):
+        step, smooth = density(ca, ex, 27.0, 1.0, height, t, 1e-4, 5.0)
+        own = float(z.density_at(np.array([[27.0, 1.0, height]]), t)[0])
+        assert abs(float(ca.DM(step + smooth)) - own) <= 1e-4 * max(own, 1.0), (height, t)
