@@ -117,7 +117,7 @@ def test_soft_zone_with_a_ceiling():
     p = Problem("soft-ceiling", [CircleZone(zone["center"], zone["radius"], zone["weight"],
                                             "linear", ceiling=zone["ceiling"])],
                 start=[0, 0], goal=[60, 0], altitude={"min": 10, "max": 25}, vehicle="crazyflie")
-    res, exact = check(p, zone, {"risk": 0.02, "time": 1.0, "energy": 0.001}, 16)
+    res, exact = check(p, zone, {"risk": 0.02, "time": 1.0, "energy": 0.001}, 12)
     # some risk, and less than the part of the footprint flown below the ceiling would give
     q = res.trajectory.sample(np.linspace(0, res.time, 4000))
     over_disk = np.hypot(q[:, 0] - 30, q[:, 1]) < 20
