@@ -244,7 +244,7 @@ def warm(planner: Planner, warm_start: Any, w: Objective, budget: float | None, 
         w0, lam_x, lam_g = raw0["w"], raw0["lam_x"], raw0["lam_g"]
         if (raw0["budget"] is None) != (budget is None):
             lam_x = lam_x.copy()
-            lam_x[nlp.i_C + nlp.N] = 0.0
+            lam_x[nlp.budget_index(lam_x)] = 0.0
     else:
         spec = planner._classed(planner._reuse(planner._spec(
             planner.model.kind, planner.nodes, w.per.value, traj0.duration)), traj0)

@@ -21,9 +21,25 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from ..._validation import Choice
 from ...errors import RiskoptTypeError
 
-__all__ = ["PlannerOptions", "DEFAULT_OPTIONS", "solver_options", "options_key"]
+__all__ = ["NLPSolver", "PlannerOptions", "DEFAULT_OPTIONS", "solver_options", "options_key"]
+
+
+class NLPSolver(Choice):
+    """The solver of the quadrotor NLP (:attr:`PlannerOptions.solver`).
+
+    ``ipopt``: IPOPT with MUMPS on the multiple-shooting NLP (the default).
+    ``fatrop``: FATROP (shipped with casadi) on the same NLP written stage by stage
+    (:mod:`riskopt.trajopt.ocp.stagewise`); any FATROP failure re-solves with IPOPT, and
+    :attr:`SolverStats.solver <riskopt.trajopt.ocp.result.SolverStats.solver>` says which
+    solver produced the answer.  The point mass is always solved by IPOPT (its exploration
+    NLP carries an input-rate term that couples neighbouring stages).
+    """
+
+    IPOPT = "ipopt"
+    FATROP = "fatrop"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -137,6 +153,11 @@ class PlannerOptions:
         IPOPT iteration cap of each exploration solve when zones have bands, motion, windows
         or are hard (a slow seed creeping along a time window should not eat the budget; the
         polish continues from where it stopped).  Default 300.
+    solver : NLPSolver or str
+        Solver of the quadrotor NLP, ``"ipopt"`` (default) or ``"fatrop"`` (IPOPT stays the
+        fallback); see :class:`NLPSolver`.  ``examples/benchmarks/bench_nlp.py`` compares them.
+    fatrop_max_iter : int
+        FATROP's iteration limit before the IPOPT fallback takes over.  Default 200.
 
     Examples
     --------
@@ -185,8 +206,11 @@ class PlannerOptions:
     hard_margin: float = 1.0
     hard_time_margin: float = 0.25
     explore_max_iter_3d: int = 300
+    solver: NLPSolver = NLPSolver.IPOPT
+    fatrop_max_iter: int = 200
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "solver", NLPSolver.coerce(self.solver, "PlannerOptions.solver"))
         object.__setattr__(self, "explore_kappas", tuple(float(k) for k in self.explore_kappas))
         if not self.explore_kappas:
             raise RiskoptTypeError("PlannerOptions.explore_kappas must hold at least one kappa")
@@ -216,7 +240,8 @@ def solver_options(user: Mapping[str, Any] | None) -> dict[str, Any]:
     """CasADi's ``nlpsol`` options: riskopt's IPOPT defaults updated by ``user``.
 
     Keys without a dot that are not CasADi options are IPOPT's (``"max_iter"`` means
-    ``"ipopt.max_iter"``); ``"riskopt.structured": False`` uses CasADi's own derivatives.
+    ``"ipopt.max_iter"``); ``"riskopt.structured": False`` uses CasADi's own derivatives;
+    ``"fatrop.<name>"`` keys go to FATROP (with ``PlannerOptions(solver="fatrop")``).
 
     Parameters
     ----------

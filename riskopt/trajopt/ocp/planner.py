@@ -23,7 +23,15 @@ from ...dynamics import vehicle as _vehicle
 from ...errors import InfeasibleProblemError, RiskoptTypeError, UnknownNameError, ValidationError
 from ...exposure import Per
 from ...problem import Objective, Problem
-from . import classes, limits, multistart, risk3d, risk_model, zones3d
+from . import (  # noqa: F401 (stagewise registers the FATROP solver)
+    classes,
+    limits,
+    multistart,
+    risk3d,
+    risk_model,
+    stagewise,
+    zones3d,
+)
 from . import options as _options
 from .guesses import densify
 from .options import PlannerOptions, coerce_options, options_key

@@ -71,6 +71,10 @@ class SolverStats:
         fallback).
     refinements : int
         Re-solves forced by the 2 % risk check, the sample spacing or verification.
+    solver : str
+        The NLP solver that produced the winning trajectory's last solve: ``"ipopt"``,
+        ``"fatrop"``, ``"ipopt (after fatrop: <its status>)"`` when FATROP failed and IPOPT
+        re-solved (:attr:`PlannerOptions.solver`), or ``"seed"`` for a fallback.
     """
 
     iterations: int = 0
@@ -81,6 +85,7 @@ class SolverStats:
     solves: int = 0
     return_status: str = ""
     refinements: int = 0
+    solver: str = ""
 
 
 @dataclass(frozen=True, eq=False)

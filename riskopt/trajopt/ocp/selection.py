@@ -68,6 +68,7 @@ def finish(planner: Planner, attempts: list, seed_list: list, complete: bool, w:
         risk, T, E, obj = c.risk, c.time, c.energy, c.objective
         seed, way, est = s.name, s.way, math.nan
         ret = "seed"
+        solver = "seed"
         message = ("no verified NLP solution" if best is None else
                    f"the seed {s.name!r} beats every NLP solution") + "; returning the seed"
         warm = None
@@ -76,6 +77,7 @@ def finish(planner: Planner, attempts: list, seed_list: list, complete: bool, w:
         risk, T, E, obj = best.risk, best.time, best.energy, best.objective
         seed, way, est = best.seed, best.way, best.estimate
         ret = best.raw.status
+        solver = best.raw.solver
         off = mismatch(planner, best, w, budget)
         if not best.raw.success:
             status = PlanStatus.SUBOPTIMAL
@@ -119,12 +121,14 @@ def finish(planner: Planner, attempts: list, seed_list: list, complete: bool, w:
             traj, report = a.trajectory, a.report
             risk, T, E, obj = a.risk, a.time, a.energy, a.objective
             seed, way, est, ret = a.seed, a.way, a.estimate, a.raw.status
+            solver = a.raw.solver
         else:  # pragma: no cover - attempts always exist
             s = seed_list[0]
             c = seed_candidate(planner, s, w, is_budget)
             traj, report = s.trajectory, planner._verify(s.trajectory)
             risk, T, E, obj = c.risk, c.time, c.energy, c.objective
             seed, way, est, ret = s.name, s.way, math.nan, "seed"
+            solver = "seed"
         message = "no trajectory passed verify: " + "; ".join(str(v) for v in
                                                                report.violations[:3])
         warm = None
@@ -135,7 +139,7 @@ def finish(planner: Planner, attempts: list, seed_list: list, complete: bool, w:
             status = PlanStatus.BUDGET_EXCEEDED
     st = SolverStats(stats["iterations"], stats["solve_time"], stats["build_time"],
                      stats["seed_time"], _time.perf_counter() - t_start, stats["solves"], ret,
-                     stats["refinements"])
+                     stats["refinements"], solver)
     res = PlanResult(traj, status, risk, T, E, float(traj.length), obj, w, seed, way,
                      tuple(candidates), st, report, est, budget, met, planner.nodes, message,
                      warm, label(traj, planner.problem))

@@ -78,6 +78,12 @@ class _Raw:
     iterations: int
     time: float
     build_time: float = 0.0      # of the warm-start solver, when this solve created it
+    solver: str = "ipopt"        # the solver that produced ``w`` ("fatrop", "ipopt", ...)
+
+
+def ipopt_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    """The nlpsol options IPOPT takes: ``options`` without FATROP's (``fatrop.*``)."""
+    return {k: v for k, v in options.items() if not str(k).startswith("fatrop.")}
 
 
 def _hermite_w(tau: float) -> tuple[float, float, float, float]:
@@ -224,30 +230,12 @@ class MultipleShooting:
         self.i_T = nx * (N + 1) + nu * N
         self.i_C = self.i_T + 1
         self._nlp = {"x": wvec, "p": P, "f": J, "g": G}
-        opts = dict(self.options)
-        self.structured = bool(opts.pop("riskopt.structured", True)) and spec.extras is None
-        if self.structured:
-            # per-interval kernels (compiled when a C compiler is available) instead of
-            # CasADi's derivatives of the whole expanded program: same matrices, much cheaper
-            tag = "ms_" + hashlib.sha256(repr((spec.kind, spec.vehicle, spec.steps,
-                                               coords)).encode()).hexdigest()[:12]
-            hess, jac = _structured.build_derivatives(
-                quad=quad, N=N, nx=nx, nu=nu, steps_fn=f_step, path_fn=f_path,
-                herm_fn=f_herm, power_fn=f_power, risk_fn=f_risk, n_path=len(pcs),
-                n_mid=self.n_mid_per, n_herm=2 * len(coords), n_w=self.n_w, n_g=self.n_g,
-                i_T=self.i_T, i_C=self.i_C, free_q0=bool(spec.free_q0 and quad),
-                p_idx={"reg": _P_REG, "yaw": _P_YAW, "js": _P_JS, "we": _P_WE},
-                yaw_scale=N * model.vehicle.max_body_rate_z ** 2 if quad else 1.0,
-                u_scale=u_scale, n_p=_NP, compile_tag=tag)
-            fG = ca.Function("g", [wvec, P], [G])
-            Wj = ca.MX.sym("x", self.n_w)
-            Pj = ca.MX.sym("p", _NP)
-            opts["hess_lag"] = hess
-            opts["jac_g"] = ca.Function("nlp_jac_g", [Wj, Pj], [fG(Wj, Pj), jac(Wj, Pj)],
-                                        ["x", "p"], ["g", "jac_g_x"])
-        self.solver = ca.nlpsol("riskopt_nlp", "ipopt", self._nlp, opts)
+        self._fns = {"step": f_step, "path": f_path, "herm": f_herm, "power": f_power,
+                     "risk": f_risk, "risk_split": f_risk_split}
+        self.u_scale = u_scale
         self._warm_solver = None
         self._polish_solver = None
+        self._make_solvers()
         split = ca.sum2(f_risk_split.map(N)(Xa, Xb, hh, P) if spec.extras is None
                         else split3d)
         self.parts = ca.Function("parts", [wvec, P], [split[0], split[1], E, T]).expand()
@@ -255,6 +243,37 @@ class MultipleShooting:
         self.build_time = _time.perf_counter() - t0
         logger.debug("built NLP %s (N=%d, steps=%d, M=%d): %d variables, %d constraints, %.2f s",
                      spec.kind, N, spec.steps, M, self.n_w, self.n_g, self.build_time)
+
+    def _make_solvers(self) -> None:
+        """IPOPT on this NLP, with the structured derivatives (unless disabled)."""
+        ca = _casadi()
+        spec, quad, N, nx, nu = self.spec, self.quad, self.N, self.nx, self.nu
+        fns = self._fns
+        coords = self.herm_coords
+        wvec, P, G = self._nlp["x"], self._nlp["p"], self._nlp["g"]
+        opts = ipopt_options(self.options)
+        self.structured = bool(opts.pop("riskopt.structured", True)) and spec.extras is None
+        if self.structured:
+            # per-interval kernels (compiled when a C compiler is available) instead of
+            # CasADi's derivatives of the whole expanded program: same matrices, much cheaper
+            tag = "ms_" + hashlib.sha256(repr((spec.kind, spec.vehicle, spec.steps,
+                                               coords)).encode()).hexdigest()[:12]
+            hess, jac = _structured.build_derivatives(
+                quad=quad, N=N, nx=nx, nu=nu, steps_fn=fns["step"], path_fn=fns["path"],
+                herm_fn=fns["herm"], power_fn=fns["power"], risk_fn=fns["risk"],
+                n_path=len(self.path_names),
+                n_mid=self.n_mid_per, n_herm=2 * len(coords), n_w=self.n_w, n_g=self.n_g,
+                i_T=self.i_T, i_C=self.i_C, free_q0=bool(spec.free_q0 and quad),
+                p_idx={"reg": _P_REG, "yaw": _P_YAW, "js": _P_JS, "we": _P_WE},
+                yaw_scale=N * self.model.vehicle.max_body_rate_z ** 2 if quad else 1.0,
+                u_scale=self.u_scale, n_p=_NP, compile_tag=tag)
+            fG = ca.Function("g", [wvec, P], [G])
+            Wj = ca.MX.sym("x", self.n_w)
+            Pj = ca.MX.sym("p", _NP)
+            opts["hess_lag"] = hess
+            opts["jac_g"] = ca.Function("nlp_jac_g", [Wj, Pj], [fG(Wj, Pj), jac(Wj, Pj)],
+                                        ["x", "p"], ["g", "jac_g_x"])
+        self.solver = ca.nlpsol("riskopt_nlp", "ipopt", self._nlp, opts)
 
     # -- solvers -------------------------------------------------------------------------
     def warm_solver(self):
@@ -284,7 +303,7 @@ class MultipleShooting:
         ``defaults`` for options the user did not set."""
         ca = _casadi()
         t0 = _time.perf_counter()
-        opts = dict(self.options)
+        opts = ipopt_options(self.options)
         opts.pop("expand", None)
         opts.pop("riskopt.structured", None)
         for key, val in defaults.items():
@@ -298,6 +317,10 @@ class MultipleShooting:
         solver = ca.nlpsol(name, "ipopt", self.solver.oracle(), opts)
         self.build_time += _time.perf_counter() - t0
         return solver
+
+    def budget_index(self, lam_x: np.ndarray) -> int:
+        """Index in ``lam_x`` (of a solve of this NLP) of the risk budget's bound, ``C_N``."""
+        return self.i_C + self.N
 
     # -- layout ----------------------------------------------------------------------------
     def pack(self, X: np.ndarray, U: np.ndarray, T: float) -> np.ndarray:
@@ -492,8 +515,11 @@ def _get_nlp(spec: _Spec, options: Mapping[str, Any], cache: dict | None = None,
             cache = _thread_cache.nlps = {}
     nlp = cache.get(key)
     if nlp is None:
+        cls = TRANSCRIPTIONS[transcription]
+        if spec.kind == ModelKind.QUADROTOR.value and spec.extras is None:
+            cls = SOLVER_CLASSES.get(tuning.solver.value, cls)
         with _CASADI_LOCK:
-            nlp = TRANSCRIPTIONS[transcription](spec, options, tuning)
+            nlp = cls(spec, options, tuning)
         cache[key] = nlp
         nlp._fresh = True  # type: ignore[attr-defined]
     return nlp
@@ -504,6 +530,10 @@ TRANSCRIPTIONS = {Transcription.MULTIPLE_SHOOTING: MultipleShooting}
 
 
 _NLP = MultipleShooting     # the historical name
+
+SOLVER_CLASSES: dict[str, type] = {}
+"""The NLP class of a quadrotor solve by :attr:`PlannerOptions.solver` (IPOPT's is
+:class:`MultipleShooting`); :mod:`.stagewise` adds FATROP's."""
 
 
 def _traj_from(spec: _Spec, wv: np.ndarray):
