@@ -139,3 +139,20 @@ def test_local_graph_when_the_budget_runs_out(seed, monkeypatch, caplog):
     assert "local zero-risk graph" in caplog.text
     assert local.length >= exact.length * (1 - 1e-12)
     assert _clear_of(local.path, zs.centers, zs.radii, 0.5, 0.05) >= -1e-3
+
+
+def test_local_crossing_graph_on_many_disks(monkeypatch):
+    # a field with no zero-risk path (S inside a zone): past LOCAL_DISKS the crossing graph is
+    # the local one, says so, and stays certified and never worse than the straight line
+    zs, S, T, terrain = _field(300, 2)
+    zs = ZoneSet.from_circles(np.vstack([zs.centers, S]), np.append(zs.radii, 4.0))
+    exact = _safest(_prepare(zs, S, T, 0.5, terrain), None)
+    assert exact.status.value == "no-zero-risk-path" and "degraded" not in exact.stats
+    monkeypatch.setattr(safest_module, "LOCAL_DISKS", 10)
+    local = _safest(_prepare(zs, S, T, 0.5, terrain), None)
+    w = local.stats["risk_weight"]
+    assert local.status.value == "no-zero-risk-path"
+    assert "is the local one" in local.stats["degraded"]
+    assert local.stats["lower_bound"] == pytest.approx(exact.stats["lower_bound"], rel=1e-12)
+    assert local.stats["lower_bound"] <= local.cost(w) <= exact.stats["upper_bound"] * (1 + 1e-9)
+    assert local.cost(w) >= exact.cost(w) * (1 - 1e-9)       # a subgraph: never below the exact

@@ -37,15 +37,13 @@ from .disks import Disks, segment_exposures, terrain_points
 from .graph_path import _S, _T, GraphPath, GraphTooLargeError, reconstruct
 
 __all__ = ["TangentGraph", "GraphPath", "GraphTooLargeError", "MAX_SEGMENTS",
-           "ZERO_RISK_SEGMENTS", "HORIZON_RADII", "Disks", "pair_tangents", "arc_inside", "TWO_PI"]
+           "ZERO_RISK_SEGMENTS", "HORIZON_RADII", "LOCAL_DISKS", "Disks", "pair_tangents", "arc_inside", "TWO_PI"]
 
 logger = logging.getLogger(__name__)
 logger.addHandler(logging.NullHandler())
 
 
 # ============================================================================ the graph search
-
-
 @dataclass
 class _Circle:
     """Nodes of one built circle, sorted by angle, with their gap (arc) and segment edges."""
@@ -71,12 +69,13 @@ MAX_SEGMENTS = 4_000_000
 """Segments the weighted crossing graph may test before it gives up (:class:`GraphTooLargeError`):
 bounds its time and memory (about 10^6 segments a few seconds, memory in blocks)."""
 ZERO_RISK_SEGMENTS = 1_000_000
-"""Segments the exact zero-risk graph of :func:`~riskopt.planners.safest.safest_path` may test
-(every circle it reaches gets a tangent to every other circle: about ``4 k`` per circle for
-``k`` disks) before the search moves to the local graph (:attr:`TangentGraph.horizon`); the
-benchmarks' ``k = 1000`` problems test about 2 x 10^5."""
+"""Segments the exact zero-risk graph of ``safest_path`` may test (about ``4 k`` per circle
+reached, ``k`` disks; 2 x 10^5 for the benchmarks' k = 1000) before the local graph."""
 HORIZON_RADII = 16.0
-"""Horizon of the local zero-risk graph, in median disk radii (see :class:`TangentGraph`)."""
+"""Horizon of the local graphs, in median disk radii (see :class:`TangentGraph`)."""
+LOCAL_DISKS = 2000
+"""Past this many disks the weighted crossing graph of ``safest_path`` is the local one (its
+``O(k)`` long edges per circle, each with its exposure, took minutes on 10^4 zones)."""
 
 
 class TangentGraph:
@@ -104,8 +103,9 @@ class TangentGraph:
         Common tangents only between circles at most this far apart (gap between the circles);
         ``inf`` (the default) keeps every pair, which makes the graph exact.  A finite horizon
         gives the *local* graph: a path on it is a true path of the graph's kind (zero-risk in
-        zero-risk mode), but the shortest one may need a longer tangent.  S and T still get
-        their tangents to every circle.
+        zero-risk mode), but the shortest one may need a longer tangent.  In zero-risk mode S
+        and T still get their tangents to every circle; in weighted mode only the circles
+        within the horizon of S or T get their edges from S or to T (``S -> T`` stays).
     """
 
     def __init__(self, disks: Disks, S: np.ndarray, T: np.ndarray, *, weight: float | None = None,
@@ -218,7 +218,7 @@ class TangentGraph:
         d = self.d
         S, T = self.S, self.T
         if d.n:
-            keys, pos, kind = self._point_nodes(S, np.arange(d.n), self.SC, self.SX)
+            keys, pos, kind = self._point_nodes(S, self._seen_from(S), self.SC, self.SX)
         else:
             keys, pos, kind = np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros(0, dtype=int)
         circles = (keys // _KT // self.P).astype(int)
@@ -263,13 +263,14 @@ class TangentGraph:
         return keys[ok], pos[ok]
 
     def _sample_edges_from_point(self, P: np.ndarray, relax) -> None:
-        """Crossing edges from S to the boundary samples of every circle."""
-        d = self.d
+        """Crossing edges from S to the boundary samples of every circle (within the horizon)."""
         keys, pos = [], []
-        for i in range(d.n):
+        for i in self._seen_from(P).tolist():
             k, p = self._samples(i)
             keys.append(k)
             pos.append(p)
+        if not keys:
+            return
         keys = np.concatenate(keys)
         pos = np.concatenate(pos).reshape(-1, 2)
         keep = self._prune(np.repeat(P[None, :], len(pos), axis=0), pos)
@@ -286,7 +287,7 @@ class TangentGraph:
         if keys.size == 0:
             return keys, pos
         tk = np.repeat(self.T[None, :], len(pos), axis=0)
-        keep_t = self._prune(pos, tk)
+        keep_t = self._prune(pos, tk) & (self._seen_from(self.T, i).size > 0)
         cost_t = np.full(len(pos), math.inf)
         cost_t[keep_t] = self._seg_costs(pos[keep_t], tk[keep_t], None)
         others_k, others_p = [keys], [pos]
@@ -391,7 +392,7 @@ class TangentGraph:
             cost_l.append(np.array([math.inf]))
             link_l.append(np.zeros(1, dtype=bool))
         # (d) nodes seen from T, with their segment (or link) to T
-        tk, tp, tkind = self._point_nodes(self.T, np.array([i]), self.TC, self.TX)
+        tk, tp, tkind = self._point_nodes(self.T, self._seen_from(self.T, i), self.TC, self.TX)
         if tk.size:
             keep = d.in_terrain(tp) & self._prune(tp, np.repeat(self.T[None, :], len(tp), axis=0))
             if self.w is None:
@@ -486,6 +487,15 @@ class TangentGraph:
         self.circ[i] = circ
         self.built[i] = True
         return circ
+
+    def _seen_from(self, P: np.ndarray, i: int | None = None) -> np.ndarray:
+        """The circles (all, or ``[i]``) with edges from ``P`` (S or T): all, or in weighted
+        mode with a finite :attr:`horizon` those within it of ``P``."""
+        d, idx = self.d, np.arange(self.d.n) if i is None else np.array([i])
+        if self.w is None or not math.isfinite(self.horizon) or not idx.size:
+            return idx
+        gap = np.hypot(*(d.c[idx] - P).T) - d.r[idx]
+        return idx[gap <= self.horizon]
 
     def _partners(self, i: int) -> np.ndarray:
         """The circles not built yet that get common tangents with circle ``i``: every one, or

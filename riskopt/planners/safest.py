@@ -32,7 +32,13 @@ from .curvilinear_result import (
     _Problem,
 )
 from .disks import Disks
-from .graph import HORIZON_RADII, ZERO_RISK_SEGMENTS, GraphTooLargeError, TangentGraph
+from .graph import (
+    HORIZON_RADII,
+    LOCAL_DISKS,
+    ZERO_RISK_SEGMENTS,
+    GraphTooLargeError,
+    TangentGraph,
+)
 
 __all__ = ["safest_path", "safest_tradeoff", "DEFAULT_RISK_WEIGHT"]
 
@@ -69,7 +75,18 @@ def _weighted(pb: _Problem, disks: Disks, w: float, status: CurvilinearStatus, s
     keep = (np.hypot(*(disks.c - S).T) + np.hypot(*(disks.c - T).T) - 2 * disks.r
             <= ub * (1 + 1e-9) + 10 * disks.eps) if disks.n else np.zeros(0, dtype=bool)
     sub = disks.subset(keep)
-    g = TangentGraph(sub, S, T, weight=w, zones=zd, zone_w=zw, zone_set=zs, upper=ub)
+    horizon = math.inf
+    if sub.n > LOCAL_DISKS:
+        horizon = HORIZON_RADII * sub.r_med
+        local = (f"the crossing graph on {sub.n} disks (more than LOCAL_DISKS = {LOCAL_DISKS}) "
+                 f"is the local one (edges between circles at most {horizon:.4g} m apart, from "
+                 "S and to T within that distance): the result is certified by its lower bound "
+                 "but is not the optimum over the full crossing graph")
+        logger.warning("%s", local)
+        stats = {**stats, "degraded": (stats["degraded"] + "; " + local)
+                 if "degraded" in stats else local}
+    g = TangentGraph(sub, S, T, weight=w, zones=zd, zone_w=zw, zone_set=zs, upper=ub,
+                     horizon=horizon)
     try:
         gp = g.run()
     except GraphTooLargeError as exc:
@@ -77,7 +94,8 @@ def _weighted(pb: _Problem, disks: Disks, w: float, status: CurvilinearStatus, s
         logger.warning("%s; returning the straight line S -> T (certified by its lower bound)",
                        exc)
         res = _finish(pb, [Straight(S, T)], [], status,
-                      {**stats, "risk_weight": w, "upper_bound": ub, "degraded": str(exc),
+                      {**stats, "risk_weight": w, "upper_bound": ub, "degraded": "; ".join(
+                          [x for x in (stats.get("degraded"), str(exc)) if x]),
                        **g.stats})
         return _certify(res, pb, w)
     if gp is None:  # cannot happen: S -> T is an edge
@@ -213,7 +231,11 @@ def safest_path(zones: Any, start: Any, goal: Any, *, clearance: float = 0.0,
     *Bounded work.*  The crossing graph tests at most
     :data:`~riskopt.planners.graph.MAX_SEGMENTS` segments (time and memory bounded); past that
     (thousands of overlapping zones) the result is the straight line ``S -> T``, with the same
-    certificate and ``stats["degraded"]`` saying why (also logged as a warning).
+    certificate and ``stats["degraded"]`` saying why (also logged as a warning).  On more
+    than :data:`~riskopt.planners.graph.LOCAL_DISKS` disks it is the local graph (edges
+    between circles at most ``HORIZON_RADII`` median radii apart, from S and to T within
+    that distance, and ``S -> T``): still certified by the lower bound, which is independent
+    of the graph, and ``stats["degraded"]`` says so.
     The crossing graph also has nodes where each circle meets the terrain's sides, and the
     terrain's corners inside it, so that a crossing along the terrain's edge is found.
 
