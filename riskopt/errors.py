@@ -34,6 +34,7 @@ __all__ = [
     "UnknownNameError",
     "GeometryError",
     "MetricError",
+    "FileError",
     "ProblemFileError",
     "InfeasibleProblemError",
     "MissingDependencyError",
@@ -218,8 +219,15 @@ class MetricError(ValidationError):
     """A metric asked of a piece or zone it is not defined for (e.g. ``segment`` on an arc)."""
 
 
-class ProblemFileError(ValidationError):
-    """A problem file is unreadable or invalid; the message starts with the file's path."""
+class FileError(ValidationError):
+    """A file that cannot be read: the message starts with the file's path, then the
+    :class:`ValidationError` (or the text) saying why.
+
+    Examples
+    --------
+    >>> print(FileError("p.yaml", ValidationError("zones[0].radius", "must be > 0", -2.0)))
+    p.yaml: zones[0].radius must be > 0, got -2.0
+    """
 
     def __init__(self, path: Any, error: ValidationError | str):
         self.path = str(path)
@@ -230,6 +238,10 @@ class ProblemFileError(ValidationError):
 
     def _message(self) -> str:
         return f"{getattr(self, 'path', '?')}: {super()._message()}"
+
+
+class ProblemFileError(FileError):
+    """A problem file is unreadable or invalid; the message starts with the file's path."""
 
 
 class InfeasibleProblemError(ValidationError):

@@ -16,18 +16,21 @@ under every zone is taken at the origin's ground elevation ``origin.alt``, metre
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ..errors import ValidationError
+from ..errors import FileError, ValidationError
 from ..geo import geodetic_to_enu
 from ..zones import Restriction
+from .report import DroppedZone
 from .schedule import Applicability
 
 __all__ = ["FT", "ZoneFileError", "Draft", "Skipped", "Parsed", "local_height", "to_local",
-           "clean_ring", "restriction_of", "number"]
+           "clean_ring", "restriction_of", "number", "feature_list", "features", "outer_ring",
+           "noted_ring", "polygons", "part_id"]
 
 #: metres per foot
 FT = 0.3048
@@ -35,19 +38,9 @@ FT = 0.3048
 UNLIMITED = 99999.0
 
 
-class ZoneFileError(ValidationError):
+class ZoneFileError(FileError):
     """A zone file that cannot be read: the message starts with the file, then the feature and
     the field, e.g. ``zones.json: features[2] ('EDR12').geometry[0].uomDimensions must be ...``."""
-
-    def __init__(self, path: Any, error: ValidationError | str):
-        self.path = str(path)
-        if isinstance(error, ValidationError):
-            super().__init__(error.field, error.expected, error.value, error.hint)
-        else:
-            super().__init__("", str(error))
-
-    def _message(self) -> str:
-        return f"{getattr(self, 'path', '?')}: {super()._message()}"
 
 
 @dataclass
@@ -78,14 +71,9 @@ class Draft:
         return "circle" if self.circle is not None else "polygon"
 
 
-@dataclass(frozen=True)
-class Skipped:
-    """A feature a reader did not turn into a zone, and why."""
-
-    where: str
-    reason: str
-    identifier: str | None = None
-    name: str | None = None
+#: a feature a reader did not turn into a zone, and why: the import report's entry itself
+#: (``Skipped(where, reason, identifier, name)``)
+Skipped = DroppedZone
 
 
 @dataclass
@@ -236,3 +224,69 @@ def clean_ring(coords: Any, field_name: str) -> tuple[list[tuple[float, float]],
 def label(index: int, identifier: Any, kind: str = "features") -> str:
     """``features[3] ('EDR12')``: how errors and the report name a feature."""
     return f"{kind}[{index}]" + (f" ({str(identifier)!r})" if identifier else "")
+
+
+def feature_list(data: Any) -> list[Any]:
+    """The ``features`` list of a GeoJSON FeatureCollection (anything else raises)."""
+    feats = data.get("features") if isinstance(data, dict) else None
+    if not isinstance(feats, list):
+        raise ValidationError("features", "must be a list (a GeoJSON FeatureCollection)",
+                              type(data).__name__)
+    return feats
+
+
+def features(feats: list[Any]) -> Iterator[tuple[int, dict, dict]]:
+    """``(index, feature, properties)`` of each GeoJSON Feature; one that is not a mapping
+    raises :class:`ValidationError` (``properties`` absent or null: ``{}``)."""
+    for i, f in enumerate(feats):
+        if not isinstance(f, dict):
+            raise ValidationError(f"features[{i}]", "must be a GeoJSON Feature", f)
+        yield i, f, f.get("properties") or {}
+
+
+def noted_ring(coords: Any, field_name: str, where: str,
+               notes: list[str]) -> list[tuple[float, float]]:
+    """:func:`clean_ring`, the vertices it removed noted in ``notes`` as ``where``'s."""
+    ring, removed = clean_ring(coords, field_name)
+    if removed:
+        notes.append(f"{where}: {removed} repeated vertex(es) removed")
+    return ring
+
+
+def outer_ring(coords: Any, where: str, notes: list[str]) -> list[tuple[float, float]]:
+    """The outer ring of a GeoJSON Polygon's ``coordinates`` at ``where`` (:func:`noted_ring`).
+
+    Examples
+    --------
+    >>> notes = []
+    >>> outer_ring([[[0, 0], [1, 0], [1, 0], [1, 1], [0, 0]]], "features[0].geometry", notes)
+    [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0)]
+    >>> notes
+    ['features[0].geometry: 1 repeated vertex(es) removed']
+    """
+    if not isinstance(coords, list) or not coords:
+        raise ValidationError(f"{where}.coordinates", "must be [[[lon, lat], ...]]", coords)
+    return noted_ring(coords[0], f"{where}.coordinates[0]", where, notes)
+
+
+def polygons(geom: dict, kind: str, where: str) -> list[tuple[str, Any]]:
+    """``(where, coordinates)`` of each polygon of a ``Polygon`` or ``MultiPolygon`` (``kind``)
+    geometry: a MultiPolygon's ``k``-th is at ``where.geometry.coordinates[k]``."""
+    if kind == "Polygon":
+        return [(f"{where}.geometry", geom.get("coordinates"))]
+    return [(f"{where}.geometry.coordinates[{k}]", poly)
+            for k, poly in enumerate(geom.get("coordinates") or [])]
+
+
+def part_id(identifier: Any, k: int, parts: int) -> str | None:
+    """The identifier of part ``k`` of ``parts`` of a feature: ``EDRA1#2`` when there are several
+    (``k`` from 0), the plain identifier when there is one; None stays None.
+
+    Examples
+    --------
+    >>> part_id("EDRA1", 1, 3), part_id("EDRA1", 0, 1), part_id(None, 0, 2)
+    ('EDRA1#2', 'EDRA1', None)
+    """
+    if identifier is None:
+        return None
+    return f"{identifier}#{k + 1}" if parts > 1 else str(identifier)

@@ -26,10 +26,11 @@ from ..errors import ValidationError
 from ._common import (
     Draft,
     Parsed,
-    clean_ring,
     label,
     local_height,
+    noted_ring,
     number,
+    part_id,
     restriction_of,
     unit_factor,
 )
@@ -120,10 +121,7 @@ def volume_draft(vol: Any, where: str, base: Draft, ground: float, notes: list[s
             raise ValidationError(f"{pw}.coordinates", "must be [[[lon, lat], ...]]", coords)
         if len(coords) > 1:
             notes.append(f"{where}: holes of the polygon ignored (the outer ring is the zone)")
-        ring, removed = clean_ring(coords[0], f"{pw}.coordinates[0]")
-        if removed:
-            notes.append(f"{where}: {removed} repeated vertex(es) removed")
-        d.ring = ring
+        d.ring = noted_ring(coords[0], f"{pw}.coordinates[0]", where, notes)
     else:
         raise ValidationError(f"{pw}.type", "must be Circle or Polygon", proj.get("type"))
     return d
@@ -152,7 +150,6 @@ def parse(data: Any, *, ground: float) -> Parsed:
             raise ValidationError(f"{where}.geometry", "must be a list of volumes", vols)
         for k, vol in enumerate(vols):
             d = volume_draft(vol, f"{where}.geometry[{k}]", base, ground, out.notes)
-            if len(vols) > 1 and d.identifier is not None:
-                d.identifier = f"{d.identifier}#{k + 1}"
+            d.identifier = part_id(d.identifier, k, len(vols))
             out.drafts.append(d)
     return out

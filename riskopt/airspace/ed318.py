@@ -22,10 +22,13 @@ from ._common import (
     Draft,
     Parsed,
     Skipped,
-    clean_ring,
+    feature_list,
+    features,
     label,
     local_height,
     number,
+    outer_ring,
+    part_id,
     restriction_of,
     unit_factor,
 )
@@ -80,15 +83,9 @@ def _geometries(geom: Any, where: str) -> list[tuple[dict, str]]:
 def parse(data: Any, *, ground: float) -> Parsed:
     """Drafts of every layered geometry of every feature."""
     out = Parsed()
-    feats = data.get("features") if isinstance(data, dict) else None
-    if not isinstance(feats, list):
-        raise ValidationError("features", "must be a list (a GeoJSON FeatureCollection)",
-                              type(data).__name__)
+    feats = feature_list(data)
     out.read = len(feats)
-    for i, f in enumerate(feats):
-        if not isinstance(f, dict):
-            raise ValidationError(f"features[{i}]", "must be a GeoJSON Feature", f)
-        props = f.get("properties") or {}
+    for i, f, props in features(feats):
         ident = props.get("identifier", f.get("id"))
         where = label(i, ident)
         kind = props.get("type")
@@ -101,10 +98,8 @@ def parse(data: Any, *, ground: float) -> Parsed:
         parts = _geometries(f.get("geometry"), f"{where}.geometry")
         for k, (g, gw) in enumerate(parts):
             lo, hi = _layer(g, gw, ground)
-            d = Draft(gw, None if ident is None else str(ident), _name(props.get("name")),
+            d = Draft(gw, part_id(ident, k, len(parts)), _name(props.get("name")),
                       restriction, floor=lo, ceiling=hi, applicability=appl)
-            if len(parts) > 1 and d.identifier is not None:
-                d.identifier = f"{d.identifier}#{k + 1}"
             t = g.get("type")
             if t == "Point":
                 ext = g.get("extent") or {}
@@ -122,13 +117,7 @@ def parse(data: Any, *, ground: float) -> Parsed:
                 d.circle = (number(c[0], f"{gw}.coordinates[0]"),
                             number(c[1], f"{gw}.coordinates[1]"), r)
             elif t == "Polygon":
-                coords = g.get("coordinates")
-                if not isinstance(coords, list) or not coords:
-                    raise ValidationError(f"{gw}.coordinates", "must be [[[lon, lat], ...]]",
-                                          coords)
-                d.ring, removed = clean_ring(coords[0], f"{gw}.coordinates[0]")
-                if removed:
-                    out.notes.append(f"{gw}: {removed} repeated vertex(es) removed")
+                d.ring = outer_ring(g.get("coordinates"), gw, out.notes)
             else:
                 out.skipped.append(Skipped(gw, f"geometry type {t!r} is not a zone (Polygon or "
                                            "Point with a Circle extent)", d.identifier, d.name))

@@ -20,7 +20,18 @@ import math
 from typing import Any
 
 from ..errors import ValidationError
-from ._common import Draft, Parsed, Skipped, clean_ring, label, number, restriction_of
+from ._common import (
+    Draft,
+    Parsed,
+    Skipped,
+    features,
+    label,
+    number,
+    outer_ring,
+    part_id,
+    polygons,
+    restriction_of,
+)
 
 __all__ = ["parse"]
 
@@ -65,10 +76,7 @@ def parse(data: Any, *, ground: float) -> Parsed:
     out = Parsed()
     feats = _features(data)
     out.read = len(feats)
-    for i, f in enumerate(feats):
-        if not isinstance(f, dict):
-            raise ValidationError(f"features[{i}]", "must be a GeoJSON Feature", f)
-        props = f.get("properties") or {}
+    for i, f, props in features(feats):
         ident = props.get("identifier", props.get("id", f.get("id")))
         where = label(i, ident)
         ident = None if ident is None else str(ident)
@@ -90,20 +98,10 @@ def parse(data: Any, *, ground: float) -> Parsed:
                       **base)
             drafts = [d]
         elif t in ("Polygon", "MultiPolygon"):
-            polys = [geom.get("coordinates")] if t == "Polygon" else list(
-                geom.get("coordinates") or [])
-            drafts = []
-            for k, poly in enumerate(polys):
-                gw = f"{where}.geometry" + (f".coordinates[{k}]" if t == "MultiPolygon" else "")
-                if not isinstance(poly, list) or not poly:
-                    raise ValidationError(f"{gw}.coordinates", "must be [[[lon, lat], ...]]", poly)
-                ring, removed = clean_ring(poly[0], f"{gw}.coordinates[0]")
-                if removed:
-                    out.notes.append(f"{gw}: {removed} repeated vertex(es) removed")
-                d = Draft(gw, ring=ring, **base)
-                if len(polys) > 1 and ident is not None:
-                    d.identifier = f"{ident}#{k + 1}"
-                drafts.append(d)
+            polys = polygons(geom, t, where)
+            drafts = [Draft(gw, ring=outer_ring(poly, gw, out.notes),
+                            **{**base, "identifier": part_id(ident, k, len(polys))})
+                      for k, (gw, poly) in enumerate(polys)]
         elif t == "Point" and (props.get("radius") is not None
                                or props.get("radius_m") is not None):
             key = "radius" if props.get("radius") is not None else "radius_m"

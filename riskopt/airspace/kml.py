@@ -21,7 +21,7 @@ import xml.etree.ElementTree as ET
 from typing import Any
 
 from ..errors import MissingDependencyError, ValidationError
-from ._common import Draft, Parsed, Skipped, clean_ring, label, local_height
+from ._common import Draft, Parsed, Skipped, label, local_height, noted_ring, part_id
 from .schedule import Applicability, Period, parse_datetime
 
 __all__ = ["parse"]
@@ -134,11 +134,9 @@ def parse(data: Any, *, ground: float) -> Parsed:
         for k, poly in enumerate(polys):
             gw = f"{where}.Polygon" + (f"[{k}]" if len(polys) > 1 else "")
             coords = [tuple(c) for c in poly.geometry.exterior.coords]
-            ring, removed = clean_ring([list(c) for c in coords], f"{gw}.coordinates")
-            if removed:
-                out.notes.append(f"{gw}: {removed} repeated vertex(es) removed")
+            ring = noted_ring([list(c) for c in coords], f"{gw}.coordinates", gw, out.notes)
             lo, hi = _band(poly, coords, ground, gw)
-            ident_k = None if ident is None else (f"{ident}#{k + 1}" if len(polys) > 1 else ident)
-            out.drafts.append(Draft(gw, ident_k, name, ring=ring, floor=lo, ceiling=hi,
+            out.drafts.append(Draft(gw, part_id(ident, k, len(polys)), name, ring=ring,
+                                    floor=lo, ceiling=hi,
                                     applicability=Applicability(periods)))
     return out

@@ -155,7 +155,7 @@ def _build(parsed: Parsed, origin: GeoOrigin, when: Any, band: Any, policy: Rest
            max_distance: float) -> tuple[list, list[ImportedZone], list[DroppedZone]]:
     zones: list = []
     kept: list[ImportedZone] = []
-    dropped = [DroppedZone(s.where, s.reason, s.identifier, s.name) for s in parsed.skipped]
+    dropped = list(parsed.skipped)                   # the readers' DroppedZone entries
     for d in parsed.drafts:
         decision, weight = policy.decide(d.restriction)
         hard = decision == "hard" if d.hard is None else d.hard

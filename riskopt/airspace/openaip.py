@@ -18,7 +18,20 @@ from typing import Any
 
 from ..errors import ValidationError
 from ..zones import Restriction
-from ._common import FT, Draft, Parsed, Skipped, clean_ring, label, local_height, number
+from ._common import (
+    FT,
+    Draft,
+    Parsed,
+    Skipped,
+    feature_list,
+    features,
+    label,
+    local_height,
+    number,
+    outer_ring,
+    part_id,
+    polygons,
+)
 from ._common import restriction_of as _restriction_of
 
 __all__ = ["parse", "UNITS", "DATUMS"]
@@ -67,15 +80,9 @@ def _restriction(props: dict, where: str) -> Restriction | None:
 def parse(data: Any, *, ground: float) -> Parsed:
     """Drafts of every (Multi)Polygon airspace feature."""
     out = Parsed()
-    feats = data.get("features") if isinstance(data, dict) else None
-    if not isinstance(feats, list):
-        raise ValidationError("features", "must be a list (a GeoJSON FeatureCollection)",
-                              type(data).__name__)
+    feats = feature_list(data)
     out.read = len(feats)
-    for i, f in enumerate(feats):
-        if not isinstance(f, dict):
-            raise ValidationError(f"features[{i}]", "must be a GeoJSON Feature", f)
-        props = f.get("properties") or {}
+    for i, f, props in features(feats):
         ident = props.get("_id", props.get("id", f.get("id")))
         where = label(i, ident)
         name = None if props.get("name") is None else str(props["name"])
@@ -88,24 +95,14 @@ def parse(data: Any, *, ground: float) -> Parsed:
                                   f"({floor:g} m local)", props.get("upperLimit"))
         geom = f.get("geometry") or {}
         t = geom.get("type") if isinstance(geom, dict) else None
-        rings = []
-        if t == "Polygon":
-            rings = [geom.get("coordinates")]
-        elif t == "MultiPolygon":
-            rings = list(geom.get("coordinates") or [])
-        else:
+        if t not in ("Polygon", "MultiPolygon"):
             out.skipped.append(Skipped(where, f"geometry type {t!r} is not an airspace polygon",
                                        None if ident is None else str(ident), name))
             continue
-        for k, poly in enumerate(rings):
-            gw = f"{where}.geometry" + (f".coordinates[{k}]" if t == "MultiPolygon" else "")
-            if not isinstance(poly, list) or not poly:
-                raise ValidationError(f"{gw}.coordinates", "must be [[[lon, lat], ...]]", poly)
-            ring, removed = clean_ring(poly[0], f"{gw}.coordinates[0]")
-            if removed:
-                out.notes.append(f"{gw}: {removed} repeated vertex(es) removed")
-            ident_k = None if ident is None else (
-                f"{ident}#{k + 1}" if len(rings) > 1 else str(ident))
-            out.drafts.append(Draft(gw, ident_k, name, _restriction(props, where), ring=ring,
-                                    floor=floor, ceiling=ceiling))
+        polys = polygons(geom, t, where)
+        for k, (gw, poly) in enumerate(polys):
+            ring = outer_ring(poly, gw, out.notes)
+            out.drafts.append(Draft(gw, part_id(ident, k, len(polys)), name,
+                                    _restriction(props, where), ring=ring, floor=floor,
+                                    ceiling=ceiling))
     return out

@@ -15,7 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..errors import ValidationError
-from ._common import Draft, Parsed, clean_ring, number
+from ._common import Draft, Parsed, noted_ring, number
 
 __all__ = ["parse"]
 
@@ -54,9 +54,7 @@ def parse(data: Any, *, ground: float) -> Parsed:
         if not isinstance(p, dict) or not isinstance(p.get("polygon"), list):
             raise ValidationError(where, "must be {polygon: [[lat, lon], ...], inclusion}", p)
         pts = [_latlon(v, f"{where}.polygon[{j}]") for j, v in enumerate(p["polygon"])]
-        ring, removed = clean_ring([[lon, lat] for lat, lon in pts], f"{where}.polygon")
-        if removed:
-            out.notes.append(f"{where}: {removed} repeated vertex(es) removed")
+        ring = noted_ring([[lon, lat] for lat, lon in pts], f"{where}.polygon", where, out.notes)
         d = Draft(where, f"fence:polygons[{i}]", ring=ring, hard=True)
         (out.inclusions if p.get("inclusion") else out.drafts).append(d)
     out.notes.append("QGroundControl fences have no altitude: each exclusion is a hard zone at "
