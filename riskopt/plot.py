@@ -19,7 +19,7 @@ state, no display needed); save it with ``fig.savefig("out.png")``.
 from __future__ import annotations
 
 import io
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path as FsPath
 from typing import Any
 
@@ -119,6 +119,27 @@ def _items(paths: Any) -> list[tuple[str, Any]]:
     if isinstance(paths, (list, tuple)):
         return [(f"path {i}", p) for i, p in enumerate(paths)]
     return [("path", paths)]
+
+
+def _zone_axes(zones: Any, height: float) -> tuple[Any, Any, Any]:
+    """The zone set of ``zones`` (a ZoneSet, a Problem or zones), and a new 8 in wide figure of
+    ``height`` inches with one axes."""
+    zs = as_zoneset(getattr(zones, "zones", zones))
+    fig = _figure(8.0, height)
+    return zs, fig, fig.add_subplot()
+
+
+def _tracks(items: Any, n: int) -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
+    """``(label, t, p)`` of each trajectory of ``items`` (one, a result, or a mapping / sequence
+    of them): ``n`` times (n,) from departure to arrival, s, and its positions (n, 3), m; the
+    label adds the homotopy class when it is not the label itself."""
+    entries = _items(items) if not isinstance(items, (Trajectory,)) and not hasattr(
+        items, "trajectory") else [(str(getattr(items, "homotopy", "") or "trajectory"), items)]
+    for lab, obj in entries:
+        tr = _trajectory(obj)
+        t = np.linspace(tr.t[0], tr.t[-1], n)
+        cls = getattr(obj, "homotopy", "")
+        yield f"{lab}" + (f" ({cls})" if cls and cls != lab else ""), t, tr.sample(t)[:, 0:3]
 
 
 def plot_terrain(problem_or_zones: Any, paths: Any = None, *, terrain: Any = None,
@@ -420,19 +441,11 @@ def plot_altitude(items: Any, zones: Any, *, n: int = 800):
     -------
     matplotlib.figure.Figure
     """
-    zs = as_zoneset(getattr(zones, "zones", zones))
-    fig = _figure(8.0, 4.0)
-    ax = fig.add_subplot()
-    entries = _items(items) if not isinstance(items, (Trajectory,)) and not hasattr(
-        items, "trajectory") else [(str(getattr(items, "homotopy", "") or "trajectory"), items)]
+    zs, fig, ax = _zone_axes(zones, 4.0)
     top = 0.0
-    for k, (lab, obj) in enumerate(entries):
-        tr = _trajectory(obj)
-        t = np.linspace(tr.t[0], tr.t[-1], n)
-        p = tr.sample(t)[:, 0:3]
+    for k, (lab, t, p) in enumerate(_tracks(items, n)):
         s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p[:, 0:2], axis=0).T))])
-        cls = getattr(obj, "homotopy", "")
-        ax.plot(s, p[:, 2], lw=1.8, label=f"{lab}" + (f" ({cls})" if cls and cls != lab else ""))
+        ax.plot(s, p[:, 2], lw=1.8, label=lab)
         top = max(top, float(p[:, 2].max()))
         for z in zs:
             if not isinstance(z, CircleZone):
@@ -472,15 +485,8 @@ def plot_space_time(items: Any, zones: Any, *, n: int = 400):
     -------
     matplotlib.figure.Figure
     """
-    zs = as_zoneset(getattr(zones, "zones", zones))
-    fig = _figure(8.0, 4.5)
-    ax = fig.add_subplot()
-    entries = _items(items) if not isinstance(items, (Trajectory,)) and not hasattr(
-        items, "trajectory") else [(str(getattr(items, "homotopy", "") or "trajectory"), items)]
-    for k, (lab, obj) in enumerate(entries):
-        tr = _trajectory(obj)
-        t = np.linspace(tr.t[0], tr.t[-1], n)
-        p = tr.sample(t)[:, 0:3]
+    zs, fig, ax = _zone_axes(zones, 4.5)
+    for k, (lab, t, p) in enumerate(_tracks(items, n)):
         for j, z in enumerate(zs):
             if not isinstance(z, CircleZone):
                 continue
@@ -495,9 +501,7 @@ def plot_space_time(items: Any, zones: Any, *, n: int = 400):
                             hatch="//" if z.hard else None, lw=0,
                             label=(z.name or f"zone {j}") + (" (hard)" if z.hard else "")
                             if k == 0 else None)
-        cls = getattr(obj, "homotopy", "")
-        ax.plot(t, p[:, 0], lw=1.8, color=f"C{k}",
-                label=f"{lab}" + (f" ({cls})" if cls and cls != lab else ""))
+        ax.plot(t, p[:, 0], lw=1.8, color=f"C{k}", label=lab)
     ax.set_xlabel("time from departure (s)")
     ax.set_ylabel("x (m)")
     ax.set_title("Space-time: the drone's x and each zone's extent along its y")

@@ -234,6 +234,11 @@ def builtin_problems() -> dict[str, Problem]:
     def add(p: Problem) -> None:
         out[p.name] = p
 
+    def strip_400() -> dict[str, Any]:
+        """The 400 m x 200 m strip flown west to east at 30 m by the rpg-quad."""
+        return dict(start=[0, 100], goal=[400, 100], terrain=Rectangle(0, 400, 0, 200),
+                    altitude=30, vehicle="rpg-quad")
+
     add(Problem("paper-fig1-single", [CircleZone([50, 10], 30)], start=[0, 0], goal=[100, 0],
                 terrain=Rectangle(0, 100, -50, 50),
                 description="Paper Fig. 1: one rectilinear crossing of one circular zone, "
@@ -283,8 +288,7 @@ def builtin_problems() -> dict[str, Problem]:
         [CircleZone([120, 100], 30, 3.0, "gaussian", 10.0),
          CircleZone([175, 110], 45, 2.0, "gaussian", 18.0),
          CircleZone([240, 122], 60, 1.0, "gaussian"), CircleZone([300, 55], 25, 1.0, "linear")],
-        start=[0, 100], goal=[400, 100], terrain=Rectangle(0, 400, 0, 200), altitude=30,
-        vehicle="rpg-quad",
+        **strip_400(),
         description="A chemical release: a plume of three truncated Gaussian zones (profile "
                     "gaussian, density w exp(-d²/(2 sigma²)) inside r) drifting east from the "
                     "source at (120, 100), wider and weaker downwind, and a school (linear "
@@ -299,8 +303,7 @@ def builtin_problems() -> dict[str, Problem]:
          CircleZone([330, 70], 20, hard=True, active=[[600, 3600]], identifier="CRN-3",
                     name="crane, from 10 min after departure", restriction="PROHIBITED"),
          CircleZone([300, 135], 25, 0.2, "linear", name="residential")],
-        start=[0, 100], goal=[400, 100], terrain=Rectangle(0, 400, 0, 200), altitude=30,
-        vehicle="rpg-quad",
+        **strip_400(),
         description="Hard no-fly zones are obstacles, never penalties: a prohibited event "
                     "area across the line ST (every strategy goes round it or reports "
                     "infeasible, naming EVT-1), a heliport whose ceiling (20 m) is below the "

@@ -151,3 +151,16 @@ def dist_to_path(pts, path):
             d = np.hypot(*(pts - pc.a - t[:, None] * seg).T)
         best = np.minimum(best, d)
     return best
+
+
+def in_ring(ring, x, y) -> np.ndarray:
+    """Even-odd ray casting: whether each point ``(x, y)`` is inside the ring (n, 2) (points on
+    an edge are a measure-zero matter for the quadratures)."""
+    inside = np.zeros(np.shape(x), dtype=bool)
+    ring = np.asarray(ring, float)
+    for (x1, y1), (x2, y2) in zip(ring, np.roll(ring, -1, axis=0)):
+        cross = (y1 > y) != (y2 > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xi = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+        inside ^= cross & (x < xi)
+    return inside

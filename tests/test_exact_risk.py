@@ -21,6 +21,8 @@ from riskopt.dynamics.exact_risk import RiskReport, pieces_exposure, piecewise_e
 from riskopt.dynamics.polypieces import hermite_pieces, real_roots01
 from riskopt.zones import CircleZone, PolygonZone, ZoneSet
 
+from .oracles import in_ring
+
 PM = PointMass("rpg-quad")
 
 
@@ -50,15 +52,8 @@ def hermite(tr, tq):
 
 
 def in_polygon(ring, pts):
-    """Even-odd ray casting (points on an edge are a measure-zero matter here)."""
-    x, y = pts[:, 0], pts[:, 1]
-    inside = np.zeros(len(pts), dtype=bool)
-    for (x1, y1), (x2, y2) in zip(ring, np.roll(ring, -1, axis=0)):
-        cross = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xi = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= cross & (x < xi)
-    return inside
+    """Even-odd ray casting of the points (n, 2) (:func:`tests.oracles.in_ring`)."""
+    return in_ring(ring, pts[:, 0], pts[:, 1])
 
 
 class Oracle:

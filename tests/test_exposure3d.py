@@ -25,6 +25,8 @@ from riskopt.exposure import path_exposure
 from riskopt.exposure3d import check_radii, leg_times, legs_exposure
 from riskopt.zones import CircleZone, PolygonZone, ZoneSet
 
+from .oracles import in_ring
+
 PM = PointMass("rpg-quad")
 INF = math.inf
 
@@ -43,17 +45,6 @@ def to_riskopt(z):
         return PolygonZone(z["ring"], z["w"], **kw)
     return CircleZone(z["c"], z["r"], z["w"], "uniform" if z["kind"] == "uniform" else z["kind"],
                       z["sigma"], velocity=z["v"], growth=z["g"], **kw)
-
-
-def in_ring(ring, x, y):
-    inside = np.zeros(np.shape(x), dtype=bool)
-    ring = np.asarray(ring, float)
-    for (x1, y1), (x2, y2) in zip(ring, np.roll(ring, -1, axis=0)):
-        cross = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xi = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= cross & (x < xi)
-    return inside
 
 
 def active(z, t):

@@ -36,7 +36,7 @@ from .classes import _covered, in_the_way
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from .planner import Planner
 
-__all__ = ["flat3d", "class_seeds"]
+__all__ = ["flat3d", "class_seeds", "within_limits"]
 
 logger = logging.getLogger(__name__)
 
@@ -48,6 +48,28 @@ def _smoothstep(x: np.ndarray, nu: int) -> np.ndarray:
         if p - nu >= 0:
             out += ci * math.perm(p, nu) * x ** (p - nu)
     return out
+
+
+def within_limits(tr: Any, model: Model, fraction: float = 0.97) -> bool:
+    """Whether a trajectory of ``model`` keeps speed, tilt, top thrust (and a quadrotor's body
+    rates) within ``fraction`` of the vehicle's limits, and thrust above its minimum.
+
+    Examples
+    --------
+    >>> from riskopt.dynamics import PointMass
+    >>> pm = PointMass("rpg-quad")
+    >>> within_limits(flat3d(pm, [[0, 0, 5], [20, 0, 5]]), pm)
+    True
+    """
+    veh = model.vehicle
+    lo, hi = tr.thrust_range
+    ok = (tr.max_speed <= veh.max_speed * fraction and tr.max_tilt <= veh.max_tilt * fraction
+          and hi <= veh.thrust_max * fraction and lo >= veh.thrust_min)
+    if ok and model.kind is ModelKind.QUADROTOR:
+        w = np.abs(tr.x[:, 10:13])
+        ok = bool(np.all(w[:, :2] <= veh.max_body_rate_xy * fraction)
+                  and np.all(w[:, 2] <= veh.max_body_rate_z * fraction))
+    return bool(ok)
 
 
 def flat3d(model: Model, points: Any, *, delay: float = 0.0, slack: float = 2.5):
@@ -112,14 +134,7 @@ def flat3d(model: Model, points: Any, *, delay: float = 0.0, slack: float = 2.5)
             np.zeros(0)
         times = np.concatenate([hover, d + np.linspace(0, T, n + 1)])
         tr = flat_trajectory(model, pos, times, interpolation="cubic")
-        lo, hi = tr.thrust_range
-        ok = (tr.max_speed <= veh.max_speed * 0.97 and tr.max_tilt <= veh.max_tilt * 0.97
-              and hi <= veh.thrust_max * 0.97 and lo >= veh.thrust_min)
-        if ok and model.kind is ModelKind.QUADROTOR:
-            w = np.abs(tr.x[:, 10:13])
-            ok = bool(np.all(w[:, :2] <= veh.max_body_rate_xy * 0.97)
-                      and np.all(w[:, 2] <= veh.max_body_rate_z * 0.97))
-        if ok:
+        if within_limits(tr, model):
             break
         T *= 1.4
     return tr

@@ -39,11 +39,11 @@ Examples
 --------
 >>> from riskopt.problem import Problem
 >>> from riskopt.zones import CircleZone
->>> p = Problem("p", [CircleZone([10, 0], 2.0, ceiling=8, hard=True)], start=[0, 0],
-...             goal=[20, 0], altitude={"min": 5, "max": 12})
->>> ex = zones3d_of(p, margin=0.5, speed=10.0, checks=3)
->>> len(ex.hard), ex.hard[0][-1], ex.soft
-(1, 'plan', ())
+>>> drifting = CircleZone([10, 0], 2.0, velocity=[0, 1])     # soft, moving north at 1 m/s
+>>> ex = zones3d_of(Problem("p", [drifting], start=[0, 0], goal=[20, 0]), margin=0.5,
+...                 speed=10.0, checks=3)
+>>> len(ex.soft), ex.hard
+(1, ())
 >>> zones3d_of(Problem("q", [CircleZone([10, 0], 2.0)], start=[0, 0], goal=[20, 0]),
 ...            margin=0.5, speed=10.0, checks=3) is None
 True
@@ -59,8 +59,8 @@ import numpy as np
 
 from ... import profiles
 from ...problem import Problem
-from ...zones import CircleZone
-from .risk_model import _convex_pieces, _signed_area
+from ...zones import CircleZone, ZoneSet
+from .risk_model import polygon_data
 
 __all__ = ["Zones3D", "MODES", "zones3d_of", "needs_zones3d", "with_modes", "nlp_terms",
            "hard_checks", "planner_extras", "more_checks"]
@@ -119,23 +119,17 @@ def _windows(zone: Any) -> tuple:
 
 
 def _pieces(zone: Any) -> list[tuple]:
-    poly = zone.polygon
-    pieces = [poly] if abs(poly.convex_hull.area - poly.area) <= 1e-9 * poly.area else \
-        _convex_pieces(poly)
-    out = []
-    for piece in pieces:
-        ring = np.asarray(piece.exterior.coords)[:-1]
-        if _signed_area(ring) < 0:
-            ring = ring[::-1]
-        edges = []
-        for a, b in zip(ring, np.roll(ring, -1, axis=0)):
-            d = b - a
-            length = float(np.hypot(*d))
-            if length > 0:
-                n = np.array([d[1], -d[0]]) / length
-                edges.append((float(n[0]), float(n[1]), float(n @ a)))
-        out.append((tuple(edges), 2.0 * piece.area / max(piece.length, 1e-12)))
-    return out
+    """``(edges, size)`` of a polygon zone's convex pieces: :func:`.risk_model.polygon_data`
+    of a set holding only ``zone`` (outward edge normals ``(nx, ny, b)``, the size ``2 area /
+    perimeter``, m)."""
+    return [(edges, size) for _w, size, edges in polygon_data(_Only(ZoneSet([zone])))]
+
+
+@dataclass(frozen=True)
+class _Only:
+    """What :func:`.risk_model.polygon_data` reads of a problem: its zones."""
+
+    zones: ZoneSet
 
 
 def zones3d_of(problem: Problem, *, margin: float, speed: float, checks: int,
