@@ -85,7 +85,8 @@ class StrategyResult:
         Smallest signed distance to a zone boundary along the flight (negative inside), m.
     verified : bool
         ``verify(trajectory, reset=True).ok``: states re-integrated interval by interval with an
-        independent integrator, and every limit checked.
+        independent integrator, and every limit checked (hard zones included); also False when
+        the vehicle's battery is empty before the flight ends (``status`` says so).
     planning_time : float
         Wall time of planning and smoothing, s.
     detail : object
@@ -310,6 +311,7 @@ def _metrics(problem: Problem, traj: Any, path: Path | None) -> dict[str, float]
         bat = traj.battery()
         # charge used by this flight (the pack starts below 100 %: SwarmLab's Q0 > 0)
         out["battery_used"] = float(bat.percent[0] - bat.final_percent)
+        out["battery_depleted"] = bat.depleted
     except ValidationError:  # a vehicle without a battery model
         out["battery_used"] = math.nan
     out["counter_risk"], out["min_boundary_distance"] = companion_risk(traj, zones)
@@ -414,6 +416,12 @@ def run_strategy(problem: Problem, strategy: Strategy | str, *, vehicle: Any = N
     if traj is not None and verify:
         kw = {"zones": problem.zones, "margin": margin} if problem.zones.any_hard else {}
         ok = bool(traj.verify(reset=True, **kw).ok)
+    if m.get("battery_depleted", False):          # a flight the pack cannot power is not flyable
+        ok = False
+        status = (f"{status}; battery DEPLETED (the flight needs {m['battery_used']:.1f} % of "
+                  f"the charge)")
+        log.warning("%s on %s: the battery is empty before the end of the flight (%.1f %% used)",
+                    st.value, problem.name, m["battery_used"])
     nan = math.nan
     return StrategyResult(
         strategy=st, path=path, trajectory=traj, status=status,

@@ -99,3 +99,20 @@ def test_long_final_piece_keeps_rotor_thrusts_inside_limits():
     res = run_strategy(prob, "safest", cruise_speed=8.0)
     assert res.verified
     assert res.trajectory.u.min() >= res.trajectory.model.vehicle.thrust_min
+
+
+def test_a_flight_the_battery_cannot_power_is_not_verified():
+    """A short zero-risk hop on an rpg-quad whose pack holds a few seconds of flight: the
+    flight is dynamically fine but the pack is empty before the end, so it is not verified
+    and its status says so (the battery model run here on the flown trajectory)."""
+    from riskopt import Problem
+
+    tiny = {"preset": "rpg-quad", "battery": {"capacity": 0.002, "initial_charge_used": 0.0}}
+    prob = Problem("short-hop", [], start=[0, 0], goal=[60, 0], vehicle=tiny)
+    res = run_strategy(prob, "safest")
+    bat = res.trajectory.battery()
+    assert bat.depleted and res.battery_used >= bat.percent[0] - 1e-9
+    assert not res.verified and "battery DEPLETED" in res.status
+    assert res.trajectory.verify(reset=True).ok            # the dynamics alone pass
+    roomy = run_strategy(prob.replace(vehicle="rpg-quad"), "safest")
+    assert roomy.verified and "DEPLETED" not in roomy.status
