@@ -32,6 +32,7 @@ import os
 import re
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field
+from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
@@ -40,7 +41,7 @@ import tomli_w
 import yaml
 
 from ._io import atomic_write
-from ._validation import as_float, as_point
+from ._validation import as_float, as_point, positive
 from .airspace import load_zones
 from .dynamics.vehicles import Vehicle
 from .dynamics.vehicles import vehicle as make_vehicle
@@ -359,15 +360,21 @@ def _check_keys(data: Mapping[str, Any], valid: tuple[str, ...], where: str) -> 
                                   + ", ".join(valid), hint=suggest(str(key), valid))
 
 
-ZONE_FILE_KEYS = ("file", "format", "at", "band", "policy")
+ZONE_FILE_KEYS = ("file", "format", "at", "window", "band", "policy")
+#: Default ``window`` of a zone-file entry (s): zones active at any time in the hour after the
+#: departure are kept, with their ``active`` windows in seconds from the departure
+ZONE_FILE_WINDOW = 3600.0
 
 
 def _zone_file(entry: Mapping[str, Any], where: str, base: Path | None,
                data: Mapping[str, Any]) -> list:
-    """The zones of a ``{file, format, at, band, policy}`` entry (:func:`riskopt.load_zones`):
-    the file relative to the problem file's folder, at ``at`` (default: the departure), kept
-    when their band meets ``band`` (default: the problem's altitude band), in the frame of the
-    problem's ``origin`` (required)."""
+    """The zones of a ``{file, format, at, window, band, policy}`` entry
+    (:func:`riskopt.load_zones`): the file relative to the problem file's folder, at ``at``
+    (an instant or a ``[start, end]`` window; default: the ``window`` seconds, 3600, from the
+    problem's departure, so a zone that becomes active during the flight is kept with its
+    ``active`` windows in seconds from the departure, never dropped), kept when their band meets
+    ``band`` (default: the problem's altitude band), in the frame of the problem's ``origin``
+    (required)."""
     _check_keys(entry, ZONE_FILE_KEYS, where)
     if data.get("origin") is None:
         raise ValidationError(f"{where}.file", "needs the problem's origin ({lat, lon, alt}: alt "
@@ -377,7 +384,14 @@ def _zone_file(entry: Mapping[str, Any], where: str, base: Path | None,
         raise ValidationError(f"{where}.file", "must be a path (relative to the problem file)",
                               entry["file"])
     path = Path(entry["file"]) if base is None else Path(base) / entry["file"]
-    at = entry.get("at", as_departure(data.get("departure")))
+    at = entry.get("at")
+    if at is None and data.get("departure") is not None:
+        dep = as_departure(data.get("departure"))
+        span = positive(entry.get("window", ZONE_FILE_WINDOW), f"{where}.window")
+        at = (dep, dep + timedelta(seconds=span))
+    elif "window" in entry:
+        raise ValidationError(f"{where}.window", "applies only without 'at' (it counts from "
+                              "the problem's departure)", entry["window"])
     band = entry.get("band")
     if band is None:
         flight = as_band(data.get("altitude", 30.0))

@@ -17,6 +17,7 @@ import pytest
 from riskopt import Problem, Rectangle
 from riskopt.airspace import load_zones
 from riskopt.cli import main
+from riskopt.errors import ValidationError
 from riskopt.geometry import Straight
 from riskopt.io import export
 from riskopt.problem import load_problem, problem_from_dict
@@ -154,7 +155,7 @@ def test_problem_file_names_zone_files_mixed_with_inline_zones(tmp_path):
     inline = {"center": [0, -900], "radius": 50}
     f = _problem_file(tmp_path, [inline, {"file": "zones/z.json", "format": "ed269"}],
                       departure="2026-06-20T18:00Z")
-    prob = load_problem(f)                     # at defaults to the departure: EVT1 is active
+    prob = load_problem(f)            # at: the hour from the departure, EVT1 active in it
     ids = [z.identifier for z in prob.zones]
     # band defaults to the problem's altitude (60 m): the cake's 100-200 m layer is dropped
     assert ids[0] is None and "EVT1" in ids and "CAKE1#3" not in ids and len(prob.zones) == 6
@@ -168,6 +169,24 @@ def test_problem_file_names_zone_files_mixed_with_inline_zones(tmp_path):
     assert again == prob and again.zones == prob.zones
     saved = prob.save(tmp_path / "elsewhere" / "p.yaml")
     assert load_problem(saved) == prob
+
+
+def test_problem_file_keeps_a_zone_that_becomes_active_during_the_flight(tmp_path):
+    """Departing at 16:45 on a Saturday, EVT1 (weekend evenings from 17:00) is not active at
+    departure but is 15 min into the flight: the default window (an hour from the departure)
+    keeps it, active from 900 s; a shorter window drops it, and an explicit instant does."""
+    entry = {"file": "zones/z.json", "format": "ed269"}
+    prob = load_problem(_problem_file(tmp_path, [entry], departure="2026-06-20T16:45Z"))
+    evt = [z for z in prob.zones if z.identifier == "EVT1"]
+    assert len(evt) == 1 and evt[0].hard and evt[0].active == ((900.0, 3600.0),)
+    short = load_problem(_problem_file(tmp_path, [dict(entry, window=600)],
+                                       departure="2026-06-20T16:45Z"))
+    assert "EVT1" not in [z.identifier for z in short.zones]
+    instant = load_problem(_problem_file(tmp_path, [dict(entry, at="2026-06-20T16:45Z")],
+                                         departure="2026-06-20T16:45Z"))
+    assert "EVT1" not in [z.identifier for z in instant.zones]
+    with pytest.raises(ValidationError, match=r"zones\[0\].window applies only without 'at'"):
+        load_problem(_problem_file(tmp_path, [dict(entry, at="2026-06-20T16:45Z", window=60)]))
 
 
 @pytest.mark.parametrize("entry, extra, pattern", [
