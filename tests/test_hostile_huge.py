@@ -81,7 +81,7 @@ def test_ten_thousand_zones_safest_is_bounded_and_honest():
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "Traceback" not in proc.stderr
     out = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert out["status"] == "zero-risk"
+    assert out["status"].startswith("zero-risk (degraded: ")   # the status itself says so
     assert out["length"] >= 9900.0                   # |ST|
     assert out["margin"] >= out["clearance"] - 0.1   # 2 m samples: within a chord's sag
     # the exact graph ran out of budget: the result says it is not proven the shortest, and

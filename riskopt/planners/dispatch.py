@@ -257,6 +257,8 @@ def _plan(problem: Problem, st: Strategy, c: float, turn: str, metric: str,
         return res.path, res, status_name(res)
     if st is Strategy.SAFEST:
         res = safest_path(zones, s, g, clearance=c, terrain=problem.terrain)
-        return res.path, res, status_name(res)
+        degraded = (getattr(res, "stats", None) or {}).get("degraded")
+        name = status_name(res)           # a bounded search says so in the status, not only a log
+        return res.path, res, f"{name} (degraded: {degraded})" if degraded else name
     raise ValidationError("strategy", "must be a geometric strategy here (straight, "
                           "rectilinear, paper, boundary, safest)", st.value)
