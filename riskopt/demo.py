@@ -153,7 +153,7 @@ def run_demo(out: str | FsPath = "riskopt-demo", *, problem: Any = None, quick: 
                     rep = export(nlp.trajectory, stage / f"nlp{ext}", format=fmt,
                                  problem=prob, origin=origin, lift=True)
                 except ExportError as exc:
-                    log.warning("demo: nlp%s not written: %s", ext, exc)
+                    log.info("demo: nlp%s not written: %s", ext, exc)   # in not_written
                     skipped[f"nlp{ext}"] = str(exc)
                     continue
                 names.append(rep.path.name)

@@ -75,8 +75,15 @@ def _demo(args: argparse.Namespace) -> int:
             print_table(summary["front"], [("model", "model"), ("time", "time s"),
                                            ("risk", "risk (exact)"), ("energy", "energy J"),
                                            ("knee", "")])
-        for f, why in summary.get("not_written", {}).items():
-            _out(f"not written: {f} ({why})")
+        skipped = summary.get("not_written", {})
+        lift = [f for f, why in skipped.items() if "lift fails verify" in why]
+        if lift:              # one line for the point-mass lift refusals; reasons in the JSON
+            _out(f"not written: {', '.join(lift)} (the point-mass NLP's quadrotor lift fails "
+                 "verify; the reasons are in summary.json's not_written; without --quick the "
+                 "NLP plans on the quadrotor)")
+        for f, why in skipped.items():
+            if f not in lift:
+                _out(f"not written: {f} ({why})")
         for f in summary["files"]:
             _out(f"wrote {f}")
         missed = [r["strategy"] for r in summary["strategies"] if r.get("reaches_goal") is False]
