@@ -1,7 +1,9 @@
 r"""The CasADi NLP: trading integrated risk against flight time and energy under vehicle dynamics.
 
 :class:`Planner` transcribes a :class:`~riskopt.problem.Problem` into one nonlinear program per
-``(model, nodes, sub-samples, RK4 steps, per)`` and solves it with IPOPT (MUMPS); weights,
+``(model, nodes, sub-samples, RK4 steps, per)`` and solves it with IPOPT (MUMPS; or, as an
+experimental option, FATROP on the same NLP written stage by stage, :mod:`.stagewise`,
+``PlannerOptions(solver="fatrop")``, with IPOPT re-solving whenever FATROP fails); weights,
 smoothing, scaling and every boundary value are *call-time* data (CasADi parameters and variable
 bounds), so sweeps over weights or warm starts never rebuild.  :func:`plan`
 (:mod:`riskopt.plan`) is a thin wrapper.  The tuning of the method (continuation, back-offs,
@@ -159,6 +161,14 @@ Cost and limitations
 - The attitude may turn at most 0.3 rad per interval, which on coarse grids is below the
   vehicle's body-rate limits (slower attitude changes than it could fly; more nodes relax it).
 - Only multiple shooting is implemented (no direct collocation yet).
+- FATROP (``PlannerOptions(solver="fatrop")``) is not faster here: its casadi interface
+  differentiates the stage-wise program itself (about 0.25 s per Hessian at ``N = 100`` on
+  CasADi's virtual machine, against the compiled structured kernels' few milliseconds), and
+  FATROP 1.1.8 as shipped with casadi 3.8 stalled inside its second iteration on
+  ``paper-fig1-single`` (N = 10) and ``paper-fig10-overlap`` (N = 100) and ran 926 iterations
+  without converging on a one-zone hop (N = 12) that IPOPT solves in 192 (``bench_nlp.py``
+  stops each FATROP solve after 30 s); IPOPT stays the default.
+  ``SolverStats.solver`` names the solver that produced an answer.
 - Polygon zones enter the smoothed risk as products of logistic steps over convex pieces
   (Delaunay triangles for non-convex polygons); the reported risk is exact as always.
 

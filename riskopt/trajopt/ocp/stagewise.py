@@ -21,8 +21,10 @@ neighbouring stages and is not written here: a solve with it goes to IPOPT.
 Measured (``examples/benchmarks/bench_nlp.py``): with CasADi's own derivatives of this program
 (evaluated on its virtual machine, about 0.25 s per Hessian at ``N = 100``) FATROP is far
 slower per iteration than IPOPT with the compiled structured kernels, and it did not converge
-on the quadrotor NLP from the lifted guesses where IPOPT does; it stays an option, IPOPT the
-default.
+on the quadrotor NLP where IPOPT does (it stalled inside one iteration, beyond its
+``max_iter``, on two shipped problems; see :mod:`riskopt.trajopt.ocp`); it stays an option,
+IPOPT the default.  Compiled per-stage derivative kernels (as :mod:`._structured` does for
+IPOPT) passed as ``hess_lag``/``jac_g`` are the next step if FATROP is pursued.
 """
 
 from __future__ import annotations
