@@ -247,21 +247,8 @@ class StageWise(MultipleShooting):
         layout, the multipliers in the stage-wise one."""
         warm = lam_x is not None and lam_g is not None and len(lam_x) == self.n_ws \
             and len(lam_g) == self.n_gs
-        tb = _time.perf_counter()
-        if warm:
-            fresh = self._warm_solver is None
-            solver = self.warm_solver()
-        elif polish:
-            fresh = self._polish_solver is None
-            solver = self.polish_solver()
-        else:
-            fresh, solver = False, self.solver
-        built = _time.perf_counter() - tb if fresh else 0.0
-        w0 = np.array(w0, dtype=float)
-        with _CASADI_LOCK:
-            r = np.array(self.rows(w0, p), dtype=float).ravel()
-        w0[self.i_C:] = np.concatenate([[0.0], np.cumsum(r)])
-        w0 = np.clip(w0, bounds["lbx"], bounds["ubx"])
+        solver, built = self._pick_solver(warm, polish)
+        w0 = self._start_point(w0, p, bounds)
         args = {"x0": w0[self.perm], "p": p, "lbx": bounds["lbx"][self.perm],
                 "ubx": bounds["ubx"][self.perm], "lbg": self._gbounds(bounds["lbg"]),
                 "ubg": self._gbounds(bounds["ubg"])}

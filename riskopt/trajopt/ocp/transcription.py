@@ -431,11 +431,9 @@ class MultipleShooting:
         return {"lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
 
     # -- solve -----------------------------------------------------------------------------
-    def solve(self, w0: np.ndarray, p: np.ndarray, bounds: Mapping[str, np.ndarray], *,
-              lam_x: np.ndarray | None = None, lam_g: np.ndarray | None = None,
-              polish: bool = False) -> _Raw:
-        warm = lam_x is not None and lam_g is not None and len(lam_x) == self.n_w \
-            and len(lam_g) == self.n_g
+    def _pick_solver(self, warm: bool, polish: bool) -> tuple[Any, float]:
+        """The solver for this call (warm-start, polish or cold) and its build time (s, 0 when
+        it was built before)."""
         tb = _time.perf_counter()
         if warm:
             fresh = self._warm_solver is None
@@ -445,12 +443,25 @@ class MultipleShooting:
             solver = self.polish_solver()
         else:
             fresh, solver = False, self.solver
-        built = _time.perf_counter() - tb if fresh else 0.0
+        return solver, (_time.perf_counter() - tb if fresh else 0.0)
+
+    def _start_point(self, w0: np.ndarray, p: np.ndarray,
+                     bounds: Mapping[str, np.ndarray]) -> np.ndarray:
+        """``w0`` with its cumulative-risk states recomputed from its own rows, clipped to the
+        bounds (multiple-shooting layout)."""
         w0 = np.array(w0, dtype=float)
         with _CASADI_LOCK:
             r = np.array(self.rows(w0, p), dtype=float).ravel()
         w0[self.i_C:] = np.concatenate([[0.0], np.cumsum(r)])
-        w0 = np.clip(w0, bounds["lbx"], bounds["ubx"])
+        return np.clip(w0, bounds["lbx"], bounds["ubx"])
+
+    def solve(self, w0: np.ndarray, p: np.ndarray, bounds: Mapping[str, np.ndarray], *,
+              lam_x: np.ndarray | None = None, lam_g: np.ndarray | None = None,
+              polish: bool = False) -> _Raw:
+        warm = lam_x is not None and lam_g is not None and len(lam_x) == self.n_w \
+            and len(lam_g) == self.n_g
+        solver, built = self._pick_solver(warm, polish)
+        w0 = self._start_point(w0, p, bounds)
         args = dict(x0=w0, p=p, **bounds)
         if warm:
             args["lam_x0"] = lam_x
