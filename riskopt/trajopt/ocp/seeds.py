@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.interpolate import make_lsq_spline
 
-from ...dynamics import FeasibilityReport, Model, ModelKind, Trajectory, flat_trajectory, hover_power
+from ...dynamics import FeasibilityReport, Model, Trajectory, flat_trajectory, hover_power
 from ...errors import RiskoptTypeError, UnknownNameError
 from ...exposure import Per, path_exposure
 from ...geometry import Arc, Path, Straight
@@ -31,7 +31,7 @@ from ..smoothing import smooth
 from .classes import label
 from .homotopy import track, way_round
 from .result import Candidate
-from .seeds3d import class_seeds
+from .seeds3d import class_seeds, within_limits
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from .planner import Planner
@@ -204,14 +204,7 @@ def _flat_seed(path: Any, model: Model, altitude: float):
 
         n = max(20, int(T / 0.1))
         tr = flat_trajectory(model, pos, np.linspace(0, T, n + 1), interpolation="cubic")
-        lo, hi = tr.thrust_range
-        ok = (tr.max_speed <= veh.max_speed * 0.97 and tr.max_tilt <= veh.max_tilt * 0.97
-              and hi <= veh.thrust_max * 0.97 and lo >= veh.thrust_min)
-        if ok and model.kind is ModelKind.QUADROTOR:
-            w = np.abs(tr.x[:, 10:13])
-            ok = bool(np.all(w[:, :2] <= veh.max_body_rate_xy * 0.97)
-                      and np.all(w[:, 2] <= veh.max_body_rate_z * 0.97))
-        if ok:
+        if within_limits(tr, model, 0.97):
             return tr
         T *= 1.4
     return tr
