@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from ._pool import stop, worker_initializer
 from .errors import RiskoptTypeError, ValidationError
 from .exposure import Per, path_exposure
 from .geometry import Straight
@@ -372,7 +373,8 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
     opts = dict(planner_options or {})
     own_pool = None
     if executor is None and workers:
-        own_pool = executor = ProcessPoolExecutor(max_workers=int(workers))
+        own_pool = executor = ProcessPoolExecutor(max_workers=int(workers),
+                                                  initializer=worker_initializer)
     try:
         results: list = []
         total = len(weights) + (n_budgets if risk_budgets == "auto" else
@@ -429,6 +431,11 @@ def sweep(problem: Any, *, n: int = 20, risk_weights: Sequence[float] | None = N
                     part = fut.result()
                     budget_results.extend(part)
                     tick(len(part))
+    except BaseException:            # a signal or an error: no waiting for the queued chunks
+        if own_pool is not None:
+            stop(own_pool)
+            own_pool = None
+        raise
     finally:
         if own_pool is not None:
             own_pool.shutdown()

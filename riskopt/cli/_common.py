@@ -9,12 +9,12 @@ import math
 import sys
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from .._io import check_outputs
+from .._pool import process_pool
 from ..errors import MissingDependencyError, ValidationError
 
 EXIT_OK, EXIT_FALLBACK, EXIT_BAD_INPUT = 0, 1, 2
@@ -163,7 +163,7 @@ def _executor(args: argparse.Namespace, *, pool: bool = True) -> Iterator[Any]:
         with client:
             yield client
     elif pool and args.workers:
-        with ProcessPoolExecutor(max_workers=args.workers) as ex:
+        with process_pool(args.workers) as ex:      # torn down at once on a signal
             yield ex
     else:
         yield None
