@@ -48,6 +48,7 @@ from .transcription import (
     _P_YAW,
     SOLVER_CLASSES,
     MultipleShooting,
+    _call,
     _casadi,
     _Raw,
     _Spec,
@@ -256,21 +257,8 @@ class StageWise(MultipleShooting):
             args["lam_x0"] = lam_x
             args["lam_g0"] = lam_g
         t0 = _time.perf_counter()
-        try:
-            with _CASADI_LOCK:
-                sol = solver(**args)
-                st = solver.stats()
-            ws = np.array(sol["x"], dtype=float).ravel()
-            lx = np.array(sol["lam_x"], dtype=float).ravel()
-            lg = np.array(sol["lam_g"], dtype=float).ravel()
-            status = str(st.get("return_status", "unknown"))
-            success = bool(st.get("success", False))
-            iters = int(st.get("iter_count", 0))
-            w = ws[self.back]
-        except RuntimeError as exc:  # evaluation errors
-            logger.warning("FATROP raised: %s", exc)
-            w, lx, lg = w0, np.zeros(self.n_ws), np.zeros(self.n_gs)
-            status, success, iters = "error", False, 0
+        x, lx, lg, status, success, iters = _call(solver, args, self.n_ws, self.n_gs, "FATROP")
+        w = w0 if x is None else x[self.back]
         if not np.all(np.isfinite(w)):
             w, success, status = w0, False, status + " (non-finite)"
         return _Raw(w, lx, lg, status, success, iters, _time.perf_counter() - t0, built,

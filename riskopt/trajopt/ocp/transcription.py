@@ -467,20 +467,8 @@ class MultipleShooting:
             args["lam_x0"] = lam_x
             args["lam_g0"] = lam_g
         t0 = _time.perf_counter()
-        try:
-            with _CASADI_LOCK:
-                sol = solver(**args)
-                st = solver.stats()
-            w = np.array(sol["x"], dtype=float).ravel()
-            lx = np.array(sol["lam_x"], dtype=float).ravel()
-            lg = np.array(sol["lam_g"], dtype=float).ravel()
-            status = str(st.get("return_status", "unknown"))
-            success = bool(st.get("success", False))
-            iters = int(st.get("iter_count", 0))
-        except RuntimeError as exc:  # evaluation errors
-            logger.warning("IPOPT raised: %s", exc)
-            w, lx, lg = w0, np.zeros(self.n_w), np.zeros(self.n_g)
-            status, success, iters = "error", False, 0
+        x, lx, lg, status, success, iters = _call(solver, args, self.n_w, self.n_g, "IPOPT")
+        w = w0 if x is None else x
         if not np.all(np.isfinite(w)):
             w, success, status = w0, False, status + " (non-finite)"
         return _Raw(w, lx, lg, status, success, iters, _time.perf_counter() - t0, built)
@@ -491,6 +479,22 @@ class MultipleShooting:
         with _CASADI_LOCK:
             R_step, R_smooth, _E, _T = self.parts(w, p)
         return float(R_step), float(R_smooth)
+
+
+def _call(solver: Any, args: Mapping[str, Any], n_x: int, n_g: int, name: str
+          ) -> tuple[np.ndarray | None, np.ndarray, np.ndarray, str, bool, int]:
+    """One call of a CasADi NLP solver: ``(x, lam_x, lam_g, status, success, iterations)``,
+    ``x`` None (zero multipliers, status ``"error"``) when an evaluation error is raised."""
+    try:
+        with _CASADI_LOCK:
+            sol = solver(**args)
+            st = solver.stats()
+    except RuntimeError as exc:  # evaluation errors
+        logger.warning("%s raised: %s", name, exc)
+        return None, np.zeros(n_x), np.zeros(n_g), "error", False, 0
+    return (np.array(sol["x"], dtype=float).ravel(), np.array(sol["lam_x"], dtype=float).ravel(),
+            np.array(sol["lam_g"], dtype=float).ravel(), str(st.get("return_status", "unknown")),
+            bool(st.get("success", False)), int(st.get("iter_count", 0)))
 
 
 @dataclass(frozen=True)
